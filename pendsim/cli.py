@@ -1,0 +1,260 @@
+"""``pendsim`` on the command line: argument parsing and printing only.
+
+Exit status 0 on success; 2 with one line on stderr for any bad input (unknown system,
+equilibrium or parameter, an unphysical value, a bad period), never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from types import ModuleType
+
+import numpy as np
+
+from controllers import analyze
+from pendsim import systems
+from pendsim.linearize import Linearization, linearize_system
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line: ``pendsim <cmd>: error: ...``."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+class UsageError(ValueError):
+    """Bad input found after parsing; reported as one line with exit status 2."""
+
+
+def _params(module: ModuleType, assignments: Sequence[str]) -> object:
+    changes: dict[str, str] = {}
+    for item in assignments:
+        name, sep, value = item.partition("=")
+        if not sep or not name or not value:
+            raise UsageError(f"--param expects NAME=VALUE; got {item!r}")
+        changes[name] = value
+    return module.Params().replace_from_strings(changes)
+
+
+def _linearize(args: argparse.Namespace) -> Linearization:
+    module = systems.get(args.system)
+    params = _params(module, args.param)
+    return linearize_system(module, at=args.at, params=params, dt=args.dt)
+
+
+def _format_matrix(name: str, matrix: np.ndarray, rows: Sequence[str], cols: Sequence[str]) -> str:
+    width = max(12, *(len(c) + 2 for c in cols))
+    label = max(len(r) for r in rows) + 2
+    lines = [f"{name} =", " " * label + "".join(f"{c:>{width}}" for c in cols)]
+    for r, row in zip(rows, matrix, strict=True):
+        lines.append(f"{r:<{label}}" + "".join(f"{v:>{width}.6g}" for v in row))
+    return "\n".join(lines)
+
+
+def _complex(values: np.ndarray) -> str:
+    return ", ".join(f"{v.real:.6g}{v.imag:+.6g}j" if v.imag else f"{v.real:.6g}" for v in values)
+
+
+def _linearize_json(lin: Linearization) -> dict:
+    result = analyze(
+        lin.A,
+        lin.B,
+        lin.C,
+        lin.D,
+        dt=lin.dt,
+        input_names=lin.input_names,
+        output_names=lin.output_names,
+    )
+    return {
+        "system": lin.system,
+        "equilibrium": lin.equilibrium,
+        "dt": lin.dt,
+        "state_names": list(lin.state_names),
+        "input_names": list(lin.input_names),
+        "output_names": list(lin.output_names),
+        "A": lin.A.tolist(),
+        "B": lin.B.tolist(),
+        "C": lin.C.tolist(),
+        "D": lin.D.tolist(),
+        "eigenvalues": [[float(v.real), float(v.imag)] for v in result.eigenvalues],
+        "controllable": result.controllable,
+        "controllability_rank": result.controllability_rank,
+        "controllability_condition": result.controllability_condition,
+        "observable": result.observable,
+        "observability_rank": result.observability_rank,
+        "observability_condition": result.observability_condition,
+        "transfer": [
+            {
+                "input": ch.input_name,
+                "output": ch.output_name,
+                "poles": [[float(v.real), float(v.imag)] for v in ch.poles],
+                "zeros": [[float(v.real), float(v.imag)] for v in ch.zeros],
+            }
+            for ch in result.channels
+        ],
+    }
+
+
+def _cmd_linearize(args: argparse.Namespace) -> None:
+    lin = _linearize(args)
+    if args.json:
+        print(json.dumps(_linearize_json(lin)))
+        return
+    result = analyze(
+        lin.A,
+        lin.B,
+        lin.C,
+        lin.D,
+        dt=lin.dt,
+        input_names=lin.input_names,
+        output_names=lin.output_names,
+    )
+    domain = "continuous time" if lin.dt is None else f"discrete, dt = {lin.dt:g} s (ZOH)"
+    print(
+        f"{lin.system} about {lin.equilibrium}, {domain}; MuJoCo linearised by central differences"
+    )
+    print(_format_matrix("A", lin.A, lin.state_names, lin.state_names))
+    print(_format_matrix("B", lin.B, lin.state_names, lin.input_names))
+    print(_format_matrix("C", lin.C, lin.output_names, lin.state_names))
+    print(_format_matrix("D", lin.D, lin.output_names, lin.input_names))
+    n = result.n_states
+    print(f"eigenvalues: {_complex(result.eigenvalues)}")
+    print(
+        f"controllable: {'yes' if result.controllable else 'no'} (rank "
+        f"{result.controllability_rank} of {n}, condition {result.controllability_condition:.3g})"
+    )
+    print(
+        f"observable:   {'yes' if result.observable else 'no'} (rank "
+        f"{result.observability_rank} of {n}, condition {result.observability_condition:.3g})"
+    )
+    for ch in result.channels:
+        print(
+            f"{ch.input_name} -> {ch.output_name}: poles [{_complex(ch.poles)}], "
+            f"zeros [{_complex(ch.zeros)}]"
+        )
+
+
+def _cmd_analyze(args: argparse.Namespace) -> None:
+    names = [args.system] if args.system else list(systems.SYSTEMS)
+    print(
+        f"{'system':<22}{'equilibrium':<12}{'unstable modes':>15}{'ctrb cond':>12}"
+        f"{'obsv cond':>12}{'|ΔA|/|A| vs analytic':>24}"
+    )
+    for name in names:
+        module = systems.get(name)
+        for equilibrium in module.EQUILIBRIA:
+            lin = linearize_system(module, at=equilibrium)
+            result = analyze(lin.A, lin.B, lin.C, lin.D)
+            a_ref, _ = systems.analytic_linearization(module, lin.x0, 0.0)
+            error = np.max(np.abs(lin.A - a_ref)) / np.max(np.abs(a_ref))
+            ctrb = f"{result.controllability_condition:.3g}" if result.controllable else "uncontr."
+            obsv = f"{result.observability_condition:.3g}" if result.observable else "unobs."
+            print(
+                f"{name:<22}{equilibrium:<12}{len(result.unstable_eigenvalues):>15d}"
+                f"{ctrb:>12}{obsv:>12}{error:>24.2e}"
+            )
+
+
+def _cmd_params(args: argparse.Namespace) -> None:
+    module = systems.get(args.system)
+    for name, value, unit, doc in _params(module, args.param).table():
+        print(f"{name:<22}{value!s:>12} {unit:<12}{doc}")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``pendsim`` argument parser (one subcommand per job)."""
+    parser = _Parser(prog="pendsim", description="Real pendulum rigs in MuJoCo.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    system_choices = list(systems.SYSTEMS)
+
+    lin = sub.add_parser(
+        "linearize",
+        help="linear model of a rig about an equilibrium",
+        description="Linearise the MuJoCo model about a named equilibrium and "
+        "print A, B, C, D with their analysis.",
+    )
+    lin.add_argument(
+        "system",
+        choices=system_choices,
+        metavar="SYSTEM",
+        help=f"one of: {', '.join(system_choices)}",
+    )
+    lin.add_argument(
+        "--at",
+        metavar="EQUILIBRIUM",
+        default=None,
+        help="named equilibrium: up (default) or down for the cart rigs; "
+        "down_down, up_up (default), down_up, up_down for the UNAM pendulum",
+    )
+    lin.add_argument(
+        "--dt",
+        metavar="SECONDS",
+        type=float,
+        default=None,
+        help="sample period for a discrete (ZOH) model; a whole number of 1 ms steps",
+    )
+    lin.add_argument(
+        "--param",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="change a parameter of the rig (repeatable)",
+    )
+    lin.add_argument("--json", action="store_true", help="print one JSON object")
+    lin.set_defaults(handler=_cmd_linearize)
+
+    ana = sub.add_parser(
+        "analyze",
+        help="modes and structure of every rig at every equilibrium",
+        description="For each rig and equilibrium: unstable modes, Kalman "
+        "condition numbers, and MuJoCo's A against the analytic one.",
+    )
+    ana.add_argument(
+        "system",
+        nargs="?",
+        choices=system_choices,
+        metavar="SYSTEM",
+        help="only this rig (default: all)",
+    )
+    ana.set_defaults(handler=_cmd_analyze)
+
+    par = sub.add_parser(
+        "params",
+        help="a rig's parameter set with units",
+        description="Print a rig's parameters (after any --param changes).",
+    )
+    par.add_argument(
+        "system",
+        choices=system_choices,
+        metavar="SYSTEM",
+        help=f"one of: {', '.join(system_choices)}",
+    )
+    par.add_argument(
+        "--param",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="change a parameter of the rig (repeatable)",
+    )
+    par.set_defaults(handler=_cmd_params)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``pendsim`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        args.handler(args)
+    except ValueError as error:  # bad names and values: one line, no traceback
+        print(f"pendsim {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

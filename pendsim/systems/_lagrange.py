@@ -1,0 +1,147 @@
+"""Euler–Lagrange models derived once with sympy.physics.mechanics, evaluated with numpy.
+
+A rig writes its kinetic and potential energy (through ``sympy.physics.mechanics`` particles
+and rigid bodies placed where the report's centre-of-mass formulas put them), its Rayleigh
+dissipation function and its generalised input forces; :func:`derive` forms
+``M(q)·q̈ = F(q, q̇, u)`` and lambdifies ``M``, ``F`` and the exact Jacobians, so the analytic
+``f(x, u)``, ``A`` and ``B`` never touch MuJoCo and never finite-difference.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+import sympy.physics.mechanics as me
+
+
+@dataclass(frozen=True)
+class LagrangianModel:
+    """Numeric ``M(q)·q̈ = F(q, q̇, u)`` in generalised coordinates ``q`` (one input ``u``).
+
+    Every method takes ``p``, the values of :attr:`parameters` in that order.
+    """
+
+    coordinates: tuple[str, ...]
+    parameters: tuple[str, ...]
+    _mass: Callable
+    _forcing: Callable
+    _residual_jacobian: Callable  # d(F − M·q̈)/d[q; q̇] at fixed q̈, shape (n, 2n)
+    _input_jacobian: Callable  # dF/du, shape (n, 1)
+
+    def qacc(self, q: np.ndarray, qd: np.ndarray, u: float, p: Sequence[float]) -> np.ndarray:
+        """Generalised accelerations ``q̈``, shape ``(n,)``."""
+        mass = np.asarray(self._mass(q, p), dtype=float)
+        forcing = np.asarray(self._forcing(q, qd, u, p), dtype=float).reshape(-1)
+        return np.linalg.solve(mass, forcing)
+
+    def jacobians(
+        self, q: np.ndarray, qd: np.ndarray, u: float, p: Sequence[float]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(q̈, ∂q̈/∂[q; q̇], ∂q̈/∂u)`` with shapes ``(n,)``, ``(n, 2n)``, ``(n, 1)``.
+
+        From ``F − M·q̈ = 0``: ``∂q̈/∂x = M⁻¹·∂(F − M·q̈)/∂x`` with ``q̈`` held.
+        """
+        qdd = self.qacc(q, qd, u, p)
+        mass = np.asarray(self._mass(q, p), dtype=float)
+        jac_x = np.asarray(self._residual_jacobian(q, qd, qdd, u, p), dtype=float)
+        jac_u = np.asarray(self._input_jacobian(q, qd, u, p), dtype=float).reshape(-1, 1)
+        return qdd, np.linalg.solve(mass, jac_x), np.linalg.solve(mass, jac_u)
+
+
+def derive(
+    q: Sequence[sp.Function],
+    lagrangian: sp.Expr,
+    *,
+    rayleigh: sp.Expr,
+    input_forces: Sequence[sp.Expr],
+    u: sp.Symbol,
+    parameters: Sequence[sp.Symbol],
+) -> LagrangianModel:
+    """Form and lambdify the equations of motion.
+
+    Args:
+        q: the generalised coordinates as ``dynamicsymbols``.
+        lagrangian: ``T − V`` in ``q`` and their time derivatives.
+        rayleigh: the dissipation function ``D(q̇)``; its forces are ``−∂D/∂q̇``.
+        input_forces: the generalised force on each coordinate from the input ``u`` (the drive
+            law, back-EMF included), one expression per coordinate.
+        u: the input symbol.
+        parameters: every other symbol appearing, in the order the numeric calls pass them.
+    """
+    n = len(q)
+    if len(input_forces) != n:
+        raise ValueError(f"input_forces has {len(input_forces)} entries; q has {n}")
+    qd = [qi.diff(me.dynamicsymbols._t) for qi in q]
+    method = me.LagrangesMethod(lagrangian, list(q))
+    method.form_lagranges_equations()
+    dissipation = sp.Matrix([-sp.diff(rayleigh, v) for v in qd])
+    forcing = method.forcing + dissipation + sp.Matrix(list(input_forces))
+
+    q_s = sp.symbols(f"q0:{n}")
+    qd_s = sp.symbols(f"qd0:{n}")
+    qdd_s = sp.symbols(f"qdd0:{n}")
+    # Velocities first, or replacing q(t) would also rewrite d q(t)/dt.
+    plain = dict(zip(qd, qd_s, strict=True)) | dict(zip(q, q_s, strict=True))
+    mass = me.msubs(method.mass_matrix, plain)
+    forcing = me.msubs(forcing, plain)
+    residual = forcing - mass * sp.Matrix(qdd_s)
+    x_s = [*q_s, *qd_s]
+    p_s = tuple(parameters)
+
+    def fn(args: tuple, expr: sp.Matrix) -> Callable:
+        return sp.lambdify(args, expr, modules="numpy", cse=True)
+
+    return LagrangianModel(
+        coordinates=tuple(str(qi.func) for qi in q),
+        parameters=tuple(str(s) for s in p_s),
+        _mass=fn((q_s, p_s), mass),
+        _forcing=fn((q_s, qd_s, u, p_s), forcing),
+        _residual_jacobian=fn((q_s, qd_s, qdd_s, u, p_s), residual.jacobian(x_s)),
+        _input_jacobian=fn((q_s, qd_s, u, p_s), forcing.jacobian([u])),
+    )
+
+
+@dataclass(frozen=True)
+class AnalyticModel:
+    """A rig's analytic model in the report's coordinates and state order, continuous time.
+
+    ``x`` has shape ``(n_state,)`` ordered as :attr:`state_names`; ``u`` is the scalar input in
+    the rig's unit (volts or newtons).
+    """
+
+    state_names: tuple[str, ...]
+    input_name: str
+    lagrangian: LagrangianModel
+    parameter_values: tuple[float, ...]
+    order: tuple[int, ...]  # report state i is entry order[i] of [q; q̇]
+
+    def _split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        x = np.asarray(x, dtype=float)
+        if x.shape != (len(self.order),):
+            raise ValueError(f"x has shape {x.shape}; expected ({len(self.order)},)")
+        generalised = np.empty_like(x)
+        generalised[list(self.order)] = x
+        n = len(x) // 2
+        return generalised[:n], generalised[n:]
+
+    def f(self, x: np.ndarray, u: float) -> np.ndarray:
+        """``ẋ = f(x, u)``, shape ``(n_state,)``."""
+        q, qd = self._split(x)
+        qdd = self.lagrangian.qacc(q, qd, float(u), self.parameter_values)
+        return np.concatenate([qd, qdd])[list(self.order)]
+
+    def linearize(self, x: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
+        """Exact ``(A, B) = (∂f/∂x, ∂f/∂u)`` at ``(x, u)``, shapes ``(n, n)`` and ``(n, 1)``."""
+        q, qd = self._split(x)
+        n = len(q)
+        _, dqdd_dx, dqdd_du = self.lagrangian.jacobians(q, qd, float(u), self.parameter_values)
+        a_gen = np.zeros((2 * n, 2 * n))
+        a_gen[:n, n:] = np.eye(n)
+        a_gen[n:, :] = dqdd_dx
+        b_gen = np.zeros((2 * n, 1))
+        b_gen[n:, :] = dqdd_du
+        idx = list(self.order)
+        return a_gen[np.ix_(idx, idx)], b_gen[idx, :]
