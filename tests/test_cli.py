@@ -1,0 +1,182 @@
+"""The ``pendsim`` command line: JSON contract, human output, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pendsim import linearize_system, systems
+from pendsim.cli import main
+from tests.conftest import SYSTEM_NAMES
+
+JSON_KEYS = {
+    "system",
+    "equilibrium",
+    "dt",
+    "state_names",
+    "input_names",
+    "output_names",
+    "A",
+    "B",
+    "C",
+    "D",
+    "eigenvalues",
+    "controllable",
+    "controllability_condition",
+    "observable",
+    "observability_condition",
+}
+
+
+def _run(capsys, *argv: str) -> tuple[int, str, str]:
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+@pytest.mark.parametrize("system", SYSTEM_NAMES)
+def test_linearize_json_contract(capsys, system):
+    status, out, _ = _run(capsys, "linearize", system, "--json")
+    assert status == 0
+    result = json.loads(out)
+    assert result.keys() >= JSON_KEYS
+    module = systems.get(system)
+    joints = list(module.JOINTS)
+    assert result["state_names"] == joints + [f"{j}_dot" for j in joints]
+    assert result["system"] == system
+    assert result["equilibrium"] == module.DEFAULT_EQUILIBRIUM
+    assert result["dt"] is None
+    assert result["input_names"] == [module.ACTUATOR]
+    assert result["output_names"] == list(module.SENSORS)
+    n = len(result["state_names"])
+    assert np.shape(result["A"]) == (n, n)
+    assert np.shape(result["B"]) == (n, 1)
+    assert np.shape(result["C"]) == (len(module.SENSORS), n)
+    reference = linearize_system(system)
+    np.testing.assert_array_equal(result["A"], reference.A)  # same arithmetic, same numbers
+    eig = np.array([complex(re, im) for re, im in result["eigenvalues"]])
+    assert len(eig) == n
+    assert result["controllable"]
+    assert result["observable"]
+
+
+def test_cartpole_state_names_are_the_documented_ones(capsys):
+    _, out, _ = _run(capsys, "linearize", "cartpole", "--json")
+    assert json.loads(out)["state_names"] == ["slider", "hinge", "slider_dot", "hinge_dot"]
+
+
+def test_linearize_discrete_with_params(capsys):
+    status, out, _ = _run(
+        capsys,
+        "linearize",
+        "unam_double_pendulum",
+        "--dt",
+        "0.005",
+        "--param",
+        "m1=0.07",
+        "--param",
+        "damping_convention=absolute",
+        "--json",
+    )
+    assert status == 0
+    result = json.loads(out)
+    assert result["dt"] == 0.005
+    params = systems.unam_double_pendulum.Params(m1=0.07, damping_convention="absolute")
+    expected = linearize_system("unam_double_pendulum", params=params, dt=0.005)
+    np.testing.assert_array_equal(result["A"], expected.A)
+    # discrete: eigenvalues are z-plane, the up-up equilibrium has two outside the unit circle
+    assert sum(np.hypot(re, im) > 1 for re, im in result["eigenvalues"]) == 2
+
+
+def test_linearize_down_is_stable(capsys):
+    _, out, _ = _run(capsys, "linearize", "cartpole", "--at", "down", "--json")
+    assert all(re <= 1e-9 for re, _ in json.loads(out)["eigenvalues"])
+
+
+def test_linearize_human_output(capsys):
+    status, out, _ = _run(capsys, "linearize", "cartpole")
+    assert status == 0
+    for text in (
+        "A =",
+        "B =",
+        "C =",
+        "D =",
+        "eigenvalues:",
+        "controllable: yes",
+        "observable:   yes",
+        "motor -> hinge_encoder: poles",
+    ):
+        assert text in out
+
+
+def test_analyze_lists_every_rig_and_equilibrium(capsys):
+    status, out, _ = _run(capsys, "analyze")
+    assert status == 0
+    for name, module in systems.SYSTEMS.items():
+        for equilibrium in module.EQUILIBRIA:
+            assert any(line.split()[:2] == [name, equilibrium] for line in out.splitlines())
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["linearize", "pendulum"], r"invalid choice: 'pendulum' \(choose from 'cartpole'"),
+        (
+            ["linearize", "cartpole", "--at", "sideways"],
+            r"unknown equilibrium 'sideways' for cartpole; expected one of: up, down",
+        ),
+        (
+            ["linearize", "cartpole", "--param", "mass=3"],
+            r"unknown parameter 'mass'; expected one of: M, m, l",
+        ),
+        (["linearize", "cartpole", "--param", "m=-1"], r"parameter m must be > 0"),
+        (["linearize", "cartpole", "--param", "m"], r"--param expects NAME=VALUE"),
+        (["linearize", "cartpole", "--dt", "0.0015"], r"not a whole number of physics steps"),
+        (["linearize", "cartpole", "--dt", "soon"], r"argument --dt: invalid float value"),
+        (
+            ["params", "unam_double_pendulum", "--param", "damping_convention=both"],
+            r"damping_convention must be one of relative, absolute",
+        ),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(capsys, argv, message):
+    try:
+        status = main(argv)
+    except SystemExit as exit_info:  # argparse's own errors exit rather than return
+        status = exit_info.code
+    assert status == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert re.search(message, lines[0]), lines[0]
+    assert "Traceback" not in err
+
+
+@pytest.mark.parametrize("command", [[], ["linearize"], ["analyze"], ["params"]])
+def test_help_on_every_subcommand(command):
+    result = subprocess.run(
+        [sys.executable, "-m", "pendsim.cli", *command, "--help"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0
+    assert "usage: pendsim" in result.stdout
+
+
+def test_console_script_bad_system_has_no_traceback():
+    result = subprocess.run(
+        [sys.executable, "-m", "pendsim.cli", "linearize", "nope"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 2
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert "cartpole, double_cartpole, unam_double_pendulum" in result.stderr.replace("'", "")

@@ -1,0 +1,242 @@
+"""MuJoCo against the independent Euler–Lagrange models: f, A, B, sampled data, trajectories."""
+
+from __future__ import annotations
+
+import control
+import mujoco
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.linalg import expm
+
+from pendsim import NotAnEquilibriumError, linearize, linearize_system, systems
+from pendsim.linearize import get_state, set_state
+from tests.conftest import ALL_PARAM_CASES, EQUILIBRIA, random_state
+
+# A and B: central differences are good to ~1e-9 relative (pendsim.linearize.EPS), and MuJoCo's
+# point masses carry 1e-12 kg·m² of rotational inertia, < 1e-8 of the smallest m·l² even at
+# −30 % draws. Entries are compared relative to the matrix's largest entry.
+LIN_RTOL = 1e-7
+# qacc: no differencing, only the point-mass inertia (< 1e-8 relative) and rounding.
+QACC_RTOL = 1e-7
+# The UNAM free response: the issue's bound, 1e-6 rad over 2 s (RK4 at 1 ms: ~h⁴ per unit time).
+FREE_RESPONSE_ATOL = 1e-6
+# Energy of the undamped, unforced rigs over 10 s with RK4 at 1 ms, relative to the motion's
+# potential-energy swing. A priori RK4's state error is ~(ω·h)⁴·ω·t ≈ 1e-6 for ω ≈ 10 rad/s;
+# the energy error on these smooth motions is far smaller (measured ~1e-9). 1e-8 keeps a
+# margin of 3–10 and still catches real dissipation: b = 1e-7 N·m·s/rad would exceed it.
+ENERGY_RTOL = 1e-8
+
+
+def _assert_matrix_close(actual, expected, rtol, what):
+    scale = np.max(np.abs(expected))
+    np.testing.assert_allclose(actual, expected, rtol=rtol, atol=rtol * scale, err_msg=what)
+
+
+@pytest.mark.parametrize(("system", "equilibrium"), EQUILIBRIA)
+@pytest.mark.parametrize("case", range(4), ids=["default", "draw0", "draw1", "draw2"])
+def test_continuous_linearisation_matches_analytic(system, equilibrium, case):
+    from tests.conftest import param_cases
+
+    module = systems.get(system)
+    _, params = param_cases(module)[case]
+    lin = linearize_system(module, at=equilibrium, params=params)
+    a_ref, b_ref = systems.analytic_linearization(module, lin.x0, 0.0, params)
+    _assert_matrix_close(lin.A, a_ref, LIN_RTOL, "A")
+    _assert_matrix_close(lin.B, b_ref, LIN_RTOL, "B")
+    assert lin.is_equilibrium
+
+
+@pytest.mark.parametrize("equilibrium", list(systems.unam_double_pendulum.EQUILIBRIA))
+def test_unam_absolute_convention_matches_its_analytic_model(equilibrium):
+    module = systems.unam_double_pendulum
+    params = module.Params(damping_convention="absolute")
+    lin = linearize_system(module, at=equilibrium, params=params)
+    a_ref, b_ref = systems.analytic_linearization(module, lin.x0, 0.0, params)
+    _assert_matrix_close(lin.A, a_ref, LIN_RTOL, "A")
+    _assert_matrix_close(lin.B, b_ref, LIN_RTOL, "B")
+    # and the two conventions are different systems (b2 acts on another velocity)
+    a_rel, _ = systems.analytic_linearization(module, lin.x0, 0.0, module.Params())
+    assert np.max(np.abs(a_rel - a_ref)) > 1e3 * LIN_RTOL * np.max(np.abs(a_ref))
+
+
+@pytest.mark.parametrize(("system", "params"), ALL_PARAM_CASES)
+def test_mujoco_qacc_matches_analytic_f_at_random_states(system, params):
+    module = systems.get(system)
+    model = module.build_model(params)
+    data = mujoco.MjData(model)
+    analytic = module.analytic_model(params)
+    rng = np.random.default_rng(11)
+    low, high = model.actuator(module.ACTUATOR).ctrlrange
+    for _ in range(25):
+        x = random_state(module, model, rng)
+        u = rng.uniform(low, high)
+        set_state(model, data, x, [u])
+        mujoco.mj_forward(model, data)
+        n = len(module.JOINTS)
+        xdot_mujoco = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.JOINTS]])
+        expected = analytic.f(module.to_report(x), u)
+        actual = module.REPORT_MAP.matrix @ xdot_mujoco
+        np.testing.assert_allclose(
+            actual, expected, rtol=QACC_RTOL, atol=QACC_RTOL * np.max(np.abs(expected))
+        )
+
+
+def _rk4_zoh(a: np.ndarray, b: np.ndarray, h: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    # RK4 on ẋ = A·x + B·u with u held, N steps of h: x⁺ = R(hA)·x + h·S(hA)·B·u.
+    z = h * a
+    eye = np.eye(len(a))
+    r = eye + z + z @ z / 2 + z @ z @ z / 6 + z @ z @ z @ z / 24
+    s = eye + z / 2 + z @ z / 6 + z @ z @ z / 24
+    phi, gamma = eye, np.zeros_like(b)
+    for _ in range(n):
+        phi, gamma = r @ phi, r @ gamma + h * s @ b
+    return phi, gamma
+
+
+# MuJoCo's N-step map against the exact RK4 map of the analytic linear model: only the
+# finite differences and the point-mass inertia separate them.
+SAMPLED_RTOL = 1e-7
+
+
+@pytest.mark.parametrize(("system", "equilibrium"), EQUILIBRIA)
+@pytest.mark.parametrize("dt", [1e-3, 5e-3])
+def test_sampled_model_matches_zoh_discretisation(system, equilibrium, dt):
+    module = systems.get(system)
+    lin = linearize_system(module, at=equilibrium, dt=dt)
+    a_c, b_c = systems.analytic_linearization(module, lin.x0, 0.0)
+    h = module.build_model().opt.timestep
+    steps = round(dt / h)
+    exact = control.c2d(control.ss(a_c, b_c, np.eye(len(a_c)), 0), dt, method="zoh")
+    phi_rk4, gamma_rk4 = _rk4_zoh(a_c, b_c, h, steps)
+    _assert_matrix_close(lin.A, phi_rk4, SAMPLED_RTOL, "A vs RK4 map")
+    _assert_matrix_close(lin.B, gamma_rk4, SAMPLED_RTOL, "B vs RK4 map")
+    # Against c2d(ZOH): RK4's own truncation, computed from the model, is the bound (with a
+    # factor 2 for the differencing on top). It is largest for the cart-pole, whose belt-drive
+    # pole at −536 /s gives h·λ ≈ 0.54.
+    bound_a = 2 * np.max(np.abs(phi_rk4 - exact.A)) + SAMPLED_RTOL
+    bound_b = 2 * np.max(np.abs(gamma_rk4 - exact.B)) + SAMPLED_RTOL * np.max(np.abs(exact.B))
+    assert np.max(np.abs(lin.A - exact.A)) <= bound_a
+    assert np.max(np.abs(lin.B - exact.B)) <= bound_b
+    np.testing.assert_allclose(expm(a_c * dt), exact.A, rtol=1e-10, atol=1e-12)
+
+
+def _simulate(model: mujoco.MjModel, x0: np.ndarray, duration: float) -> np.ndarray:
+    data = mujoco.MjData(model)
+    set_state(model, data, x0, np.zeros(model.nu))
+    mujoco.mj_forward(model, data)
+    states = [get_state(model, data)]
+    for _ in range(round(duration / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+        states.append(get_state(model, data))
+    return np.array(states)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("convention", ["relative", "absolute"])
+def test_unam_free_response_matches_solve_ivp(convention):
+    module = systems.unam_double_pendulum
+    params = module.Params(damping_convention=convention)
+    model = module.build_model(params)
+    x0_report = np.array([np.radians(30.0), 0.0, 0.0, 0.0])  # θ1 = 30°, θ2 = 0, at rest, 0 V
+    duration = 2.0
+    mujoco_states = _simulate(model, module.from_report(x0_report), duration)
+    t = np.arange(len(mujoco_states)) * model.opt.timestep
+    analytic = module.analytic_model(params)
+    reference = solve_ivp(
+        lambda _t, x: analytic.f(x, 0.0),
+        (0.0, duration),
+        x0_report,
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-12,
+        t_eval=t,
+    )
+    assert reference.success
+    report = mujoco_states @ module.REPORT_MAP.matrix.T
+    theta = [0, 2]  # θ1 and θ2 in the thesis's order
+    np.testing.assert_allclose(
+        report[:, theta], reference.y.T[:, theta], rtol=0, atol=FREE_RESPONSE_ATOL
+    )
+    assert np.ptp(report[:, 0]) > np.radians(30), "it did swing"
+
+
+def _energy(model: mujoco.MjModel, x: np.ndarray) -> float:
+    data = mujoco.MjData(model)
+    set_state(model, data, x, np.zeros(model.nu))
+    mujoco.mj_forward(model, data)
+    return float(data.energy.sum())
+
+
+CONSERVATIVE = {  # undamped, unactuated variants and a start that stays inside the rail
+    # the cart swings as −m·l/(M+m)·sin θ about its start: from −0.1 m it stays within ±0.1 m
+    "cartpole": ({"B": 0.0, "Kb": 0.0}, {"hinge": np.pi - 0.3, "slider": -0.1}),
+    "double_cartpole": ({}, {"hinge_1": np.pi - 0.4, "hinge_2": 0.6, "slider": 0.0}),
+    "unam_double_pendulum": ({"b1": 0.0, "b2": 0.0, "kb": 0.0}, {"shoulder": 1.5, "elbow": -1.0}),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("system", list(CONSERVATIVE))
+def test_energy_is_conserved_without_friction(system):
+    module = systems.get(system)
+    changes, start = CONSERVATIVE[system]
+    model = module.build_model(module.Params().replace(**changes))
+    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    x0 = np.concatenate([[start[j] for j in module.JOINTS], np.zeros(len(module.JOINTS))])
+    states = _simulate(model, x0, 10.0)
+    n = len(module.JOINTS)
+    if system != "unam_double_pendulum":  # the end stops would take energy out
+        assert np.max(np.abs(states[:, 0])) < 0.9 * model.joint("slider").range[1]
+    energies = np.array([_energy(model, x) for x in states[::100]])
+    # scale: the largest potential-energy swing, m·g·(height range) of the motion
+    scale = np.ptp([_energy(model, np.concatenate([x[:n], np.zeros(n)])) for x in states[::100]])
+    assert scale > 0.01
+    assert np.max(np.abs(energies - energies[0])) <= ENERGY_RTOL * scale
+
+
+def test_non_equilibrium_reports_the_drift():
+    module = systems.unam_double_pendulum
+    model = module.build_model()
+    x0 = module.from_report([np.radians(10), 0.0, 0.0, 0.0])
+    with pytest.raises(NotAnEquilibriumError, match=r"not an equilibrium: max \|drift\| = "):
+        linearize(model, x0, [0.0])
+    lin = linearize(model, x0, [0.0], allow_drift=True)
+    assert not lin.is_equilibrium
+    f = module.analytic_model().f(module.to_report(x0), 0.0)
+    np.testing.assert_allclose(module.REPORT_MAP.matrix @ lin.drift, f, rtol=QACC_RTOL)
+    # a constant voltage moves the equilibrium too
+    with pytest.raises(NotAnEquilibriumError):
+        linearize(model, module.from_report([0, 0, 0, 0]), [5.0])
+
+
+def test_linearize_checks_its_arguments():
+    model = systems.cartpole.build_model()
+    with pytest.raises(ValueError, match=r"x0 has 3 entries; the model needs 4"):
+        linearize(model, [0, 0, 0], [0])
+    with pytest.raises(ValueError, match=r"u0 must be finite"):
+        linearize(model, None, [np.nan])
+    with pytest.raises(ValueError, match=r"dt = 0.0015 s is not a whole number of physics steps"):
+        linearize(model, dt=0.0015)
+    with pytest.raises(ValueError, match=r"dt must be a positive number of seconds"):
+        linearize(model, dt=-0.001)
+
+
+@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+def test_coordinate_maps_are_inverse_and_absolute(system):
+    module = systems.get(system)
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        x = rng.normal(size=2 * len(module.JOINTS))
+        np.testing.assert_allclose(
+            module.from_report(module.to_report(x)), x, rtol=1e-14, atol=1e-14
+        )
+    # the report's θ2 is absolute: the relative elbow/hinge_2 angle adds to the first hinge
+    if system != "cartpole":
+        n = len(module.JOINTS)
+        x = np.zeros(2 * n)
+        x[n - 2], x[n - 1] = 0.25, 0.5  # first hinge 0.25, relative 0.5
+        report = dict(zip(module.REPORT_MAP.state_names, module.to_report(x), strict=True))
+        assert report["theta2"] == pytest.approx(0.75)
+    with pytest.raises(ValueError, match=r"state has shape"):
+        module.to_report([0.0])

@@ -1,0 +1,81 @@
+"""The wheel carries the MJCF: build it, install it into a throwaway venv, load every model."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+from pendsim import assets, systems
+
+ROOT = Path(__file__).resolve().parent.parent
+
+PROBE = """
+import sys
+from pathlib import Path
+root = Path(sys.argv[1]).resolve()
+assert all(Path(p or ".").resolve() != root for p in sys.path), "checkout on sys.path"
+import pendsim
+from pendsim import assets, systems
+here = Path(pendsim.__file__).resolve()
+assert root not in here.parents, f"pendsim imported from the checkout: {here}"
+assert assets.models_dir() == here.parent / "models", assets.models_dir()
+for name, module in systems.SYSTEMS.items():
+    model = module.build_model()
+    print(name, model.nq, model.nu)
+"""
+
+
+def test_checkout_finds_the_models():
+    assert (assets.models_dir() / "cartpole.xml").is_file()
+    with pytest.raises(FileNotFoundError, match=r"model file 'nope.xml' not found; available: "):
+        assets.model_path("nope.xml")
+
+
+@pytest.mark.slow
+def test_installed_wheel_loads_every_model(tmp_path):
+    dist = tmp_path / "dist"
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--no-build-isolation",
+            "-q",
+            "-w",
+            str(dist),
+            str(ROOT),
+        ],
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = dist.glob("pendsim-*.whl")
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    python = venv / "bin" / "python"
+    subprocess.run(
+        [str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)],
+        check=True,
+        capture_output=True,
+    )
+    # The dependencies come from this environment's site-packages, put on PYTHONPATH so its
+    # .pth files (the editable install's pointer to the checkout among them) are not read.
+    env = {**os.environ, "PYTHONPATH": sysconfig.get_paths()["purelib"]}
+    env.pop("PYTHONHOME", None)
+    result = subprocess.run(
+        [str(python), "-c", PROBE, str(ROOT)],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    loaded = [line.split()[0] for line in result.stdout.splitlines()]
+    assert loaded == list(systems.SYSTEMS)
