@@ -49,3 +49,46 @@ def sample_period(dt: float | None) -> float | None:
     if not np.isfinite(dt) or dt <= 0:
         raise ValueError(f"dt must be None (continuous) or a positive number of seconds; got {dt}")
     return float(dt)
+
+
+def weights(Q: object, R: object, n: int, m: int, *, names: tuple[str, str] = ("Q", "R")):
+    """Check ``Q (n, n)`` symmetric ⪰ 0 and ``R (m, m)`` symmetric ≻ 0; return them."""
+    q_name, r_name = names
+    q, r = matrix(Q, q_name), matrix(R, r_name)
+    if q.shape != (n, n):
+        raise DimensionError(f"{q_name} is {q.shape[0]}×{q.shape[1]}; expected {n}×{n}")
+    if r.shape != (m, m):
+        raise DimensionError(f"{r_name} is {r.shape[0]}×{r.shape[1]}; expected {m}×{m}")
+    for name, w in ((q_name, q), (r_name, r)):
+        if not np.allclose(w, w.T, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(w).max())):
+            raise ValueError(f"{name} must be symmetric")
+    # eigenvalues of a symmetric matrix are accurate to ~eps·‖W‖
+    tol = 1e-12 * max(1.0, np.abs(q).max())
+    if np.linalg.eigvalsh(q).min() < -tol:
+        raise ValueError(
+            f"{q_name} must be positive semidefinite; "
+            f"smallest eigenvalue {np.linalg.eigvalsh(q).min():.3g}"
+        )
+    if np.linalg.eigvalsh(r).min() <= 0:
+        raise ValueError(
+            f"{r_name} must be positive definite; "
+            f"smallest eigenvalue {np.linalg.eigvalsh(r).min():.3g}"
+        )
+    return q, r
+
+
+def poles(values: object, n: int) -> np.ndarray:
+    """Check ``n`` finite poles whose complex ones come in conjugate pairs."""
+    p = np.atleast_1d(np.asarray(values, dtype=complex))
+    if p.ndim != 1 or p.size != n:
+        raise DimensionError(f"need {n} poles for a {n}-state system; got {p.size}")
+    if not np.all(np.isfinite(p)):
+        raise ValueError("poles must be finite")
+    complex_ones = p[np.abs(p.imag) > 1e-12 * np.maximum(1.0, np.abs(p))]
+    for value in complex_ones:
+        partners = np.abs(complex_ones - np.conj(value)) <= 1e-9 * max(1.0, abs(value))
+        if np.count_nonzero(partners) != np.count_nonzero(
+            np.abs(complex_ones - value) <= 1e-9 * max(1.0, abs(value))
+        ):
+            raise ValueError(f"complex poles must come in conjugate pairs; {value} has no partner")
+    return p
