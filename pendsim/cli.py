@@ -16,6 +16,7 @@ import numpy as np
 
 from controllers import analyze
 from pendsim import systems
+from pendsim.designs import designs_for
 from pendsim.linearize import Linearization, linearize_system
 
 
@@ -159,6 +160,32 @@ def _cmd_analyze(args: argparse.Namespace) -> None:
             )
 
 
+def _cmd_gains(args: argparse.Namespace) -> None:
+    module = systems.get(args.system)
+    found = designs_for(module.NAME, _params(module, args.param))
+    if args.json:
+        payload = {
+            "system": module.NAME,
+            "designs": {name: d.to_json() for name, d in found.items()},
+        }
+        print(json.dumps(payload))
+        return
+    print(f"{module.NAME}: gains for u = −K·(x − x_op), MuJoCo state order")
+    for name, design in found.items():
+        domain = (
+            "continuous" if design.dt is None else f"dt = {design.dt:g} s ({design.discretization})"
+        )
+        print(f"\n[{name}] {design.kind}, {domain}")
+        print("  states: " + ", ".join(design.state_names))
+        for key in ("K", "L", "L_filter"):
+            value = getattr(design, key)
+            if value is not None:
+                rows = np.atleast_2d(value)
+                text = "; ".join(" ".join(f"{v:.6g}" for v in row) for row in rows)
+                print(f"  {key} = [{text}]")
+        print(f"  closed-loop poles: {_complex(design.closed_loop_poles)}")
+
+
 def _cmd_params(args: argparse.Namespace) -> None:
     module = systems.get(args.system)
     for name, value, unit, doc in _params(module, args.param).table():
@@ -221,6 +248,28 @@ def build_parser() -> argparse.ArgumentParser:
         help="only this rig (default: all)",
     )
     ana.set_defaults(handler=_cmd_analyze)
+
+    gai = sub.add_parser(
+        "gains",
+        help="every documented controller design of a rig",
+        description="Compute the documented designs from the MuJoCo linearisation and print "
+        "their gains and closed-loop poles.",
+    )
+    gai.add_argument(
+        "system",
+        choices=system_choices,
+        metavar="SYSTEM",
+        help=f"one of: {', '.join(system_choices)}",
+    )
+    gai.add_argument(
+        "--param",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="change a parameter of the rig (repeatable)",
+    )
+    gai.add_argument("--json", action="store_true", help="print one JSON object")
+    gai.set_defaults(handler=_cmd_gains)
 
     par = sub.add_parser(
         "params",

@@ -158,7 +158,7 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, message):
     assert "Traceback" not in err
 
 
-@pytest.mark.parametrize("command", [[], ["linearize"], ["analyze"], ["params"]])
+@pytest.mark.parametrize("command", [[], ["linearize"], ["analyze"], ["params"], ["gains"]])
 def test_help_on_every_subcommand(command):
     result = subprocess.run(
         [sys.executable, "-m", "pendsim.cli", *command, "--help"],
@@ -180,3 +180,47 @@ def test_console_script_bad_system_has_no_traceback():
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1
     assert "cartpole, double_cartpole, unam_double_pendulum" in result.stderr.replace("'", "")
+
+
+DESIGN_NAMES = {
+    "cartpole": {"pole_placement", "lqr", "servo", "observer", "kalman", "lqg"},
+    "unam_double_pendulum": {
+        "pole_placement",
+        "observer",
+        "pole_placement_digital",
+        "observer_digital",
+    },
+    "double_cartpole": {"lqr", "observer"},
+}
+
+
+@pytest.mark.parametrize("system", SYSTEM_NAMES)
+def test_gains_json_contract(capsys, system):
+    status, out, _ = _run(capsys, "gains", system, "--json")
+    assert status == 0
+    result = json.loads(out)
+    assert result["system"] == system
+    assert DESIGN_NAMES[system] <= result["designs"].keys()
+    module = systems.get(system)
+    joints = list(module.JOINTS)
+    for name, design in result["designs"].items():
+        assert {"kind", "state_names", "dt", "discretization", "closed_loop_poles"} <= design.keys()
+        assert "K" in design or "L" in design, name
+        expected_names = joints + [f"{j}_dot" for j in joints]
+        if design["kind"] in ("integral_servo", "lqg_servo"):
+            expected_names += ["integral"]
+        assert design["state_names"] == expected_names, name
+        if "K" in design:
+            assert np.shape(design["K"]) == (1, len(expected_names))
+        if design["dt"] is not None:  # discrete designs are stable inside the unit circle
+            assert all(np.hypot(re, im) < 1 for re, im in design["closed_loop_poles"]), name
+        else:
+            assert all(re < 0 for re, _ in design["closed_loop_poles"]), name
+    if system == "cartpole":
+        assert "L_filter" in result["designs"]["kalman"]
+
+
+def test_gains_human_output(capsys):
+    status, out, _ = _run(capsys, "gains", "unam_double_pendulum")
+    assert status == 0
+    assert "[pole_placement_digital] state_feedback, dt = 0.005 s (zoh)" in out
