@@ -65,6 +65,12 @@ class ObserverFeedback:
         """Estimate at the operating point, integrator empty."""
         return np.zeros(self.n_states)
 
+    def seeded_state(self, x_estimate: np.ndarray) -> np.ndarray:
+        """A state whose estimate is ``x_estimate`` (absolute), integrator empty."""
+        state = self.initial_state()
+        state[: np.shape(self.A)[0]] = np.asarray(x_estimate, dtype=float) - self.x_op
+        return state
+
     def step(self, state: np.ndarray, y: np.ndarray, r: np.ndarray | float = 0.0):
         """One sample: returns ``(state⁺, u, x̂)`` with ``x̂`` the absolute estimate used."""
         n = np.shape(self.A)[0]
@@ -83,3 +89,30 @@ class ObserverFeedback:
             reference = np.atleast_1d(np.asarray(r, dtype=float)) - self.Ci @ self.x_op
             xi = xi + self.dt * (reference - self.Ci @ x_hat)
         return np.concatenate([x_next, xi]), u, x_hat + self.x_op
+
+
+@dataclass(frozen=True)
+class OutputPID:
+    """A :class:`controllers.pid.PID` on one measured output: ``e = r − (y[index] − y_op)``.
+
+    Its state is the PID's ``[integrator, filter]``; it estimates nothing (``x̂`` is None).
+    """
+
+    pid: object  # controllers.pid.PID
+    output: int
+    y_op: float = 0.0
+
+    @property
+    def dt(self) -> float:
+        """The PID's sample period, s."""
+        return self.pid.dt
+
+    def initial_state(self) -> np.ndarray:
+        """Integrator and derivative filter empty."""
+        return self.pid.initial_state()
+
+    def step(self, state: np.ndarray, y: np.ndarray, r: np.ndarray | float = 0.0):
+        """One sample: ``(state⁺, u, None)``."""
+        error = float(np.asarray(r).reshape(-1)[0]) - (float(y[self.output]) - self.y_op)
+        state, u = self.pid.step(state, error)
+        return state, np.array([u]), None

@@ -11,10 +11,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from types import ModuleType
 
+import control
 import numpy as np
 
 import controllers as ctl
-from controllers.laws import ObserverFeedback
+from controllers.laws import ObserverFeedback, OutputPID
+from controllers.swingup import CartPendulumPlant, EnergySwingUp
 from pendsim import systems
 from pendsim.linearize import Linearization, linearize_system
 
@@ -32,7 +34,8 @@ class Design:
     K: np.ndarray | None = None
     L: np.ndarray | None = None
     L_filter: np.ndarray | None = None
-    law: ObserverFeedback | None = None
+    law: object | None = None  # the runnable discrete law, where the design has one
+    gains: dict | None = None  # scalar gains of designs that are not matrices (PID, swing-up)
 
     def to_json(self) -> dict:
         """The ``pendsim gains --json`` entry: arrays as lists, poles as ``[re, im]`` pairs."""
@@ -46,6 +49,8 @@ class Design:
             value = getattr(self, key)
             if value is not None:
                 out[key] = np.asarray(value).tolist()
+        if self.gains is not None:
+            out["gains"] = dict(self.gains)
         out["closed_loop_poles"] = [[float(p.real), float(p.imag)] for p in self.closed_loop_poles]
         return out
 
@@ -139,10 +144,20 @@ CARTPOLE_SERVO_Q = np.diag([2000.0, 0.0, 1000.0, 0.0, 5000.0])  # on (x, ẋ, θ
 CARTPOLE_SERVO_R = 0.015
 CARTPOLE_OBSERVER_POLES = (-6.6, -6.6, -275.0, -500.0)
 CARTPOLE_PROCESS_NOISE = 10.0  # covariance, entering through the input (G = B)
+# The report's PID on θ (volts out), parallel form Kp + Ki·Ts/(z−1) + Kd/(Tf + Ts/(z−1)).
+CARTPOLE_PID = {"kp": -571.1, "ki": -9031.0, "kd": -8.698, "tf": 0.001082}
+
+
+def _pid_closed_loop(a, b, c, pid: ctl.PID, output: int) -> np.ndarray:
+    # u = C(z)·(r − y_output): poles of the feedback interconnection with the plant.
+    plant = control.ss(a, b, c[output : output + 1, :], 0, pid.dt)
+    loop = control.feedback(control.ss(pid.transfer_function()) * plant, 1)
+    return np.asarray(loop.poles())
 
 
 def cartpole(params: object | None = None) -> dict[str, Design]:
-    """Pole placement, discrete LQR, integral servo, observer, Kalman filter and LQG servo."""
+    """PID, pole placement, discrete LQR, integral servo, observer, Kalman filter, LQG servo and
+    the energy swing-up handing over to the LQG servo."""
     module = systems.cartpole
     params = module.Params() if params is None else params
     dt = module.CONTROL_PERIOD
@@ -174,7 +189,30 @@ def cartpole(params: object | None = None) -> dict[str, Design]:
     kalman_law = ObserverFeedback(K=lqr.K, L=kalman.L_filter, form="current", **common)
     lqg_law = ObserverFeedback(K=servo.K, L=kalman.L_filter, form="current", Ci=slider, **common)
     disc = "tustin"
+    theta = names.index("hinge")
+    pid = ctl.PID(dt=dt, u_max=params.V_max, **CARTPOLE_PID)
+    c_u, c_v = module.drive_constants(params)
+    plant = CartPendulumPlant(M=params.M, m=params.m, l=params.l, g=params.g, c_u=c_u, c_v=c_v)
+    swingup = EnergySwingUp(
+        plant=plant,
+        balance=lqg_law,
+        dt=dt,
+        u_max=params.V_max,
+        x_index=lin.output_names.index("slider_encoder"),
+        theta_index=lin.output_names.index("hinge_encoder"),
+        estimate_map=tuple(names.index(n) for n in ("slider", "hinge", "slider_dot", "hinge_dot")),
+    )
     return {
+        "pid": Design(
+            "pid",
+            "pid",
+            ("hinge",),
+            dt,
+            disc,
+            _pid_closed_loop(a, b, c, pid, theta),
+            law=OutputPID(pid=pid, output=theta, y_op=float(y_op[theta])),
+            gains={k: float(v) for k, v in CARTPOLE_PID.items()},
+        ),
         "pole_placement": Design(
             "pole_placement",
             "state_feedback",
@@ -230,6 +268,24 @@ def cartpole(params: object | None = None) -> dict[str, Design]:
             L=kalman.L_predictor,
             L_filter=kalman.L_filter,
             law=lqg_law,
+        ),
+        "swingup": Design(
+            "swingup",
+            "energy_swingup",
+            servo_names,
+            dt,
+            disc,
+            np.concatenate([servo.poles, _observer_poles(a, kalman.L_predictor, c)]),
+            K=servo.K,
+            L=kalman.L_predictor,
+            L_filter=kalman.L_filter,
+            law=swingup,
+            gains={
+                "a_max": swingup.a_max,
+                "travel": swingup.travel,
+                "catch_angle": swingup.catch_angle,
+                "release_angle": swingup.release_angle,
+            },
         ),
     }
 

@@ -132,7 +132,6 @@ def simulate(
     pending: list[np.ndarray] = []
     state = law.initial_state()
     rows = []
-    estimates = True
     n_samples = round(duration / law.dt)
     for k in range(n_samples + 1):
         t = data.time
@@ -146,8 +145,7 @@ def simulate(
         state, u_cmd, x_hat = law.step(state, y, r)
         u_cmd = float(np.asarray(u_cmd).reshape(-1)[0])
         u = float(np.clip(u_cmd, low, high))
-        if x_hat is None:
-            estimates = False
+        if x_hat is None:  # this law (or this mode of it) estimates nothing
             x_hat = np.full(len(names), np.nan)
         rows.append(np.concatenate([[t], get_state(model, data), y, x_hat, [r, u_cmd, u]]))
         if k == n_samples:
@@ -161,7 +159,7 @@ def simulate(
             mujoco.mj_step(model, data)
     columns = ("time", *names, *sensors, *(f"{s}_hat" for s in names), "r", "u_cmd", "u")
     table = np.array(rows)
-    if not estimates:
+    if np.all(np.isnan(table[:, [columns.index(f"{s}_hat") for s in names]])):
         keep = [i for i, c in enumerate(columns) if not c.endswith("_hat")]
         columns, table = tuple(columns[i] for i in keep), table[:, keep]
     return Trajectory(columns=columns, data=table, state_names=names)

@@ -183,7 +183,7 @@ def test_console_script_bad_system_has_no_traceback():
 
 
 DESIGN_NAMES = {
-    "cartpole": {"pole_placement", "lqr", "servo", "observer", "kalman", "lqg"},
+    "cartpole": {"pid", "pole_placement", "lqr", "servo", "observer", "kalman", "lqg", "swingup"},
     "unam_double_pendulum": {
         "pole_placement",
         "observer",
@@ -205,9 +205,13 @@ def test_gains_json_contract(capsys, system):
     joints = list(module.JOINTS)
     for name, design in result["designs"].items():
         assert {"kind", "state_names", "dt", "discretization", "closed_loop_poles"} <= design.keys()
-        assert "K" in design or "L" in design, name
+        assert "K" in design or "L" in design or "gains" in design, name
+        if design["kind"] == "pid":  # a PID on θ alone
+            assert design["state_names"] == ["hinge"]
+            assert design["gains"]["kp"] == -571.1
+            continue
         expected_names = joints + [f"{j}_dot" for j in joints]
-        if design["kind"] in ("integral_servo", "lqg_servo"):
+        if design["kind"] in ("integral_servo", "lqg_servo", "energy_swingup"):
             expected_names += ["integral"]
         assert design["state_names"] == expected_names, name
         if "K" in design:

@@ -191,3 +191,34 @@ def test_designs_put_the_documented_poles():
     np.testing.assert_allclose(
         cart["kalman"].L, cart["kalman"].law.A @ cart["kalman"].L_filter, rtol=1e-10
     )
+
+
+@pytest.mark.slow
+def test_cartpole_pid_holds_the_angle():
+    module = systems.cartpole
+    law = _designs(module.NAME)["pid"].law
+    run = simulate(module.build_model(), law, module.from_report(CARTPOLE_START), duration=4.0)
+    held = run["time"] >= 0.5
+    # The PID sees only θ: it holds the pole upright (within 4 counts of 2.6 mrad) while the
+    # cart, which it does not control, drifts; over 4 s the cart stays off the stops.
+    assert np.max(np.abs(run["hinge"][held])) < 4 * 2 * np.pi / 2400
+    assert np.max(np.abs(run["slider"])) < module.Params().travel / 2
+
+
+@pytest.mark.slow
+def test_cartpole_swingup_then_lqg_catches_inside_the_rail():
+    module = systems.cartpole
+    law = _designs(module.NAME)["swingup"].law
+    run = simulate(module.build_model(), law, [0.0, np.pi, 0.0, 0.0], duration=30.0)
+    upright = np.pi - np.mod(np.pi - run["hinge"], 2 * np.pi)  # angle from upright, wrapped
+    caught = np.abs(upright) < law.catch_angle
+    assert caught.any(), "never reached the catch region"
+    t_catch = run["time"][np.argmax(caught)]
+    swinging = run["time"] < t_catch
+    # While swinging, the cart stays near the report's ±0.045 m (+10 % for the position
+    # loop's overshoot); afterwards the LQG servo keeps it inside the ±0.16 m rail and holds
+    # the pole within 0.02 rad over the last 3 s.
+    assert np.max(np.abs(run["slider"][swinging])) < 1.1 * law.travel
+    assert np.max(np.abs(run["slider"])) < module.Params().travel / 2
+    assert np.max(np.abs(upright[run["time"] >= 27.0])) < 0.02
+    assert np.max(np.abs(run["u"])) <= module.Params().V_max

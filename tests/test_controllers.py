@@ -220,3 +220,52 @@ def test_pid_matches_its_transfer_function_and_limits():
 def test_failure_paths(call, error, message):
     with pytest.raises(error, match=message):
         call()
+
+
+def _swingup(**changes):
+    from controllers.laws import ObserverFeedback
+    from controllers.swingup import CartPendulumPlant, EnergySwingUp
+
+    plant = CartPendulumPlant(M=0.1, m=0.5, l=0.4, g=9.81, c_u=3.7, c_v=53.6)
+    a = np.eye(4) + 0.001 * np.eye(4, k=2)
+    balance = ObserverFeedback(
+        A=a,
+        B=np.ones((4, 1)),
+        C=np.eye(4)[:2],
+        K=np.ones((1, 4)),
+        L=np.zeros((4, 2)),
+        dt=0.001,
+        x_op=np.zeros(4),
+        y_op=np.zeros(2),
+        u_op=np.zeros(1),
+        u_max=12.0,
+    )
+    return EnergySwingUp(plant=plant, balance=balance, dt=0.001, u_max=12.0, **changes)
+
+
+def test_swingup_energy_and_feedback_linearisation_closed_forms():
+    law = _swingup()
+    plant = law.plant
+    assert plant.energy(0.0, 0.0) == 0.0
+    assert plant.energy(np.pi, 0.0) == pytest.approx(-2 * 0.5 * 9.81 * 0.4, rel=1e-15)
+    # hanging at rest (θ = π): F = M·a, u = (F + c_v·ẋ)/c_u
+    assert plant.input_for_acceleration(2.0, np.pi, 0.0, 0.1) == pytest.approx(
+        (0.1 * 2.0 + 53.6 * 0.1) / 3.7, rel=1e-12
+    )
+
+
+def test_swingup_hands_over_with_hysteresis():
+    law = _swingup(catch_angle=0.2, release_angle=0.5)
+    state = law.initial_state()
+    modes = []
+    for theta in (np.pi, 0.3, 0.15, 0.3, 0.45, 0.55, 0.3):  # readings of the pendulum angle
+        state, u, _ = law.step(state, np.array([0.0, theta]))
+        modes.append(int(state[0]))
+        assert abs(u[0]) <= 12.0
+    # swing until inside 0.2 rad, keep balancing out to 0.5 rad, swing again beyond it
+    assert modes == [0, 0, 1, 1, 1, 0, 0]
+
+
+def test_swingup_rejects_a_hysteresis_band_the_wrong_way_round():
+    with pytest.raises(ValueError, match=r"need 0 < catch_angle < release_angle < π"):
+        _swingup(catch_angle=0.6, release_angle=0.5)
