@@ -116,3 +116,27 @@ class OutputPID:
         error = float(np.asarray(r).reshape(-1)[0]) - (float(y[self.output]) - self.y_op)
         state, u = self.pid.step(state, error)
         return state, np.array([u]), None
+
+
+@dataclass(frozen=True)
+class OpenLoop:
+    """An input schedule, no feedback: ``u = level`` while ``start ≤ t < stop``, else ``u_rest``.
+
+    Its state is the sample counter, so time is ``k·dt``.
+    """
+
+    dt: float
+    level: float = 0.0
+    start: float = 0.0
+    stop: float = np.inf
+    u_rest: float = 0.0
+
+    def initial_state(self) -> np.ndarray:
+        """Sample 0."""
+        return np.zeros(1)
+
+    def step(self, state: np.ndarray, y: np.ndarray, r: np.ndarray | float = 0.0):
+        """One sample: ``(state⁺, u, None)``; ``y`` and ``r`` are ignored."""
+        t = state[0] * self.dt
+        u = self.level if self.start <= t < self.stop else self.u_rest
+        return state + 1.0, np.array([u]), None

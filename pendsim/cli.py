@@ -15,7 +15,7 @@ from types import ModuleType
 import numpy as np
 
 from controllers import analyze
-from pendsim import systems
+from pendsim import output, scenarios, systems
 from pendsim.designs import designs_for
 from pendsim.linearize import Linearization, linearize_system
 
@@ -186,6 +186,33 @@ def _cmd_gains(args: argparse.Namespace) -> None:
         print(f"  closed-loop poles: {_complex(design.closed_loop_poles)}")
 
 
+def _cmd_run(args: argparse.Namespace) -> None:
+    if args.list:
+        for system, known in scenarios.SCENARIOS.items():
+            for name, scenario in known.items():
+                print(f"{system:<22}{name:<22}{scenario.summary}")
+        return
+    if args.system is None or args.scenario is None:
+        raise UsageError("run needs SYSTEM and --scenario NAME (or --list)")
+    scenario = scenarios.get(args.system, args.scenario)  # bad names fail before any work
+    if args.duration is not None and not args.duration > 0:
+        raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
+    out = args.out or f"out/{scenario.system}/{scenario.name}"
+    directory = output.prepare_directory(out)  # refuse an unwritable --out before simulating
+    result = scenarios.run_scenario(
+        scenario.system, scenario.name, duration=args.duration, seed=args.seed
+    )
+    csv = output.write_csv(result.trajectory, directory / "trajectory.csv")
+    run = result.trajectory
+    settling = "—" if result.settling_time is None else f"{result.settling_time:.3f} s"
+    print(f"{scenario.system} / {scenario.name}: {scenario.summary}")
+    print(f"  simulated     {run['time'][-1]:.3f} s, {len(run['time'])} samples")
+    print(f"  settling time {settling} (joints within {scenario.band:g} of target)")
+    print(f"  peak input    {result.peak_input:.4g} {systems.get(scenario.system).INPUT_UNIT}")
+    print(f"  final error   {result.final_error:.4g} (largest position deviation)")
+    print(f"  wrote         {csv}")
+
+
 def _cmd_params(args: argparse.Namespace) -> None:
     module = systems.get(args.system)
     for name, value, unit, doc in _params(module, args.param).table():
@@ -270,6 +297,34 @@ def build_parser() -> argparse.ArgumentParser:
     )
     gai.add_argument("--json", action="store_true", help="print one JSON object")
     gai.set_defaults(handler=_cmd_gains)
+
+    run = sub.add_parser(
+        "run",
+        help="run a documented experiment and write its trajectory",
+        description="Run a named scenario in closed loop on the MuJoCo rig; write "
+        "DIR/trajectory.csv and print a summary. --list shows the scenarios.",
+    )
+    run.add_argument(
+        "system",
+        nargs="?",
+        choices=system_choices,
+        metavar="SYSTEM",
+        help=f"one of: {', '.join(system_choices)}",
+    )
+    run.add_argument("--scenario", metavar="NAME", help="scenario name (see --list)")
+    run.add_argument(
+        "--out", metavar="DIR", default=None, help="output directory (default out/SYSTEM/SCENARIO)"
+    )
+    run.add_argument(
+        "--duration",
+        metavar="S",
+        type=float,
+        default=None,
+        help="simulated seconds (default: the scenario's)",
+    )
+    run.add_argument("--seed", metavar="N", type=int, default=0, help="noise seed (default 0)")
+    run.add_argument("--list", action="store_true", help="list the scenarios and exit")
+    run.set_defaults(handler=_cmd_run)
 
     par = sub.add_parser(
         "params",

@@ -108,11 +108,13 @@ def simulate(
     sensing: Sensing = Sensing(),
     disturbances: Sequence[Disturbance] = (),
     reference: Callable[[float], float] | float = 0.0,
+    input_disturbance: Callable[[float], float] | None = None,
     seed: int = 0,
 ) -> Trajectory:
     """Run ``law`` in closed loop on ``model`` from ``x0 = [qpos; qvel]`` for ``duration`` s.
 
-    ``reference`` is a constant or a function of time. The same ``seed`` gives the same
+    ``reference`` is a constant or a function of time; ``input_disturbance(t)`` is added to the
+    controller's output before clipping (an input step, say). The same ``seed`` gives the same
     trajectory, bit for bit.
     """
     if not np.isfinite(duration) or duration <= 0:
@@ -144,7 +146,8 @@ def simulate(
         r = reference(t) if callable(reference) else reference
         state, u_cmd, x_hat = law.step(state, y, r)
         u_cmd = float(np.asarray(u_cmd).reshape(-1)[0])
-        u = float(np.clip(u_cmd, low, high))
+        offset = 0.0 if input_disturbance is None else float(input_disturbance(t))
+        u = float(np.clip(u_cmd + offset, low, high))
         if x_hat is None:  # this law (or this mode of it) estimates nothing
             x_hat = np.full(len(names), np.nan)
         rows.append(np.concatenate([[t], get_state(model, data), y, x_hat, [r, u_cmd, u]]))
