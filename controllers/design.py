@@ -182,3 +182,14 @@ def dkalman(A, G, C, Qn, Rn, *, dt: float) -> KalmanGain:
     p = scipy.linalg.solve_discrete_are(a.T, c.T, g @ qn @ g.T, rn)
     filter_gain = p @ c.T @ np.linalg.inv(c @ p @ c.T + rn)
     return KalmanGain(L_predictor=a @ filter_gain, L_filter=filter_gain, P=p, dt=dt)
+
+
+def dlqg(A, B, C, Q, R, Qn, Rn, *, dt: float, G=None) -> tuple[Gain, KalmanGain]:
+    """Discrete LQG: :func:`dlqr` on ``(A, B, Q, R)`` and :func:`dkalman` with process noise
+    ``Qn`` entering through ``G`` (default ``B``) and measurement noise ``Rn``.
+
+    By the separation principle the loop's poles are the controller's and the estimator's.
+    """
+    gain = dlqr(A, B, Q, R, dt=dt)
+    estimator = dkalman(A, B if G is None else G, C, Qn, Rn, dt=dt)
+    return gain, estimator

@@ -269,3 +269,17 @@ def test_swingup_hands_over_with_hysteresis():
 def test_swingup_rejects_a_hysteresis_band_the_wrong_way_round():
     with pytest.raises(ValueError, match=r"need 0 < catch_angle < release_angle < π"):
         _swingup(catch_angle=0.6, release_angle=0.5)
+
+
+def test_lqg_loop_poles_are_controller_and_estimator_poles():
+    # Separation principle: the observer-based loop [x; e] is block triangular.
+    from controllers import dlqg
+
+    a = np.array([[1.0, 0.01], [0.05, 1.0]])
+    b = np.array([[0.0], [0.01]])
+    c = np.array([[1.0, 0.0]])
+    gain, est = dlqg(a, b, c, np.eye(2), [[1.0]], [[1.0]], [[0.1]], dt=0.01)
+    k, l_pred = gain.K, est.L_predictor
+    loop = np.block([[a, -b @ k], [l_pred @ c, a - b @ k - l_pred @ c]])
+    expected = np.concatenate([gain.poles, np.linalg.eigvals(a - l_pred @ c)])
+    _nearest_match(np.linalg.eigvals(loop), expected, 1e-9)
