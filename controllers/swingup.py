@@ -84,7 +84,7 @@ class EnergySwingUp:
     kp_cart: float = 225.0  # 1/s², cart position loop: ω = 15 rad/s, 3× the pendulum's
     kd_cart: float = 21.0  # 1/s, damping ratio 0.7
     energy_margin: float = 0.0  # of 2·m·g·l: stop pumping this far below the top
-    catch_angle: float = 0.25  # rad from upright: hand over to the balance law
+    catch_angle: float = 0.2  # rad from upright: hand over to the balance law
     release_angle: float = 0.6  # rad: give the pendulum back to the swing-up
     observer_bandwidth: float = 60.0  # rad/s, the swing-up's own state estimate
     x_index: int = 0

@@ -10,7 +10,20 @@ from pendsim.linearize import Linearization, NotAnEquilibriumError, linearize, l
 
 __version__ = "0.1.0"
 
+
+def _register_gymnasium() -> tuple[str, ...]:
+    # Gymnasium IDs pendsim/<domain>-<task>-v0 for every suite task; dm_control and shimmy
+    # are imported only when an environment is made.
+    from pendsim import gymnasium_envs
+    from pendsim.suite._tasks import TASK_NAMES
+
+    return gymnasium_envs.register_all(TASK_NAMES)
+
+
+GYMNASIUM_IDS = _register_gymnasium()
+
 __all__ = [
+    "GYMNASIUM_IDS",
     "Linearization",
     "NotAnEquilibriumError",
     "linearize",

@@ -1,0 +1,239 @@
+"""pendsim.suite: dm_control contract, observation tables, rewards, Gymnasium, policies."""
+
+from __future__ import annotations
+
+import os
+import re
+import unittest
+import warnings
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import gymnasium
+import numpy as np
+import pytest
+from dm_env import test_utils
+
+import pendsim
+from pendsim import suite
+from pendsim.policies import DEFAULT_DESIGNS, check_timestep, policy
+from pendsim.suite import _base
+
+EXPECTED_TASKS = {
+    "cartpole": {"balance", "balance_sparse", "swingup", "swingup_sparse"},
+    "double_cartpole": {"balance", "balance_sparse", "swingup", "swingup_sparse"},
+    "unam_double_pendulum": {
+        "balance",
+        "balance_sparse",
+        "swingup",
+        "swingup_sparse",
+        "balance_down_up",
+        "balance_up_down",
+    },
+}
+
+
+def test_task_registry_is_shaped_like_dm_control_suite():
+    assert {d: set(t) for d, t in suite.TASKS_BY_DOMAIN.items()} == EXPECTED_TASKS
+    assert set(suite.ALL_TASKS) == {(d, t) for d, ts in EXPECTED_TASKS.items() for t in ts}
+    assert set(suite.BENCHMARKING) <= set(suite.ALL_TASKS)
+    assert ("cartpole", "balance") in suite.BENCHMARKING
+
+
+# dm_env's contract tests, one TestCase per task (pytest collects unittest classes).
+for _domain, _task in suite.ALL_TASKS:
+    _name = f"TestContract_{_domain}_{_task}"
+    globals()[_name] = type(
+        _name,
+        (test_utils.EnvironmentTestMixin, unittest.TestCase),
+        {
+            "make_object_under_test": (
+                lambda self, d=_domain, t=_task: suite.load(d, t, task_kwargs={"random": 0})
+            ),
+        },
+    )
+
+
+def _table(module) -> dict[str, tuple[str, float, float]]:
+    rows = {}
+    for line in module.__doc__.splitlines():
+        match = re.match(r"\| (\w+) \| ([^|]+) \| ([^|]+) \| [^|]+ \|$", line.strip())
+        if not match or match.group(1) == "name":
+            continue
+        name, unit, span = match.group(1), match.group(2).strip(), match.group(3).strip()
+        low, high = (float(v.replace("inf", "inf")) for v in span.strip("[]()").split(","))
+        rows[name] = (unit, low, high)
+    return rows
+
+
+@pytest.mark.parametrize("domain", list(suite.TASKS_BY_DOMAIN))
+def test_docstring_table_is_the_observation_spec(domain):
+    module = getattr(suite, domain)
+    table = _table(module)
+    for observe_state in (False, True):
+        env = suite.load(domain, "balance", task_kwargs={"observe_state": observe_state})
+        spec = env.observation_spec()
+        expected = [n for n in table if observe_state or not n.endswith("_velocity")]
+        assert list(spec) == expected
+        for name, array in spec.items():
+            unit, low, high = table[name]
+            assert array.shape == (1,)
+            bounds = [float(np.ravel(array.minimum)[0]), float(np.ravel(array.maximum)[0])]
+            np.testing.assert_allclose(bounds, [low, high])
+            assert unit in {"m", "rad", "m/s", "rad/s"}
+
+
+@pytest.mark.parametrize(("domain", "task"), suite.ALL_TASKS)
+def test_observations_rewards_and_memory(domain, task):
+    env = suite.load(domain, task, task_kwargs={"random": 1, "observe_state": True})
+    time_step = env.reset()
+    previous = time_step.observation
+    rng = np.random.default_rng(0)
+    spec = env.action_spec()
+    for _ in range(30):
+        time_step = env.step(rng.uniform(spec.minimum, spec.maximum))
+        assert 0.0 <= time_step.reward <= 1.0
+        for name, value in time_step.observation.items():
+            assert np.all(np.isfinite(value)), name
+            assert not np.shares_memory(value, previous[name]), name
+        previous = time_step.observation
+
+
+@pytest.mark.parametrize(("domain", "task"), suite.ALL_TASKS)
+def test_seeds_fix_the_start_and_different_seeds_differ(domain, task):
+    def start(seed):
+        env = suite.load(domain, task, task_kwargs={"random": seed, "observe_state": True})
+        return np.concatenate(list(env.reset().observation.values()))
+
+    np.testing.assert_array_equal(start(3), start(3))
+    assert not np.array_equal(start(3), start(4))
+
+
+@pytest.mark.parametrize("domain", list(suite.TASKS_BY_DOMAIN))
+def test_zero_reset_noise_starts_exactly_at_the_goal(domain):
+    env = suite.load(domain, "balance", task_kwargs={"reset_noise_scale": 0.0})
+    physics = env.physics
+    env.reset()
+    rig = physics.rig
+    x_goal = pendsim.systems.equilibrium_state(rig)
+    for i, joint in enumerate(rig.JOINTS):
+        assert physics.joint_position(joint) == pytest.approx(x_goal[i], abs=1e-15)
+        assert physics.joint_velocity(joint) == 0.0
+
+
+def test_cart_at_end_stop_ends_the_episode_with_discount_zero():
+    env = suite.load("cartpole", "balance", task_kwargs={"random": 0})
+    env.reset()
+    for _ in range(2000):
+        time_step = env.step(np.array([12.0]))
+        if time_step.last():
+            break
+    assert time_step.last()
+    assert time_step.discount == 0.0
+    assert env.physics.cart_at_stop()
+
+
+def test_control_timestep_defaults_and_is_checked():
+    assert suite.load("unam_double_pendulum", "balance").control_timestep() == pytest.approx(0.005)
+    assert suite.load("cartpole", "balance").control_timestep() == pytest.approx(0.001)
+    env = suite.load("cartpole", "balance", environment_kwargs={"control_timestep": 0.002})
+    assert env.control_timestep() == pytest.approx(0.002)
+    with pytest.raises(ValueError, match=r"control_timestep = 0.0015 s is not a whole number"):
+        suite.load("cartpole", "balance", environment_kwargs={"control_timestep": 0.0015})
+
+
+def test_bad_names_list_the_valid_ones():
+    with pytest.raises(ValueError, match=r"unknown domain 'pendulum'; expected one of: cartpole"):
+        suite.load("pendulum", "balance")
+    with pytest.raises(ValueError, match=r"unknown task 'walk' for cartpole; expected one of: "):
+        suite.load("cartpole", "walk")
+    with pytest.raises(ValueError, match=r"unknown task_kwargs \['colour'\]"):
+        suite.load("cartpole", "balance", task_kwargs={"colour": "red"})
+    with pytest.raises(ValueError, match=r"reset_noise_scale must be >= 0"):
+        suite.load("cartpole", "balance", task_kwargs={"reset_noise_scale": -1.0})
+
+
+def test_params_reach_the_physics():
+    params = pendsim.systems.cartpole.Params(m=0.6)
+    env = suite.load("cartpole", "balance", task_kwargs={"params": params})
+    assert env.physics.named.model.body_mass["pole"] == pytest.approx(0.6)
+
+
+def _episode_rewards(env, act) -> tuple[list[float], object]:
+    time_step = env.reset()
+    rewards = []
+    while not time_step.last():
+        time_step = env.step(act(time_step))
+        rewards.append(time_step.reward)
+    return rewards, time_step
+
+
+BALANCE_POLICIES = [key for key in DEFAULT_DESIGNS if key[1].startswith("balance")]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("domain", "task"), BALANCE_POLICIES)
+def test_documented_balance_policies_earn_at_least_0_9_per_step(domain, task):
+    env = suite.load(domain, task, task_kwargs={"random": 0})
+    act = policy(domain, task)
+    check_timestep(env, act)
+    rewards, last = _episode_rewards(env, act)
+    assert last.discount == 1.0  # the time limit ended it, not an end stop
+    assert np.mean(rewards) >= 0.9
+
+
+@pytest.mark.slow
+def test_cartpole_swingup_policy_solves_the_task():
+    env = suite.load("cartpole", "swingup", task_kwargs={"random": 0})
+    rewards, last = _episode_rewards(env, policy("cartpole", "swingup"))
+    assert last.discount == 1.0  # never touched an end stop
+    assert np.mean(rewards[-3000:]) >= 0.9  # balanced over the last 3 s
+    assert abs(np.angle(np.exp(1j * env.physics.pole_angle()))) < 0.05
+
+
+def test_policy_errors_name_the_choices():
+    with pytest.raises(ValueError, match=r"no documented design for double_cartpole/swingup"):
+        policy("double_cartpole", "swingup")
+    with pytest.raises(ValueError, match=r"unknown design 'mpc' for cartpole; expected one of"):
+        policy("cartpole", "balance", design="mpc")
+    env = suite.load("cartpole", "balance", environment_kwargs={"control_timestep": 0.002})
+    with pytest.raises(ValueError, match=r"steps every 0.002 s; the policy was designed for"):
+        check_timestep(env, policy("cartpole", "balance"))
+
+
+# Gymnasium's checker warns that angle observations are unbounded (they are: incremental
+# encoders count without limit) and that actions are not normalised to [-1, 1] (they are
+# volts and newtons, on purpose); those are the only warnings tolerated.
+TOLERATED = (
+    r".*observation space (minimum|maximum) value is (-)?infinity",
+    r".*we recommend using a symmetric and normalized space",
+)
+
+
+@pytest.mark.parametrize("env_id", pendsim.GYMNASIUM_IDS)
+def test_gymnasium_make_and_checker(env_id):
+    from gymnasium.utils.env_checker import check_env
+
+    assert env_id.startswith("pendsim/")
+    assert env_id.endswith("-v0")
+    env = gymnasium.make(env_id)
+    with warnings.catch_warnings():
+        for message in TOLERATED:
+            warnings.filterwarnings("ignore", message=message, category=UserWarning)
+        check_env(env.unwrapped)
+    observation, _ = env.reset(seed=0)
+    assert env.observation_space.contains(observation)
+    env.close()
+
+
+def test_every_task_has_a_gymnasium_id():
+    expected = {f"pendsim/{d}-{t}-v0" for d, t in suite.ALL_TASKS}
+    assert set(pendsim.GYMNASIUM_IDS) == expected
+    assert expected <= set(gymnasium.registry)
+
+
+def test_physics_accessors_are_named():
+    env = suite.load("double_cartpole", "balance", task_kwargs={"reset_noise_scale": 0.0})
+    env.reset()
+    assert env.physics.pole_angles() == (0.0, 0.0)
+    assert isinstance(env.physics, _base.RigPhysics)
