@@ -38,7 +38,7 @@
 
   <visual>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
-    <quality shadowsize="4096"/>
+    <quality shadowsize="1024"/>
     <global offwidth="1280" offheight="960"/>
   </visual>
 
@@ -73,7 +73,7 @@
       <joint name="slider" type="slide" axis="1 0 0" range="-0.16 0.16"/>
       <inertial pos="0 0 0" mass="0.1" diaginertia="1e-05 1e-05 1e-05"/>
       <geom name="cart" type="box" size="0.03 0.02 0.015" material="cart"/>
-      <camera name="track" mode="track" pos="0 -1.2 0.2" xyaxes="1 0 0 0 0 1"/>
+      <camera name="track" mode="track" pos="0 -1.0 0.2" xyaxes="1 0 0 0 0 1"/>
 
       <body name="pole" pos="0 -0.03 0">
         <joint name="hinge" type="hinge" axis="0 1 0"/>

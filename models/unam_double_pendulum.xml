@@ -42,7 +42,7 @@
 
   <visual>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5" specular="0.1 0.1 0.1"/>
-    <quality shadowsize="4096"/>
+    <quality shadowsize="1024"/>
     <global offwidth="1280" offheight="960"/>
   </visual>
 
@@ -66,10 +66,10 @@
   <worldbody>
     <light name="key" pos="0.5 -1.5 2.5" dir="-0.2 0.5 -1" diffuse="0.7 0.7 0.7" castshadow="true"/>
     <geom name="floor" type="plane" size="2 2 0.05" material="floor"/>
-    <geom name="stand" type="box" pos="0 0.06 0.3" size="0.03 0.015 0.3" material="frame"/>
+    <geom name="stand" type="box" pos="0 0.06 0.3" size="0.02 0.01 0.3" material="frame"/>
     <geom name="motor" type="cylinder" fromto="0 0.045 0.6 0 0.01 0.6" size="0.025" material="motor"/>
     <camera name="fixed" pos="0 -1.6 0.6" xyaxes="1 0 0 0 0 1"/>
-    <camera name="track" mode="targetbodycom" target="link_1" pos="0.35 -1.1 0.75"/>
+    <camera name="track" mode="targetbodycom" target="link_1" pos="0.12 -0.85 0.62"/>
 
     <body name="link_1" pos="0 0 0.6">
       <joint name="shoulder" type="hinge" axis="0 -1 0" damping="0.002"/>

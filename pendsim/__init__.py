@@ -5,8 +5,20 @@
 >>> model = systems.unam_double_pendulum.build_model()   # with documented parameters
 """
 
+import os
+
+# Offscreen rendering: MuJoCo picks its GL backend when first imported. With no display, EGL
+# (pendsim.render falls back to OSMesa if EGL cannot start). A MUJOCO_GL already set wins.
+if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
+
 from pendsim import systems
-from pendsim.linearize import Linearization, NotAnEquilibriumError, linearize, linearize_system
+from pendsim.linearize import (
+    Linearization,
+    NotAnEquilibriumError,
+    linearize,
+    linearize_system,
+)
 
 __version__ = "0.1.0"
 

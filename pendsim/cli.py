@@ -15,7 +15,7 @@ from types import ModuleType
 import numpy as np
 
 from controllers import analyze
-from pendsim import output, scenarios, systems
+from pendsim import output, plots, render, scenarios, systems, validation
 from pendsim.designs import designs_for
 from pendsim.linearize import Linearization, linearize_system
 
@@ -197,12 +197,24 @@ def _cmd_run(args: argparse.Namespace) -> None:
     scenario = scenarios.get(args.system, args.scenario)  # bad names fail before any work
     if args.duration is not None and not args.duration > 0:
         raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
+    size = render.parse_size(args.size)
+    render.check_camera(systems.get(scenario.system).build_model(), args.camera)
+    if args.fps <= 0:
+        raise UsageError(f"--fps must be a positive integer; got {args.fps}")
     out = args.out or f"out/{scenario.system}/{scenario.name}"
     directory = output.prepare_directory(out)  # refuse an unwritable --out before simulating
     result = scenarios.run_scenario(
         scenario.system, scenario.name, duration=args.duration, seed=args.seed
     )
-    csv = output.write_csv(result.trajectory, directory / "trajectory.csv")
+    written = output.write_run(
+        result,
+        directory,
+        video=not args.no_video,
+        plot=not args.no_plot,
+        fps=args.fps,
+        size=size,
+        camera=args.camera,
+    )
     run = result.trajectory
     settling = "—" if result.settling_time is None else f"{result.settling_time:.3f} s"
     print(f"{scenario.system} / {scenario.name}: {scenario.summary}")
@@ -210,7 +222,62 @@ def _cmd_run(args: argparse.Namespace) -> None:
     print(f"  settling time {settling} (joints within {scenario.band:g} of target)")
     print(f"  peak input    {result.peak_input:.4g} {systems.get(scenario.system).INPUT_UNIT}")
     print(f"  final error   {result.final_error:.4g} (largest position deviation)")
-    print(f"  wrote         {csv}")
+    for path in written.values():
+        print(f"  wrote         {path}")
+
+
+DEMO = (
+    ("cartpole", "swingup"),
+    ("unam_double_pendulum", "balance"),
+    ("double_cartpole", "balance"),
+)
+
+
+def _cmd_demo(args: argparse.Namespace) -> None:
+    if args.duration is not None and not args.duration > 0:
+        raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
+    root = output.prepare_directory(args.out)
+    rows = []
+    for system, name in DEMO:
+        directory = output.prepare_directory(root / system / name)
+        result = scenarios.run_scenario(system, name, duration=args.duration)
+        output.write_run(result, directory, video=not args.no_video)
+        settling = "—" if result.settling_time is None else f"{result.settling_time:.2f} s"
+        rows.append((system, name, result.scenario.summary, settling, directory))
+    print(f"{'system':<22}{'scenario':<10}{'settled':>9}  output")
+    for system, name, _summary, settling, directory in rows:
+        print(f"{system:<22}{name:<10}{settling:>9}  {directory}/")
+    print(
+        "each directory holds trajectory.csv, plot.png"
+        + ("" if args.no_video else " and video.mp4")
+    )
+
+
+def _cmd_validate(args: argparse.Namespace) -> None:
+    if args.system != "unam_double_pendulum":
+        raise UsageError(f"validate supports unam_double_pendulum only; got {args.system!r}")
+    if not args.duration > 0:
+        raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
+    measured = validation.read_measured(args.measured) if args.measured else None
+    directory = output.prepare_directory(args.out)
+    t, angles = validation.simulated_free_response(duration=args.duration)
+    plot = plots.plot_free_response(
+        t,
+        angles,
+        directory / "free_response.png",
+        measured=measured,
+        title="unam_double_pendulum: free response from θ1 = 30°",
+    )
+    runs = [("MuJoCo", t, angles)] + ([("measured", *measured)] if measured else [])
+    window = validation.PERIOD_WINDOW
+    print(f"free response released at θ1 = 30°, θ2 = 0; periods crest to crest, first {window:g} s")
+    for label, times, series in runs:
+        for name in ("theta1", "theta2"):
+            found = validation.crests(times, series[name])
+            periods = ", ".join(f"{p:.3f}" for p in found.periods) or "—"
+            crest_times = ", ".join(f"{c:.3f}" for c in found.times) or "—"
+            print(f"  {label:<9}{name:<8}crests at [{crest_times}] s; periods [{periods}] s")
+    print(f"  wrote {plot}")
 
 
 def _cmd_params(args: argparse.Namespace) -> None:
@@ -324,7 +391,62 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--seed", metavar="N", type=int, default=0, help="noise seed (default 0)")
     run.add_argument("--list", action="store_true", help="list the scenarios and exit")
+    run.add_argument("--no-video", action="store_true", help="do not write video.mp4")
+    run.add_argument("--no-plot", action="store_true", help="do not write plot.png")
+    run.add_argument(
+        "--fps",
+        type=int,
+        default=render.DEFAULT_FPS,
+        help=f"video frame rate (default {render.DEFAULT_FPS})",
+    )
+    run.add_argument(
+        "--size",
+        default="{}x{}".format(*render.DEFAULT_SIZE),
+        metavar="WxH",
+        help="video size in pixels (default 640x480)",
+    )
+    run.add_argument(
+        "--camera",
+        default=render.DEFAULT_CAMERA,
+        metavar="NAME",
+        help="camera: track (default) or fixed",
+    )
     run.set_defaults(handler=_cmd_run)
+
+    demo = sub.add_parser(
+        "demo",
+        help="every rig's headline scenario with video, plot and CSV",
+        description="Cart-pole swing-up caught by the LQG servo, UNAM balance with the "
+        "observer at 5 ms, double cart-pole balance from a perturbation: writes "
+        "DIR/<system>/<scenario>/ and prints what it ran.",
+    )
+    demo.add_argument("--out", metavar="DIR", default="out", help="output directory (out/)")
+    demo.add_argument(
+        "--duration",
+        metavar="S",
+        type=float,
+        default=None,
+        help="simulated seconds per scenario (default: each scenario's)",
+    )
+    demo.add_argument("--no-video", action="store_true", help="skip the videos")
+    demo.set_defaults(handler=_cmd_demo)
+
+    val = sub.add_parser(
+        "validate",
+        help="the thesis's free-response check, against a recording if given",
+        description="Release the UNAM pendulum at θ1 = 30°, θ2 = 0; plot θ1 and θ2 and print "
+        "the period of each oscillation crest to crest for the first 3 s; --measured overlays "
+        "a recording (CSV: time and theta1, theta2 or shoulder, elbow).",
+    )
+    val.add_argument(
+        "system", choices=system_choices, metavar="SYSTEM", help="unam_double_pendulum"
+    )
+    val.add_argument("--measured", metavar="FILE.csv", default=None, help="a recording")
+    val.add_argument("--out", metavar="DIR", default="out/validate", help="where the plot goes")
+    val.add_argument(
+        "--duration", metavar="S", type=float, default=15.0, help="simulated seconds (default 15)"
+    )
+    val.set_defaults(handler=_cmd_validate)
 
     par = sub.add_parser(
         "params",

@@ -37,6 +37,10 @@ def atomic_path(target: str | os.PathLike) -> Iterator[Path]:
     temporary = Path(name)
     try:
         yield temporary
+        # mkstemp makes the file private (0600); give it the mode a plain open() would
+        umask = os.umask(0)
+        os.umask(umask)
+        temporary.chmod(0o666 & ~umask)
         os.replace(temporary, target)
     finally:
         temporary.unlink(missing_ok=True)
@@ -54,3 +58,47 @@ def write_csv(trajectory: Trajectory, target: str | os.PathLike) -> Path:
             fmt="%.17g",
         )
     return Path(target)
+
+
+def write_run(
+    result,
+    directory: str | os.PathLike,
+    *,
+    video: bool = True,
+    plot: bool = True,
+    fps: int | None = None,
+    size=None,
+    camera: str | None = None,
+) -> dict[str, Path]:
+    """Write a scenario result's ``trajectory.csv``, ``plot.png`` and ``video.mp4`` into
+    ``directory`` (each atomically); returns the paths written by kind."""
+    from pendsim import plots, render, systems
+
+    directory = Path(directory)
+    scenario = result.scenario
+    rig = systems.get(scenario.system)
+    model = rig.build_model(result.plant_params)
+    title = f"{scenario.system} / {scenario.name}"
+    written = {"csv": write_csv(result.trajectory, directory / "trajectory.csv")}
+    if plot:
+        limit = float(np.max(np.abs(model.actuator(rig.ACTUATOR).ctrlrange)))
+        written["plot"] = plots.plot_run(
+            result.trajectory,
+            directory / "plot.png",
+            title=title,
+            input_unit=rig.INPUT_UNIT,
+            input_limit=limit,
+        )
+    if video:
+        fps = render.DEFAULT_FPS if fps is None else fps
+        frames = render.render_frames(
+            model,
+            result.trajectory,
+            fps=fps,
+            size=size or render.DEFAULT_SIZE,
+            camera=camera or render.DEFAULT_CAMERA,
+            title=title,
+            input_unit=rig.INPUT_UNIT,
+        )
+        written["video"] = render.write_video(frames, directory / "video.mp4", fps=fps)
+    return written

@@ -196,6 +196,7 @@ class Result:
     settling_time: float | None  # s; None if it never settles (or open loop)
     peak_input: float
     final_error: float
+    plant_params: object | None = None  # what the rig was simulated with (None: documented)
 
 
 def run_scenario(
@@ -242,7 +243,8 @@ def run_scenario(
     )
     if scenario.linear_twin:
         trajectory = _with_linear_twin(trajectory, law, x0)
-    return Result(scenario, trajectory, *_figures(scenario, trajectory, np.asarray(x_op), module))
+    figures = _figures(scenario, trajectory, np.asarray(x_op), module)
+    return Result(scenario, trajectory, *figures, plant_params=plant_params)
 
 
 def _with_linear_twin(trajectory: Trajectory, law, x0: np.ndarray) -> Trajectory:

@@ -283,3 +283,31 @@ def test_lqg_loop_poles_are_controller_and_estimator_poles():
     loop = np.block([[a, -b @ k], [l_pred @ c, a - b @ k - l_pred @ c]])
     expected = np.concatenate([gain.poles, np.linalg.eigvals(a - l_pred @ c)])
     _nearest_match(np.linalg.eigvals(loop), expected, 1e-9)
+
+
+def test_ars_climbs_a_quadratic_with_a_known_optimum():
+    # return = −|M − M*|²: ARS must approach M* from zero using returns alone.
+    from controllers.ars import ARSConfig, RunningStats, ars_iteration
+
+    target = np.array([[1.0, -2.0, 0.5]])
+
+    def rollout(policy):
+        return -float(np.sum((policy.M - target) ** 2)), np.zeros((1, 3))
+
+    m, stats = np.zeros((1, 3)), RunningStats.empty(3)
+    rng = np.random.default_rng(0)
+    start = -float(np.sum(target**2))
+    for _ in range(200):
+        m, stats, _ = ars_iteration(m, stats, rollout, rng, ARSConfig(step_size=0.05))
+    assert -float(np.sum((m - target) ** 2)) > 0.01 * start  # within 1 % of the start's error
+
+
+def test_running_stats_match_numpy():
+    from controllers.ars import RunningStats
+
+    data = np.random.default_rng(1).normal(size=(50, 3)) * [1.0, 10.0, 0.1]
+    stats = RunningStats.empty(3).update(data[:20]).update(data[20:])
+    np.testing.assert_allclose(stats.mean, data.mean(axis=0), rtol=1e-12)
+    np.testing.assert_allclose(stats.std, data.std(axis=0, ddof=1), rtol=1e-12)
+    with pytest.raises(ValueError, match=r"need 1 <= top_directions <= n_directions"):
+        __import__("controllers.ars").ars.ARSConfig(n_directions=2, top_directions=3)

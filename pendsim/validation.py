@@ -1,0 +1,77 @@
+"""The thesis's free-response check: simulate the release from θ1 = 30°, θ2 = 0 and compare
+oscillation periods crest to crest with a recording of the real rig."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from pendsim import scenarios, systems
+
+PERIOD_WINDOW = 3.0  # s: the thesis compares the first seconds, before Coulomb friction shows
+# A crest must stand out by this fraction of the signal's range (quantised recordings have
+# flat tops and single-count wiggles that are not crests).
+CREST_PROMINENCE = 0.05
+
+
+@dataclass(frozen=True)
+class Crests:
+    """Crest times (s) of one angle and the periods between consecutive crests (s)."""
+
+    times: np.ndarray
+    periods: np.ndarray
+
+
+def crests(t: np.ndarray, angle: np.ndarray, *, window: float = PERIOD_WINDOW) -> Crests:
+    """Crests of ``angle`` within the first ``window`` seconds, and their spacing."""
+    keep = t <= t[0] + window
+    signal = np.asarray(angle)[keep]
+    span = float(np.ptp(signal)) if signal.size else 0.0
+    peaks, _ = find_peaks(signal, prominence=CREST_PROMINENCE * span if span > 0 else None)
+    times = np.asarray(t)[keep][peaks]
+    return Crests(times=times, periods=np.diff(times))
+
+
+def simulated_free_response(params=None, *, duration: float = 15.0):
+    """``(t, {"theta1": …, "theta2": …})``: MuJoCo's free response, absolute angles (rad)."""
+    result = scenarios.run_scenario(
+        "unam_double_pendulum", "free_response", duration=duration, plant_params=params
+    )
+    rig = systems.unam_double_pendulum
+    report = result.trajectory.states @ rig.REPORT_MAP.matrix.T
+    names = rig.REPORT_MAP.state_names
+    t = result.trajectory["time"]
+    return t, {
+        "theta1": report[:, names.index("theta1")],
+        "theta2": report[:, names.index("theta2")],
+    }
+
+
+def read_measured(path: str | os.PathLike):
+    """A recording as CSV with a header: ``time`` and either ``theta1, theta2`` (absolute, rad,
+    the thesis's) or ``shoulder, elbow`` (the encoders': elbow relative). ``ValueError`` if not."""
+    try:
+        with open(path, encoding="utf-8") as handle:
+            header = [h.strip() for h in handle.readline().split(",")]
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except (OSError, ValueError) as error:
+        raise ValueError(f"--measured {str(path)!r} cannot be read as CSV: {error}") from None
+    if "time" not in header or data.shape[1] != len(header):
+        raise ValueError(
+            f"--measured {str(path)!r} needs a header with time and theta1, theta2 "
+            f"(or shoulder, elbow); found {', '.join(header)}"
+        )
+    column = {name: data[:, i] for i, name in enumerate(header)}
+    if {"theta1", "theta2"} <= column.keys():
+        angles = {"theta1": column["theta1"], "theta2": column["theta2"]}
+    elif {"shoulder", "elbow"} <= column.keys():
+        angles = {"theta1": column["shoulder"], "theta2": column["shoulder"] + column["elbow"]}
+    else:
+        raise ValueError(
+            f"--measured {str(path)!r} needs theta1, theta2 or shoulder, elbow "
+            f"columns; found {', '.join(header)}"
+        )
+    return column["time"], angles
