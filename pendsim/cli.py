@@ -198,13 +198,19 @@ def _cmd_run(args: argparse.Namespace) -> None:
     if args.duration is not None and not args.duration > 0:
         raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
     size = render.parse_size(args.size)
-    render.check_camera(systems.get(scenario.system).build_model(), args.camera)
+    params = _params(systems.get(scenario.system), args.param)
+    render.check_camera(systems.get(scenario.system).build_model(params), args.camera)
     if args.fps <= 0:
         raise UsageError(f"--fps must be a positive integer; got {args.fps}")
     out = args.out or f"out/{scenario.system}/{scenario.name}"
     directory = output.prepare_directory(out)  # refuse an unwritable --out before simulating
     result = scenarios.run_scenario(
-        scenario.system, scenario.name, duration=args.duration, seed=args.seed
+        scenario.system,
+        scenario.name,
+        duration=args.duration,
+        seed=args.seed,
+        design_params=params,
+        plant_params=params,
     )
     written = output.write_run(
         result,
@@ -258,9 +264,10 @@ def _cmd_validate(args: argparse.Namespace) -> None:
         raise UsageError(f"validate supports unam_double_pendulum only; got {args.system!r}")
     if not args.duration > 0:
         raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
+    params = _params(systems.get(args.system), args.param)
     measured = validation.read_measured(args.measured) if args.measured else None
     directory = output.prepare_directory(args.out)
-    t, angles = validation.simulated_free_response(duration=args.duration)
+    t, angles = validation.simulated_free_response(params, duration=args.duration)
     plot = plots.plot_free_response(
         t,
         angles,
@@ -391,6 +398,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--seed", metavar="N", type=int, default=0, help="noise seed (default 0)")
     run.add_argument("--list", action="store_true", help="list the scenarios and exit")
+    run.add_argument(
+        "--param",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="change a parameter of the rig, for design and plant (repeatable)",
+    )
     run.add_argument("--no-video", action="store_true", help="do not write video.mp4")
     run.add_argument("--no-plot", action="store_true", help="do not write plot.png")
     run.add_argument(
@@ -442,6 +456,13 @@ def build_parser() -> argparse.ArgumentParser:
         "system", choices=system_choices, metavar="SYSTEM", help="unam_double_pendulum"
     )
     val.add_argument("--measured", metavar="FILE.csv", default=None, help="a recording")
+    val.add_argument(
+        "--param",
+        metavar="NAME=VALUE",
+        action="append",
+        default=[],
+        help="change a parameter of the rig (repeatable)",
+    )
     val.add_argument("--out", metavar="DIR", default="out/validate", help="where the plot goes")
     val.add_argument(
         "--duration", metavar="S", type=float, default=15.0, help="simulated seconds (default 15)"

@@ -161,3 +161,31 @@ def write_video(frames: np.ndarray, target: str | os.PathLike, *, fps: int = DEF
     with atomic_path(target) as temporary:
         mediapy.write_video(temporary, frames, fps=fps, codec="h264")
     return Path(target)
+
+
+def read_video(path: str | os.PathLike) -> tuple[dict, np.ndarray]:
+    """Decode an MP4 with imageio-ffmpeg's binary: ``({"codec", "pix_fmt", "size", "fps"},
+    frames (n, height, width, 3) uint8)``."""
+    import re
+    import subprocess
+
+    import imageio_ffmpeg
+
+    exe = imageio_ffmpeg.get_ffmpeg_exe()
+    probe = subprocess.run(
+        [exe, "-hide_banner", "-i", str(path)], capture_output=True, text=True, check=False
+    ).stderr
+    match = re.search(
+        r"Video: (\w+)[^,]*, (\w+)[^,]*(?:\([^)]*\))?, (\d+)x(\d+).*?([\d.]+) fps", probe
+    )
+    if match is None:
+        raise ValueError(f"{path} holds no readable video stream")
+    codec, pix_fmt, width, height, fps = match.groups()
+    raw = subprocess.run(
+        [exe, "-v", "error", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "pipe:1"],
+        capture_output=True,
+        check=True,
+    ).stdout
+    width, height = int(width), int(height)
+    frames = np.frombuffer(raw, np.uint8).reshape(-1, height, width, 3)
+    return {"codec": codec, "pix_fmt": pix_fmt, "size": (width, height), "fps": float(fps)}, frames

@@ -41,8 +41,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--iterations", type=int, default=30)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--episode-seconds", type=float, default=3.0)
-    parser.add_argument("--control-timestep", type=float, default=0.01,
-                        help="the learner's period, s (the LQR policy runs at its own 1 ms)")
+    parser.add_argument(
+        "--control-timestep",
+        type=float,
+        default=0.01,
+        help="the learner's period, s (the LQR policy runs at its own 1 ms)",
+    )
     parser.add_argument("--step-size", type=float, default=0.2)
     parser.add_argument("--noise", type=float, default=0.3)
     args = parser.parse_args(argv)
@@ -52,8 +56,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     lqr_score, _ = mean_reward(lqr_env, policy(DOMAIN, TASK))
 
     rng = np.random.default_rng(args.seed)
-    env = suite.load(DOMAIN, TASK, task_kwargs={**task, "random": args.seed},
-                     environment_kwargs={"control_timestep": args.control_timestep})
+    env = suite.load(
+        DOMAIN,
+        TASK,
+        task_kwargs={**task, "random": args.seed},
+        environment_kwargs={"control_timestep": args.control_timestep},
+    )
     limit = float(env.action_spec().maximum[0])
     n_obs = sum(int(np.prod(s.shape)) for s in env.observation_spec().values())
 
@@ -64,13 +72,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         # random numbers), so their difference measures the direction, not the start.
         env.task.random.seed(args.seed * 7919 + (next(starts) // 2 if start is None else start))
         # the policy's output is in units of the force limit, so its gains are O(1)
-        score, seen = mean_reward(env, lambda ts: limit * np.clip(linear(_flat(ts.observation)),
-                                                                  -1.0, 1.0))
+        score, seen = mean_reward(
+            env, lambda ts: limit * np.clip(linear(_flat(ts.observation)), -1.0, 1.0)
+        )
         return score, np.array(seen)
 
     m, stats = np.zeros((1, n_obs)), RunningStats.empty(n_obs)
-    config = ARSConfig(step_size=args.step_size, noise=args.noise, n_directions=16,
-                       top_directions=8)
+    config = ARSConfig(
+        step_size=args.step_size, noise=args.noise, n_directions=16, top_directions=8
+    )
     print(f"{DOMAIN}/{TASK}, {args.episode_seconds:g} s episodes; mean reward per step")
     print(f"LQR policy (1 ms, encoders + its observer): {lqr_score:.3f}")
     print(f"{'iteration':>9} {'ARS explore':>12} {'ARS policy':>11}")

@@ -94,7 +94,18 @@ def _csv(path):
 
 def test_run_writes_a_named_csv_and_a_summary(tmp_path, capsys):
     status = main(
-        ["run", "cartpole", "--scenario", "kalman", "--out", str(tmp_path), "--duration", "0.5"]
+        [
+            "run",
+            "cartpole",
+            "--scenario",
+            "kalman",
+            "--out",
+            str(tmp_path),
+            "--duration",
+            "0.5",
+            "--no-video",
+            "--no-plot",
+        ]
     )
     assert status == 0
     out = capsys.readouterr().out

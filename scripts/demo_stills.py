@@ -1,0 +1,53 @@
+"""Take one still frame from each demo video, for the README (small PNGs).
+
+pendsim demo --out out && python scripts/demo_stills.py out docs
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from pendsim.output import atomic_path
+from pendsim.render import read_video
+
+# (system, scenario, time of the still in s, file name)
+STILLS = (
+    ("cartpole", "swingup", 21.0, "cartpole_swingup.png"),
+    ("unam_double_pendulum", "balance", 0.25, "unam_double_pendulum_balance.png"),
+    ("double_cartpole", "balance", 0.3, "double_cartpole_balance.png"),
+)
+WIDTH = 320  # px: the stills are shown small
+
+
+def still(video: Path, at: float) -> np.ndarray:
+    """The frame nearest ``at`` seconds into ``video``."""
+    meta, frames = read_video(video)
+    if not len(frames):
+        raise ValueError(f"{video} has no frames")
+    return frames[min(round(at * meta["fps"]), len(frames) - 1)]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("demo_dir", nargs="?", default="out")
+    parser.add_argument("target_dir", nargs="?", default="docs")
+    args = parser.parse_args(argv)
+    target = Path(args.target_dir)
+    target.mkdir(parents=True, exist_ok=True)
+    for system, scenario, at, name in STILLS:
+        frame = Image.fromarray(still(Path(args.demo_dir) / system / scenario / "video.mp4", at))
+        frame = frame.resize((WIDTH, round(WIDTH * frame.height / frame.width)), Image.LANCZOS)
+        with atomic_path(target / name) as temporary:
+            frame.save(temporary, format="png", optimize=True)
+        print(target / name)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,38 @@
+"""Render every documented scenario of every rig into out/<system>/<scenario>/.
+
+python scripts/render_all.py --out out/all
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from pendsim import output, scenarios
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out/all")
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="seconds per scenario (default: each scenario's own)",
+    )
+    parser.add_argument("--no-video", action="store_true")
+    args = parser.parse_args(argv)
+    root = Path(args.out)
+    for system, known in scenarios.SCENARIOS.items():
+        for name in known:
+            result = scenarios.run_scenario(system, name, duration=args.duration)
+            directory = output.prepare_directory(root / system / name)
+            output.write_run(result, directory, video=not args.no_video)
+            print(f"{system:<22}{name:<22}{directory}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
