@@ -1,6 +1,8 @@
-"""Augmented random search (ARS, Mania et al. 2018, V2-t) over linear policies, numpy only.
+"""Augmented random search (ARS, Mania et al. 2018) over linear policies, numpy only.
 
-The policy is ``u = M·(o − μ)/σ`` with ``μ, σ`` running statistics of the observations seen.
+The policy is ``u = M·(o − μ)/σ``; with ``μ, σ`` running statistics of the observations seen
+this is V2-t, and with the statistics held at (0, 1) and the observations pre-scaled by the
+caller it is V1-t.
 Each iteration perturbs ``M`` along ``n_directions`` random directions both ways, keeps the
 ``top_directions`` best by ``max(r₊, r₋)``, and steps along them scaled by the standard
 deviation of their returns. Learning needs only ``rollout(policy) -> (return, observations)``;
@@ -26,8 +28,10 @@ class ARSConfig:
 
     def __post_init__(self) -> None:
         if not 1 <= self.top_directions <= self.n_directions:
-            raise ValueError(f"need 1 <= top_directions <= n_directions; got "
-                             f"{self.top_directions} and {self.n_directions}")
+            raise ValueError(
+                f"need 1 <= top_directions <= n_directions; got "
+                f"{self.top_directions} and {self.n_directions}"
+            )
         if not (self.step_size > 0 and self.noise > 0):
             raise ValueError("step_size and noise must be > 0")
 

@@ -293,11 +293,31 @@ def _cmd_params(args: argparse.Namespace) -> None:
         print(f"{name:<22}{value!s:>12} {unit:<12}{doc}")
 
 
+def _add_system(
+    parser: argparse.ArgumentParser, *, optional: bool = False, help_text: str | None = None
+) -> None:
+    choices = list(systems.SYSTEMS)
+    parser.add_argument(
+        "system",
+        nargs="?" if optional else None,
+        choices=choices,
+        metavar="SYSTEM",
+        help=help_text or f"one of: {', '.join(choices)}",
+    )
+
+
+def _add_params(
+    parser: argparse.ArgumentParser, help_text: str = "change a parameter of the rig (repeatable)"
+) -> None:
+    parser.add_argument(
+        "--param", metavar="NAME=VALUE", action="append", default=[], help=help_text
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``pendsim`` argument parser (one subcommand per job)."""
     parser = _Parser(prog="pendsim", description="Real pendulum rigs in MuJoCo.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    system_choices = list(systems.SYSTEMS)
 
     lin = sub.add_parser(
         "linearize",
@@ -305,12 +325,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Linearise the MuJoCo model about a named equilibrium and "
         "print A, B, C, D with their analysis.",
     )
-    lin.add_argument(
-        "system",
-        choices=system_choices,
-        metavar="SYSTEM",
-        help=f"one of: {', '.join(system_choices)}",
-    )
+    _add_system(lin)
     lin.add_argument(
         "--at",
         metavar="EQUILIBRIUM",
@@ -325,13 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="sample period for a discrete (ZOH) model; a whole number of 1 ms steps",
     )
-    lin.add_argument(
-        "--param",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="change a parameter of the rig (repeatable)",
-    )
+    _add_params(lin)
     lin.add_argument("--json", action="store_true", help="print one JSON object")
     lin.set_defaults(handler=_cmd_linearize)
 
@@ -341,13 +350,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="For each rig and equilibrium: unstable modes, Kalman "
         "condition numbers, and MuJoCo's A against the analytic one.",
     )
-    ana.add_argument(
-        "system",
-        nargs="?",
-        choices=system_choices,
-        metavar="SYSTEM",
-        help="only this rig (default: all)",
-    )
+    _add_system(ana, optional=True, help_text="only this rig (default: all)")
     ana.set_defaults(handler=_cmd_analyze)
 
     gai = sub.add_parser(
@@ -356,19 +359,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Compute the documented designs from the MuJoCo linearisation and print "
         "their gains and closed-loop poles.",
     )
-    gai.add_argument(
-        "system",
-        choices=system_choices,
-        metavar="SYSTEM",
-        help=f"one of: {', '.join(system_choices)}",
-    )
-    gai.add_argument(
-        "--param",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="change a parameter of the rig (repeatable)",
-    )
+    _add_system(gai)
+    _add_params(gai)
     gai.add_argument("--json", action="store_true", help="print one JSON object")
     gai.set_defaults(handler=_cmd_gains)
 
@@ -378,13 +370,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run a named scenario in closed loop on the MuJoCo rig; write "
         "DIR/trajectory.csv and print a summary. --list shows the scenarios.",
     )
-    run.add_argument(
-        "system",
-        nargs="?",
-        choices=system_choices,
-        metavar="SYSTEM",
-        help=f"one of: {', '.join(system_choices)}",
-    )
+    _add_system(run, optional=True)
     run.add_argument("--scenario", metavar="NAME", help="scenario name (see --list)")
     run.add_argument(
         "--out", metavar="DIR", default=None, help="output directory (default out/SYSTEM/SCENARIO)"
@@ -398,13 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--seed", metavar="N", type=int, default=0, help="noise seed (default 0)")
     run.add_argument("--list", action="store_true", help="list the scenarios and exit")
-    run.add_argument(
-        "--param",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="change a parameter of the rig, for design and plant (repeatable)",
-    )
+    _add_params(run, "change a parameter of the rig, for design and plant (repeatable)")
     run.add_argument("--no-video", action="store_true", help="do not write video.mp4")
     run.add_argument("--no-plot", action="store_true", help="do not write plot.png")
     run.add_argument(
@@ -452,17 +432,9 @@ def build_parser() -> argparse.ArgumentParser:
         "the period of each oscillation crest to crest for the first 3 s; --measured overlays "
         "a recording (CSV: time and theta1, theta2 or shoulder, elbow).",
     )
-    val.add_argument(
-        "system", choices=system_choices, metavar="SYSTEM", help="unam_double_pendulum"
-    )
+    _add_system(val, help_text="unam_double_pendulum")
     val.add_argument("--measured", metavar="FILE.csv", default=None, help="a recording")
-    val.add_argument(
-        "--param",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="change a parameter of the rig (repeatable)",
-    )
+    _add_params(val)
     val.add_argument("--out", metavar="DIR", default="out/validate", help="where the plot goes")
     val.add_argument(
         "--duration", metavar="S", type=float, default=15.0, help="simulated seconds (default 15)"
@@ -474,19 +446,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="a rig's parameter set with units",
         description="Print a rig's parameters (after any --param changes).",
     )
-    par.add_argument(
-        "system",
-        choices=system_choices,
-        metavar="SYSTEM",
-        help=f"one of: {', '.join(system_choices)}",
-    )
-    par.add_argument(
-        "--param",
-        metavar="NAME=VALUE",
-        action="append",
-        default=[],
-        help="change a parameter of the rig (repeatable)",
-    )
+    _add_system(par)
+    _add_params(par)
     par.set_defaults(handler=_cmd_params)
     return parser
 
@@ -500,6 +461,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as error:  # bad names and values: one line, no traceback
         print(f"pendsim {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except render.RenderingError as error:  # no OpenGL to be had: one line too
+        print(f"pendsim {args.command}: error: {error}", file=sys.stderr)
+        return 1
     return 0
 
 

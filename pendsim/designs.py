@@ -202,6 +202,17 @@ def cartpole(params: object | None = None) -> dict[str, Design]:
         theta_index=lin.output_names.index("hinge_encoder"),
         estimate_map=tuple(names.index(n) for n in ("slider", "hinge", "slider_dot", "hinge_dot")),
     )
+    lqg_parts = {
+        "state_names": servo_names,
+        "dt": dt,
+        "discretization": disc,
+        "closed_loop_poles": np.concatenate(
+            [servo.poles, _observer_poles(a, kalman.L_predictor, c)]
+        ),
+        "K": servo.K,
+        "L": kalman.L_predictor,
+        "L_filter": kalman.L_filter,
+    }
     return {
         "pid": Design(
             "pid",
@@ -257,29 +268,13 @@ def cartpole(params: object | None = None) -> dict[str, Design]:
             L_filter=kalman.L_filter,
             law=kalman_law,
         ),
-        "lqg": Design(
-            "lqg",
-            "lqg_servo",
-            servo_names,
-            dt,
-            disc,
-            np.concatenate([servo.poles, _observer_poles(a, kalman.L_predictor, c)]),
-            K=servo.K,
-            L=kalman.L_predictor,
-            L_filter=kalman.L_filter,
-            law=lqg_law,
-        ),
+        "lqg": Design("lqg", "lqg_servo", law=lqg_law, **lqg_parts),
+        # the swing-up hands over to the LQG servo: its gains are the LQG's
         "swingup": Design(
             "swingup",
             "energy_swingup",
-            servo_names,
-            dt,
-            disc,
-            np.concatenate([servo.poles, _observer_poles(a, kalman.L_predictor, c)]),
-            K=servo.K,
-            L=kalman.L_predictor,
-            L_filter=kalman.L_filter,
             law=swingup,
+            **lqg_parts,
             gains={
                 "a_max": swingup.a_max,
                 "travel": swingup.travel,

@@ -17,7 +17,7 @@ so A and B are good to about 1e-9 relative; a smaller step trades truncation for
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from types import ModuleType
 
@@ -203,7 +203,7 @@ def linearize(
             "pass allow_drift=True to linearise there anyway"
         )
 
-    def columns(center: np.ndarray, perturb: callable) -> tuple[np.ndarray, np.ndarray]:
+    def columns(center: np.ndarray, perturb: Callable) -> tuple[np.ndarray, np.ndarray]:
         df, dy = [], []
         for i in range(center.size):
             step = np.zeros(center.size)

@@ -237,3 +237,18 @@ def test_an_interrupted_write_leaves_no_half_file(tmp_path):
     with pytest.raises(Interrupted):
         interrupted_write()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_no_opengl_is_one_line_not_a_traceback(tmp_path, capsys, monkeypatch):
+    from pendsim import render
+
+    def unavailable(*_args, **_kwargs):
+        raise render.RenderingError("offscreen rendering failed (test)")
+
+    monkeypatch.setattr(render, "_renderer", unavailable)
+    status = main(["run", "cartpole", "--scenario", "kalman", "--out", str(tmp_path),
+                   "--duration", "0.05", "--no-plot"])
+    assert status == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["pendsim run: error: offscreen rendering failed (test)"]
+    assert not (tmp_path / "video.mp4").exists()

@@ -58,9 +58,10 @@ def set_point_mass(body: mujoco.MjsBody, mass: float, pos: Sequence[float]) -> N
     body.inertia = [POINT_MASS_INERTIA] * 3
 
 
-def set_numeric(spec: mujoco.MjSpec, name: str, value: float) -> None:
-    """Set a one-element ``<custom><numeric>`` by name."""
-    spec.numeric(name).data = [value]
+def set_encoder_resolutions(spec: mujoco.MjSpec, resolutions: dict[str, float]) -> None:
+    """Write each sensor's quantisation step into its ``<numeric name="<sensor>_resolution">``."""
+    for sensor, step in resolutions.items():
+        spec.numeric(f"{sensor}_resolution").data = [step]
 
 
 def set_gravity(spec: mujoco.MjSpec, g: float) -> None:

@@ -118,6 +118,18 @@ class AnalyticModel:
     parameter_values: tuple[float, ...]
     order: tuple[int, ...]  # report state i is entry order[i] of [q; q̇]
 
+    @classmethod
+    def bind(cls, lagrangian: LagrangianModel, params: object, report_map, input_name: str):
+        """The model with ``params``' values (by the Lagrangian's parameter names) in the
+        report's state order of ``report_map``."""
+        return cls(
+            state_names=report_map.state_names,
+            input_name=input_name,
+            lagrangian=lagrangian,
+            parameter_values=tuple(float(getattr(params, n)) for n in lagrangian.parameters),
+            order=report_map.order,
+        )
+
     def _split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(x, dtype=float)
         if x.shape != (len(self.order),):

@@ -21,7 +21,7 @@ import sympy as sp
 import sympy.physics.mechanics as me
 
 from pendsim.assets import model_path
-from pendsim.systems._common import ReportMap, set_gravity, set_numeric, set_point_mass
+from pendsim.systems._common import ReportMap, set_encoder_resolutions, set_gravity, set_point_mass
 from pendsim.systems._lagrange import AnalyticModel, LagrangianModel, derive
 from pendsim.systems._params import RigParams, param
 
@@ -127,8 +127,7 @@ def build_spec(p: Params | None = None) -> mujoco.MjSpec:
         motor.set_to_motor()
         motor.gear = [c_u, 0, 0, 0, 0, 0]
     motor.ctrlrange = [-p.V_max, p.V_max]
-    for sensor, resolution in encoder_resolutions(p).items():
-        set_numeric(spec, f"{sensor}_resolution", resolution)
+    set_encoder_resolutions(spec, encoder_resolutions(p))
     return spec
 
 
@@ -169,11 +168,4 @@ def _lagrangian() -> LagrangianModel:
 def analytic_model(p: Params | None = None) -> AnalyticModel:
     """The report's model, state ``(x, ẋ, θ, θ̇)``, input V, continuous time."""
     p = Params() if p is None else p
-    lagrangian = _lagrangian()
-    return AnalyticModel(
-        state_names=REPORT_MAP.state_names,
-        input_name="V",
-        lagrangian=lagrangian,
-        parameter_values=tuple(float(getattr(p, n)) for n in lagrangian.parameters),
-        order=REPORT_MAP.order,
-    )
+    return AnalyticModel.bind(_lagrangian(), p, REPORT_MAP, "V")

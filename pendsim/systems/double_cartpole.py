@@ -21,7 +21,12 @@ import sympy as sp
 import sympy.physics.mechanics as me
 
 from pendsim.assets import model_path
-from pendsim.systems._common import POINT_MASS_INERTIA, ReportMap, set_gravity, set_numeric
+from pendsim.systems._common import (
+    POINT_MASS_INERTIA,
+    ReportMap,
+    set_encoder_resolutions,
+    set_gravity,
+)
 from pendsim.systems._lagrange import AnalyticModel, LagrangianModel, derive
 from pendsim.systems._params import RigParams, param
 
@@ -95,8 +100,7 @@ def build_spec(p: Params | None = None) -> mujoco.MjSpec:
     half = p.travel / 2
     spec.joint("slider").range = [-half, half]
     spec.actuator(ACTUATOR).ctrlrange = [-p.u_max, p.u_max]
-    for sensor, resolution in encoder_resolutions(p).items():
-        set_numeric(spec, f"{sensor}_resolution", resolution)
+    set_encoder_resolutions(spec, encoder_resolutions(p))
     return spec
 
 
@@ -143,11 +147,4 @@ def _lagrangian() -> LagrangianModel:
 def analytic_model(p: Params | None = None) -> AnalyticModel:
     """The report's model, state ``(x, θ1, θ2, ẋ, θ̇1, θ̇2)``, input u (N), continuous time."""
     p = Params() if p is None else p
-    lagrangian = _lagrangian()
-    return AnalyticModel(
-        state_names=REPORT_MAP.state_names,
-        input_name="u",
-        lagrangian=lagrangian,
-        parameter_values=tuple(float(getattr(p, n)) for n in lagrangian.parameters),
-        order=REPORT_MAP.order,
-    )
+    return AnalyticModel.bind(_lagrangian(), p, REPORT_MAP, "u")

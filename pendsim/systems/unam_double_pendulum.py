@@ -29,8 +29,8 @@ from pendsim.assets import model_path
 from pendsim.systems._common import (
     ReportMap,
     set_damping,
+    set_encoder_resolutions,
     set_gravity,
-    set_numeric,
     set_point_mass,
 )
 from pendsim.systems._lagrange import AnalyticModel, LagrangianModel, derive
@@ -133,8 +133,7 @@ def build_spec(p: Params | None = None) -> mujoco.MjSpec:
         motor.set_to_motor()
         motor.gear = [motor_coefficients(p)[0], 0, 0, 0, 0, 0]
     motor.ctrlrange = [-p.V_max, p.V_max]
-    for sensor, resolution in encoder_resolutions(p).items():
-        set_numeric(spec, f"{sensor}_resolution", resolution)
+    set_encoder_resolutions(spec, encoder_resolutions(p))
     return spec
 
 
@@ -180,11 +179,4 @@ def analytic_model(p: Params | None = None) -> AnalyticModel:
     """The thesis's model, state ``(θ1, θ̇1, θ2, θ̇2)``, input V, continuous time, with ``p``'s
     damping convention."""
     p = Params() if p is None else p
-    lagrangian = _lagrangian(p.damping_convention)
-    return AnalyticModel(
-        state_names=REPORT_MAP.state_names,
-        input_name="V",
-        lagrangian=lagrangian,
-        parameter_values=tuple(float(getattr(p, n)) for n in lagrangian.parameters),
-        order=REPORT_MAP.order,
-    )
+    return AnalyticModel.bind(_lagrangian(p.damping_convention), p, REPORT_MAP, "V")
