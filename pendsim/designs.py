@@ -59,6 +59,26 @@ def _operating_point(lin: Linearization) -> tuple[np.ndarray, np.ndarray]:
     return lin.x0, lin.C @ lin.x0 + lin.D @ lin.u0
 
 
+def _sampled_law(
+    lin: Linearization, k: np.ndarray, l_gain: np.ndarray, *, u_max: float
+) -> ObserverFeedback:
+    # State feedback on a one-step-predictor observer, both on MuJoCo's own sampled model.
+    x_op, y_op = _operating_point(lin)
+    return ObserverFeedback(
+        A=lin.A,
+        B=lin.B,
+        C=lin.C,
+        K=k,
+        L=l_gain,
+        dt=lin.dt,
+        x_op=x_op,
+        y_op=y_op,
+        u_op=lin.u0,
+        u_max=u_max,
+        form="predictor",
+    )
+
+
 def _report_weights(module: ModuleType, q_report: np.ndarray) -> np.ndarray:
     t = module.REPORT_MAP.matrix
     return t.T @ np.asarray(q_report, dtype=float) @ t
@@ -86,20 +106,7 @@ def unam_double_pendulum(params: object | None = None) -> dict[str, Design]:
     l_c = ctl.luenberger(lin_c.A, lin_c.C, UNAM_OBSERVER_POLES)
     k_d = ctl.acker(lin_d.A, lin_d.B, ctl.map_poles(UNAM_CONTROLLER_POLES, dt=dt), dt=dt)
     l_d = ctl.luenberger(lin_d.A, lin_d.C, ctl.map_poles(UNAM_OBSERVER_POLES, dt=dt), dt=dt)
-    x_op, y_op = _operating_point(lin_d)
-    law = ObserverFeedback(
-        A=lin_d.A,
-        B=lin_d.B,
-        C=lin_d.C,
-        K=k_d.K,
-        L=l_d,
-        dt=dt,
-        x_op=x_op,
-        y_op=y_op,
-        u_op=lin_d.u0,
-        u_max=params.V_max,
-        form="predictor",
-    )
+    law = _sampled_law(lin_d, k_d.K, l_d, u_max=params.V_max)
     return {
         "pole_placement": Design(
             "pole_placement", "state_feedback", names, None, None, k_c.poles, K=k_c.K
@@ -305,19 +312,7 @@ def double_cartpole(params: object | None = None) -> dict[str, Design]:
     names = lin.state_names
     lqr = ctl.dlqr(lin.A, lin.B, _report_weights(module, DOUBLE_LQR_Q), [[DOUBLE_LQR_R]], dt=dt)
     l_obs = ctl.luenberger(lin.A, lin.C, ctl.map_poles(DOUBLE_OBSERVER_POLES, dt=dt), dt=dt)
-    x_op, y_op = _operating_point(lin)
-    law = ObserverFeedback(
-        A=lin.A,
-        B=lin.B,
-        C=lin.C,
-        K=lqr.K,
-        L=l_obs,
-        dt=dt,
-        x_op=x_op,
-        y_op=y_op,
-        u_op=lin.u0,
-        u_max=params.u_max,
-    )
+    law = _sampled_law(lin, lqr.K, l_obs, u_max=params.u_max)
     return {
         "lqr": Design("lqr", "state_feedback", names, dt, "zoh", lqr.poles, K=lqr.K, law=law),
         "observer": Design(
