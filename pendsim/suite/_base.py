@@ -1,8 +1,9 @@
 """What the three domains share: the Physics accessors, the Task, and the factory.
 
-Each domain module (``cartpole.py`` …) holds its constants, its observation table and its
-``@SUITE.add`` task factories; the machinery they share lives here so the three stay the
-same shape without three copies of it.
+Each domain module (``cartpole.py`` …) holds its observation table, its ``Physics`` with the
+rig's named accessors, ``get_model_and_assets`` and its ``SUITE``; the tasks themselves are
+data (``_tasks.TASKS``) and the Task, the factories and the shared accessors live here, so the
+three domains keep dm_control's shape without three copies of the same code.
 """
 
 from __future__ import annotations
