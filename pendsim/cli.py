@@ -170,7 +170,8 @@ def _cmd_gains(args: argparse.Namespace) -> None:
         }
         print(json.dumps(payload))
         return
-    print(f"{module.NAME}: gains for u = −K·(x − x_op), MuJoCo state order")
+    print(f"{module.NAME}: gains for u = −K·(x − x_op) in MuJoCo's state order "
+          "(a PID: u = C(z)·(r − y))")
     for name, design in found.items():
         domain = (
             "continuous" if design.dt is None else f"dt = {design.dt:g} s ({design.discretization})"
@@ -183,6 +184,8 @@ def _cmd_gains(args: argparse.Namespace) -> None:
                 rows = np.atleast_2d(value)
                 text = "; ".join(" ".join(f"{v:.6g}" for v in row) for row in rows)
                 print(f"  {key} = [{text}]")
+        if design.gains:
+            print("  gains: " + ", ".join(f"{k} = {v:g}" for k, v in design.gains.items()))
         print(f"  closed-loop poles: {_complex(design.closed_loop_poles)}")
 
 
