@@ -170,8 +170,10 @@ def _cmd_gains(args: argparse.Namespace) -> None:
         }
         print(json.dumps(payload))
         return
-    print(f"{module.NAME}: gains for u = −K·(x − x_op) in MuJoCo's state order "
-          "(a PID: u = C(z)·(r − y))")
+    print(
+        f"{module.NAME}: gains for u = −K·(x − x_op) in MuJoCo's state order "
+        "(a PID: u = C(z)·(r − y))"
+    )
     for name, design in found.items():
         domain = (
             "continuous" if design.dt is None else f"dt = {design.dt:g} s ({design.discretization})"

@@ -32,6 +32,10 @@ EPS = 1e-6
 EQUILIBRIUM_TOL = 1e-9
 
 
+def _drift_size(drift: np.ndarray) -> float:
+    return float(np.max(np.abs(drift), initial=0.0))
+
+
 class NotAnEquilibriumError(ValueError):
     """Linearising about a point where the model is not at rest."""
 
@@ -62,7 +66,7 @@ class Linearization:
     @property
     def is_equilibrium(self) -> bool:
         """Whether ``x0, u0`` is a rest point to within :data:`EQUILIBRIUM_TOL`."""
-        return bool(np.max(np.abs(self.drift), initial=0.0) <= EQUILIBRIUM_TOL)
+        return _drift_size(self.drift) <= EQUILIBRIUM_TOL
 
 
 def _names(model: mujoco.MjModel, obj: mujoco.mjtObj, count: int, what: str) -> tuple[str, ...]:
@@ -144,14 +148,15 @@ def _check_vector(value: Sequence[float] | None, size: int, name: str) -> np.nda
     return array
 
 
-def steps_per_sample(model: mujoco.MjModel, dt: float) -> int:
-    """``N`` with ``dt = N·timestep``; ``ValueError`` unless ``dt`` is a positive whole multiple."""
+def steps_per_sample(model: mujoco.MjModel, dt: float, *, name: str = "dt") -> int:
+    """``N`` with ``dt = N·timestep``; ``ValueError`` (naming the argument ``name``) unless
+    ``dt`` is a positive whole multiple of the physics timestep."""
     h = model.opt.timestep
     if not np.isfinite(dt) or dt <= 0:
-        raise ValueError(f"dt must be a positive number of seconds; got {dt}")
+        raise ValueError(f"{name} must be a positive number of seconds; got {dt}")
     n = round(dt / h)
     if n < 1 or abs(n * h - dt) > 1e-9 * dt:
-        raise ValueError(f"dt = {dt} s is not a whole number of physics steps of {h} s")
+        raise ValueError(f"{name} = {dt} s is not a whole number of physics steps of {h} s")
     return n
 
 
@@ -196,9 +201,9 @@ def linearize(
 
     f0, _ = evaluate(x0, u0)
     drift = f0 if dt is None else f0 - x0
-    if not allow_drift and np.max(np.abs(drift), initial=0.0) > EQUILIBRIUM_TOL:
+    if not allow_drift and _drift_size(drift) > EQUILIBRIUM_TOL:
         raise NotAnEquilibriumError(
-            f"(x0, u0) is not an equilibrium: max |drift| = {np.max(np.abs(drift)):.3g} "
+            f"(x0, u0) is not an equilibrium: max |drift| = {_drift_size(drift):.3g} "
             f"(> {EQUILIBRIUM_TOL:g}); drift = {np.array2string(drift, precision=4)}; "
             "pass allow_drift=True to linearise there anyway"
         )

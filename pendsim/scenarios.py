@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from controllers.laws import OpenLoop
+from controllers.swingup import wrap_angle
 from pendsim import systems
 from pendsim.designs import designs_for
 from pendsim.simulate import Disturbance, Sensing, Trajectory, simulate
@@ -243,7 +244,7 @@ def run_scenario(
     )
     if scenario.linear_twin:
         trajectory = _with_linear_twin(trajectory, law, x0)
-    figures = _figures(scenario, trajectory, np.asarray(x_op), module)
+    figures = _figures(scenario, trajectory, np.asarray(x_op))
     return Result(scenario, trajectory, *figures, plant_params=plant_params)
 
 
@@ -262,25 +263,23 @@ def _with_linear_twin(trajectory: Trajectory, law, x0: np.ndarray) -> Trajectory
     )
 
 
-def _figures(scenario: Scenario, run: Trajectory, x_op: np.ndarray, module) -> tuple:
+def _figures(scenario: Scenario, run: Trajectory, x_op: np.ndarray) -> tuple:
     peak = float(np.max(np.abs(run["u"])))
     target = dict(zip(run.state_names, x_op, strict=True))
     if scenario.reference and "slider" in target:
         target["slider"] = scenario.reference
     positions = run.state_names[: len(run.state_names) // 2]
-    final_error = max(abs(_wrapped(run[j][-1] - target[j], j, module)) for j in positions)
+    final_error = max(abs(_wrapped(run[j][-1] - target[j], j)) for j in positions)
     settling = None
     if scenario.design is not None and scenario.angles:
         outside = np.zeros(len(run["time"]), dtype=bool)
         for joint in scenario.angles:
-            outside |= np.abs(_wrapped(run[joint] - target[joint], joint, module)) > scenario.band
+            outside |= np.abs(_wrapped(run[joint] - target[joint], joint)) > scenario.band
         if not outside[-1]:
             last = np.flatnonzero(outside)
             settling = float(run["time"][last[-1] + 1]) if last.size else 0.0
     return settling, peak, float(final_error)
 
 
-def _wrapped(delta, joint: str, module):
-    if joint == "slider":
-        return delta
-    return np.pi - np.mod(np.pi - delta, 2 * np.pi)
+def _wrapped(delta, joint: str):
+    return delta if joint == "slider" else wrap_angle(delta)

@@ -87,6 +87,11 @@ class Trajectory:
         return np.column_stack([self[s] for s in self.state_names])
 
 
+def quantize(reading: np.ndarray | float, step: np.ndarray | float) -> np.ndarray:
+    """An encoder's reading: the position rounded to a whole number of counts of ``step``."""
+    return step * np.round(np.asarray(reading) / step)
+
+
 def _resolutions(model: mujoco.MjModel, sensors: Sequence[str]) -> np.ndarray:
     steps = []
     for sensor in sensors:
@@ -121,6 +126,12 @@ def simulate(
         raise ValueError(f"duration must be a positive number of seconds; got {duration}")
     n_steps = steps_per_sample(model, law.dt)
     names = state_names(model)
+    unknown = sorted({d.joint for d in disturbances} - set(names))
+    if unknown:
+        raise ValueError(
+            f"disturbances name unknown joints {unknown}; the model has "
+            f"{', '.join(names[: len(names) // 2])}"
+        )
     sensors = output_names(model)
     (actuator,) = input_names(model)
     low, high = model.actuator(actuator).ctrlrange
@@ -130,7 +141,6 @@ def simulate(
     data = mujoco.MjData(model)
     set_state(model, data, np.asarray(x0, dtype=float), [0.0])
     mujoco.mj_forward(model, data)
-    dofs = {d.joint: model.joint(d.joint).dofadr[0] for d in disturbances}
     pending: list[np.ndarray] = []
     state = law.initial_state()
     rows = []
@@ -139,7 +149,7 @@ def simulate(
         t = data.time
         reading = np.array([data.sensor(s).data[0] for s in sensors])
         if sensing.quantize:
-            reading = step_size * np.round(reading / step_size)
+            reading = quantize(reading, step_size)
         reading = reading + noise * rng.standard_normal(len(sensors))
         pending.append(reading)
         y = pending.pop(0) if len(pending) > sensing.delay_samples else pending[0]
@@ -155,10 +165,11 @@ def simulate(
             break
         data.actuator(actuator).ctrl[0] = u
         for _ in range(n_steps):
-            data.qfrc_applied[:] = 0.0
+            for d in disturbances:
+                data.joint(d.joint).qfrc_applied[0] = 0.0
             for d in disturbances:
                 if d.time <= data.time < d.time + d.duration:
-                    data.qfrc_applied[dofs[d.joint]] += d.value
+                    data.joint(d.joint).qfrc_applied[0] += d.value
             mujoco.mj_step(model, data)
     columns = ("time", *names, *sensors, *(f"{s}_hat" for s in names), "r", "u_cmd", "u")
     table = np.array(rows)

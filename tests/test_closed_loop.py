@@ -222,3 +222,16 @@ def test_cartpole_swingup_then_lqg_catches_inside_the_rail():
     assert np.max(np.abs(run["slider"])) < module.Params().travel / 2
     assert np.max(np.abs(upright[run["time"] >= 27.0])) < 0.02
     assert np.max(np.abs(run["u"])) <= module.Params().V_max
+
+
+def test_disturbance_on_an_unknown_joint_is_refused():
+    module = systems.unam_double_pendulum
+    law = _designs(module.NAME)["pole_placement_digital"].law
+    with pytest.raises(ValueError, match=r"disturbances name unknown joints \['wrist'\]"):
+        simulate(
+            module.build_model(),
+            law,
+            _unam_start(0.0),
+            duration=0.1,
+            disturbances=[Disturbance("wrist", 0.0, 1.0)],
+        )

@@ -246,8 +246,19 @@ def test_no_opengl_is_one_line_not_a_traceback(tmp_path, capsys, monkeypatch):
         raise render.RenderingError("offscreen rendering failed (test)")
 
     monkeypatch.setattr(render, "_renderer", unavailable)
-    status = main(["run", "cartpole", "--scenario", "kalman", "--out", str(tmp_path),
-                   "--duration", "0.05", "--no-plot"])
+    status = main(
+        [
+            "run",
+            "cartpole",
+            "--scenario",
+            "kalman",
+            "--out",
+            str(tmp_path),
+            "--duration",
+            "0.05",
+            "--no-plot",
+        ]
+    )
     assert status == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["pendsim run: error: offscreen rendering failed (test)"]

@@ -15,13 +15,10 @@ from pendsim.suite import (
     double_cartpole,
     unam_double_pendulum,
 )
-from pendsim.suite._tasks import TASK_NAMES
 
 _DOMAINS = {m.Physics.rig.NAME: m for m in (cartpole, double_cartpole, unam_double_pendulum)}
 
 ALL_TASKS = tuple((domain, task) for domain, module in _DOMAINS.items() for task in module.SUITE)
-if set(ALL_TASKS) != set(TASK_NAMES):  # the registered factories are the task table's
-    raise RuntimeError("pendsim.suite: registered tasks differ from _tasks.TASKS")
 BENCHMARKING = tuple(
     (domain, task)
     for domain, module in _DOMAINS.items()

@@ -24,6 +24,9 @@ from dm_control.utils import (
 )
 from dm_env import specs
 
+from controllers.swingup import wrap_angle
+from pendsim.linearize import steps_per_sample
+from pendsim.simulate import quantize
 from pendsim.suite._tasks import TASKS, Goal
 
 _VELOCITY_RANGE = 100.0  # rad/s or m/s: the bound stated for the true velocities
@@ -45,7 +48,7 @@ class RigPhysics(dm_mujoco.Physics):
     def encoder(self, sensor: str) -> float:
         """What the encoder reads: the joint position rounded to whole counts."""
         step = float(self.named.model.numeric_data[f"{sensor}_resolution"][0])
-        return step * float(np.round(self.named.data.sensordata[sensor][0] / step))
+        return float(quantize(self.named.data.sensordata[sensor][0], step))
 
     def control_input(self) -> float:
         """The actuator's input (V or N)."""
@@ -139,7 +142,7 @@ class RigTask(base.Task):
 
     def get_reward(self, physics: RigPhysics) -> float:
         """Smooth: uprightness × centring × small control; sparse: 1 inside the target box."""
-        error = np.angle(np.exp(1j * (physics.absolute_angles() - np.array(self._goal.angles))))
+        error = wrap_angle(physics.absolute_angles() - np.array(self._goal.angles))
         limit = float(np.max(physics.named.model.actuator_ctrlrange[self._rig.ACTUATOR]))
         if "slider" in self._rig.JOINTS:
             half = float(physics.named.model.jnt_range["slider"][1])
@@ -184,13 +187,7 @@ def make_environment(
     model = physics.model
     kwargs = dict(environment_kwargs or {})
     control_timestep = kwargs.pop("control_timestep", rig.CONTROL_PERIOD)
-    h = model.opt.timestep
-    steps = round(control_timestep / h)
-    if steps < 1 or abs(steps * h - control_timestep) > 1e-9 * control_timestep:
-        raise ValueError(
-            f"control_timestep = {control_timestep} s is not a whole number of "
-            f"physics steps of {h} s"
-        )
+    steps_per_sample(model, control_timestep, name="control_timestep")
     task = RigTask(
         rig, goal, observe_state=observe_state, reset_noise_scale=reset_noise_scale, random=random
     )
