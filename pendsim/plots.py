@@ -14,6 +14,10 @@ FIGURE_SIZE = (10.0, 8.0)  # inches
 DPI = 100  # so the PNG is 1000×800 px
 
 
+# Columns drawn over a state, in its colour: (column suffix, line style, width, legend).
+OVERLAYS = (("_hat", "--", 1.0, "estimate"), ("_linear", ":", 1.5, "linear model"))
+
+
 def _unit(joint: str) -> str:
     return "m" if joint == "slider" else "rad"
 
@@ -38,37 +42,21 @@ def plot_run(
     columns = set(trajectory.columns)
     fig, axes = plt.subplots(3, 1, figsize=FIGURE_SIZE, dpi=DPI, sharex=True)
     for joint in joints:
-        (line,) = axes[0].plot(t, trajectory[joint], label=f"{joint} ({_unit(joint)})")
-        if f"{joint}_hat" in columns:
-            axes[0].plot(
-                t,
-                trajectory[f"{joint}_hat"],
-                "--",
-                color=line.get_color(),
-                lw=1,
-                label=f"{joint} estimate",
-            )
-        if f"{joint}_linear" in columns:
-            axes[0].plot(
-                t,
-                trajectory[f"{joint}_linear"],
-                ":",
-                color=line.get_color(),
-                lw=1.5,
-                label=f"{joint} linear model",
-            )
-        (line,) = axes[1].plot(
-            t, trajectory[f"{joint}_dot"], label=f"{joint}_dot ({_unit(joint)}/s)"
-        )
-        if f"{joint}_dot_hat" in columns:
-            axes[1].plot(
-                t,
-                trajectory[f"{joint}_dot_hat"],
-                "--",
-                color=line.get_color(),
-                lw=1,
-                label=f"{joint}_dot estimate",
-            )
+        for axis, name, unit in (
+            (axes[0], joint, _unit(joint)),
+            (axes[1], f"{joint}_dot", f"{_unit(joint)}/s"),
+        ):
+            (line,) = axis.plot(t, trajectory[name], label=f"{name} ({unit})")
+            for suffix, style, width, what in OVERLAYS:  # whatever the run recorded beside it
+                if f"{name}{suffix}" in columns:
+                    axis.plot(
+                        t,
+                        trajectory[f"{name}{suffix}"],
+                        style,
+                        color=line.get_color(),
+                        lw=width,
+                        label=f"{name} {what}",
+                    )
     if np.any(trajectory["r"] != 0):
         axes[0].plot(t, trajectory["r"], "k-.", lw=1, label="reference (m)")
     axes[0].set_ylabel("position (m, rad)")

@@ -18,6 +18,24 @@ DRAW_SEEDS = (0, 1, 2)
 DRAW_SPREAD = 0.3
 
 
+def cli_error(capsys, argv) -> str:
+    """Run ``pendsim argv`` expecting bad input: exit status 2, nothing on stdout, exactly one
+    line on stderr and no traceback. Returns that line."""
+    from pendsim.cli import main
+
+    try:
+        status = main(argv)
+    except SystemExit as exit_info:  # argparse's own errors exit rather than return
+        status = exit_info.code
+    out, err = capsys.readouterr()
+    assert status == 2
+    assert out == ""
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    return lines[0]
+
+
 def draw_params(module, seed: int):
     """The rig's defaults with every real-valued parameter scaled by U(1 − 0.3, 1 + 0.3)."""
     rng = np.random.default_rng(seed)

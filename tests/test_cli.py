@@ -12,7 +12,7 @@ import pytest
 
 from pendsim import linearize_system, systems
 from pendsim.cli import main
-from tests.conftest import SYSTEM_NAMES
+from tests.conftest import SYSTEM_NAMES, cli_error
 
 JSON_KEYS = {
     "system",
@@ -145,17 +145,8 @@ def test_analyze_lists_every_rig_and_equilibrium(capsys):
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, argv, message):
-    try:
-        status = main(argv)
-    except SystemExit as exit_info:  # argparse's own errors exit rather than return
-        status = exit_info.code
-    assert status == 2
-    out, err = capsys.readouterr()
-    assert out == ""
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert re.search(message, lines[0]), lines[0]
-    assert "Traceback" not in err
+    line = cli_error(capsys, argv)
+    assert re.search(message, line), line
 
 
 @pytest.mark.parametrize("command", [[], ["linearize"], ["analyze"], ["params"], ["gains"]])

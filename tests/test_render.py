@@ -15,6 +15,7 @@ from PIL import Image
 from pendsim import output, plots, scenarios
 from pendsim.cli import main
 from pendsim.render import read_video
+from tests.conftest import cli_error
 
 pytestmark = pytest.mark.render
 
@@ -205,16 +206,12 @@ def test_validate_overlays_a_measured_recording(tmp_path, capsys):
         ),
     ],
 )
-def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, argv, message):
-    os.chdir(tmp_path)  # default --out directories would land here
-    try:
-        status = main(argv)
-    except SystemExit as exit_info:
-        status = exit_info.code
-    assert status == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1, err
-    assert re.search(message, err[0]), err[0]
+def test_bad_input_exits_2_with_one_line_and_writes_nothing(
+    tmp_path, capsys, monkeypatch, argv, message
+):
+    monkeypatch.chdir(tmp_path)  # default --out directories would land here
+    line = cli_error(capsys, argv)
+    assert re.search(message, line), line
     assert not any(p.is_file() for p in tmp_path.rglob("*")), "nothing written"
 
 

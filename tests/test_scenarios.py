@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 import pytest
 
 from pendsim import scenarios, systems
 from pendsim.cli import main
+from tests.conftest import cli_error
 
 ALL = [(system, name) for system, known in scenarios.SCENARIOS.items() for name in known]
 EXPECTED = {
@@ -174,9 +176,5 @@ def test_run_list(capsys):
     ],
 )
 def test_run_bad_input(capsys, argv, message):
-    import re
-
-    assert main(argv) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1
-    assert re.search(message, err[0]), err[0]
+    line = cli_error(capsys, argv)
+    assert re.search(message, line), line
