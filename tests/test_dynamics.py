@@ -191,7 +191,7 @@ def test_energy_is_conserved_without_friction(system):
     energies = np.array([_energy(model, x) for x in states[::100]])
     # scale: the largest potential-energy swing, m·g·(height range) of the motion
     scale = np.ptp([_energy(model, np.concatenate([x[:n], np.zeros(n)])) for x in states[::100]])
-    assert scale > 0.01
+    assert scale > 0.01  # J: the start really swings (these swing 0.07–0.09 J), not a rest
     assert np.max(np.abs(energies - energies[0])) <= ENERGY_RTOL * scale
 
 

@@ -56,7 +56,7 @@ def test_video_decodes_with_the_frames_and_size_asked_for(unam_video):
     assert frames[0].std() > 10, "the first frame is not blank"
     # the pendulum moves during the catch: consecutive frames differ
     moving = [np.abs(frames[i + 1].astype(int) - frames[i]).mean() for i in range(5)]
-    assert min(moving) > 0.05
+    assert min(moving) > 0.05  # grey levels; identical frames give exactly 0
 
 
 def test_plot_is_a_real_figure(unam_video):

@@ -47,6 +47,7 @@ def test_scenario_runs_and_reports(system, name):
     if (system, name) in balanced:
         assert result.settling_time is not None
         assert result.settling_time < scenario.duration
+        # within a few encoder counts of the target (the loose one: 0.3° UNAM counts)
         assert result.final_error < 0.02
     else:
         assert result.settling_time is None

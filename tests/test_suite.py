@@ -15,6 +15,7 @@ import pytest
 from dm_env import test_utils
 
 import pendsim
+from controllers.swingup import wrap_angle
 from pendsim import suite
 from pendsim.policies import DEFAULT_DESIGNS, check_timestep, policy
 from pendsim.suite import _base
@@ -188,7 +189,8 @@ def test_cartpole_swingup_policy_solves_the_task():
     rewards, last = _episode_rewards(env, policy("cartpole", "swingup"))
     assert last.discount == 1.0  # never touched an end stop
     assert np.mean(rewards[-3000:]) >= 0.9  # balanced over the last 3 s
-    assert abs(np.angle(np.exp(1j * env.physics.pole_angle()))) < 0.05
+    # still upright at the end: within the sparse reward's box (0.2 rad) with margin
+    assert abs(wrap_angle(env.physics.pole_angle())) < 0.05
 
 
 def test_policy_errors_name_the_choices():
