@@ -18,6 +18,20 @@ DPI = 100  # so the PNG is 1000×800 px
 OVERLAYS = (("_hat", "--", 1.0, "estimate"), ("_linear", ":", 1.5, "linear model"))
 
 
+def _save(fig, target: str | os.PathLike, title: str) -> Path:
+    # Title, layout, then the PNG written atomically; the figure is closed either way.
+    import matplotlib.pyplot as plt
+
+    try:
+        fig.suptitle(title)
+        fig.tight_layout()
+        with atomic_path(target) as temporary:
+            fig.savefig(temporary, format="png")
+    finally:
+        plt.close(fig)
+    return Path(target)
+
+
 def _unit(joint: str) -> str:
     return "m" if joint == "slider" else "rad"
 
@@ -71,12 +85,7 @@ def plot_run(
     for axis in axes:
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right", fontsize=8, ncol=2)
-    fig.suptitle(title)
-    fig.tight_layout()
-    with atomic_path(target) as temporary:
-        fig.savefig(temporary, format="png")
-    plt.close(fig)
-    return Path(target)
+    return _save(fig, target, title)
 
 
 def plot_free_response(
@@ -102,9 +111,4 @@ def plot_free_response(
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right")
     axes[-1].set_xlabel("time (s)")
-    fig.suptitle(title)
-    fig.tight_layout()
-    with atomic_path(target) as temporary:
-        fig.savefig(temporary, format="png")
-    plt.close(fig)
-    return Path(target)
+    return _save(fig, target, title)
