@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.exceptions import DimensionError
+from controllers.exceptions import DimensionError, InputError
 
 
 def matrix(value: object, name: str) -> np.ndarray:
@@ -15,7 +15,7 @@ def matrix(value: object, name: str) -> np.ndarray:
     if array.ndim != 2:
         raise DimensionError(f"{name} must be 2-D; got {array.ndim}-D with shape {array.shape}")
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite")
+        raise InputError(f"{name} must be finite")
     return array
 
 
@@ -47,7 +47,7 @@ def sample_period(dt: float | None) -> float | None:
     if dt is None:
         return None
     if not np.isfinite(dt) or dt <= 0:
-        raise ValueError(f"dt must be None (continuous) or a positive number of seconds; got {dt}")
+        raise InputError(f"dt must be None (continuous) or a positive number of seconds; got {dt}")
     return float(dt)
 
 
@@ -61,16 +61,16 @@ def weights(Q: object, R: object, n: int, m: int, *, names: tuple[str, str] = ("
         raise DimensionError(f"{r_name} is {r.shape[0]}×{r.shape[1]}; expected {m}×{m}")
     for name, w in ((q_name, q), (r_name, r)):
         if not np.allclose(w, w.T, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(w).max())):
-            raise ValueError(f"{name} must be symmetric")
+            raise InputError(f"{name} must be symmetric")
     # eigenvalues of a symmetric matrix are accurate to ~eps·‖W‖
     tol = 1e-12 * max(1.0, np.abs(q).max())
     if np.linalg.eigvalsh(q).min() < -tol:
-        raise ValueError(
+        raise InputError(
             f"{q_name} must be positive semidefinite; "
             f"smallest eigenvalue {np.linalg.eigvalsh(q).min():.3g}"
         )
     if np.linalg.eigvalsh(r).min() <= 0:
-        raise ValueError(
+        raise InputError(
             f"{r_name} must be positive definite; "
             f"smallest eigenvalue {np.linalg.eigvalsh(r).min():.3g}"
         )
@@ -83,12 +83,12 @@ def poles(values: object, n: int) -> np.ndarray:
     if p.ndim != 1 or p.size != n:
         raise DimensionError(f"need {n} poles for a {n}-state system; got {p.size}")
     if not np.all(np.isfinite(p)):
-        raise ValueError("poles must be finite")
+        raise InputError("poles must be finite")
     complex_ones = p[np.abs(p.imag) > 1e-12 * np.maximum(1.0, np.abs(p))]
     for value in complex_ones:
         partners = np.abs(complex_ones - np.conj(value)) <= 1e-9 * max(1.0, abs(value))
         if np.count_nonzero(partners) != np.count_nonzero(
             np.abs(complex_ones - value) <= 1e-9 * max(1.0, abs(value))
         ):
-            raise ValueError(f"complex poles must come in conjugate pairs; {value} has no partner")
+            raise InputError(f"complex poles must come in conjugate pairs; {value} has no partner")
     return p

@@ -12,6 +12,7 @@ import control
 import numpy as np
 
 from controllers import _validate
+from controllers.exceptions import InputError
 
 
 @dataclass(frozen=True)
@@ -78,9 +79,9 @@ def analyze(
     inputs = list(input_names) if input_names is not None else [f"u{i}" for i in range(m)]
     outputs = list(output_names) if output_names is not None else [f"y{i}" for i in range(p)]
     if len(inputs) != m:
-        raise ValueError(f"input_names has {len(inputs)} names; B has {m} columns")
+        raise InputError(f"input_names has {len(inputs)} names; B has {m} columns")
     if len(outputs) != p:
-        raise ValueError(f"output_names has {len(outputs)} names; C has {p} rows")
+        raise InputError(f"output_names has {len(outputs)} names; C has {p} rows")
     ctrb = control.ctrb(a, b)
     obsv = control.obsv(a, c)
     system = control.ss(a, b, c, d, dt if dt is not None else 0)

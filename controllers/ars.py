@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers.exceptions import InputError
+
 
 @dataclass(frozen=True)
 class ARSConfig:
@@ -28,12 +30,12 @@ class ARSConfig:
 
     def __post_init__(self) -> None:
         if not 1 <= self.top_directions <= self.n_directions:
-            raise ValueError(
+            raise InputError(
                 f"need 1 <= top_directions <= n_directions; got "
                 f"{self.top_directions} and {self.n_directions}"
             )
         if not (self.step_size > 0 and self.noise > 0):
-            raise ValueError("step_size and noise must be > 0")
+            raise InputError("step_size and noise must be > 0")
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import numpy as np
 import scipy.linalg
 
 from controllers import _validate
-from controllers.exceptions import ControllabilityError, ObservabilityError
+from controllers.exceptions import ControllabilityError, InputError, ObservabilityError
 
 
 def _ctrb_rank(a: np.ndarray, b: np.ndarray) -> int:
@@ -83,7 +83,7 @@ def acker(A, B, poles, *, dt: float | None = None) -> Gain:
     """Single-input pole placement by Ackermann's formula, ``K = e_nᵀ·𝒞⁻¹·φ(A)``."""
     a, b, _, _ = _validate.state_space(A, B)
     if b.shape[1] != 1:
-        raise ValueError(f"acker needs a single input; B has {b.shape[1]} columns (use place)")
+        raise InputError(f"acker needs a single input; B has {b.shape[1]} columns (use place)")
     p = _validate.poles(poles, a.shape[0])
     require_controllable(a, b)
     k = np.atleast_2d(np.asarray(control.acker(a, b, p), dtype=float))
@@ -100,7 +100,7 @@ def place(A, B, poles, *, dt: float | None = None) -> Gain:
     require_controllable(a, b)
     _, counts = np.unique(np.round(p, 9), return_counts=True)
     if counts.max() > b.shape[1]:
-        raise ValueError(
+        raise InputError(
             f"a pole repeats {counts.max()} times; with {b.shape[1]} inputs at most "
             f"{b.shape[1]} repeats can be placed"
         )
@@ -128,9 +128,10 @@ def dlqi(A, B, C, Q, R, *, dt: float) -> Gain:
     return dlqr(a_aug, b_aug, Q, R, dt=dt)
 
 
-def luenberger(A, C, poles, *, dt: float | None = None) -> np.ndarray:
+def luenberger(A, C, poles) -> np.ndarray:
     """Full-order observer gain ``L (n, p)`` putting the eigenvalues of ``A − L·C`` at ``poles``
-    (several outputs allowed, by duality with :func:`place`)."""
+    (several outputs allowed, by duality with :func:`place`). The formula is the same in
+    continuous and discrete time: the poles say which (s-plane or z-plane)."""
     a, c = _validate.matrix(A, "A"), _validate.matrix(C, "C")
     _validate.state_space(a, np.zeros((a.shape[0], 1)), c)
     p = _validate.poles(poles, a.shape[0])
@@ -139,11 +140,10 @@ def luenberger(A, C, poles, *, dt: float | None = None) -> np.ndarray:
         return np.atleast_2d(np.asarray(control.acker(a.T, c.T, p), dtype=float)).T
     _, counts = np.unique(np.round(p, 9), return_counts=True)
     if counts.max() > c.shape[0]:
-        raise ValueError(
+        raise InputError(
             f"a pole repeats {counts.max()} times; with {c.shape[0]} outputs at most "
             f"{c.shape[0]} repeats can be placed"
         )
-    del dt  # the formula is the same in both domains; the poles say which
     return np.asarray(control.place(a.T, c.T, p), dtype=float).T
 
 

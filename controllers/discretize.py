@@ -6,6 +6,7 @@ import control
 import numpy as np
 
 from controllers import _validate
+from controllers.exceptions import InputError
 
 METHODS = ("zoh", "tustin")
 
@@ -16,7 +17,7 @@ def c2d(A, B, C=None, D=None, *, dt: float, method: str = "zoh"):
     Returns ``(Ad, Bd, Cd, Dd)``; C and D default to identity output and zero feed-through.
     """
     if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
+        raise InputError(f"method must be one of {', '.join(METHODS)}; got {method!r}")
     a, b, c, d = _validate.state_space(A, B, np.eye(np.shape(A)[0]) if C is None else C, D)
     dt = _validate.sample_period(dt)
     sysd = control.c2d(control.ss(a, b, c, d), dt, method=method)

@@ -3,39 +3,50 @@
 >>> from pendsim import systems, linearize_system
 >>> lin = linearize_system("cartpole", at="up")          # continuous A, B, C, D from MuJoCo
 >>> model = systems.unam_double_pendulum.build_model()   # with documented parameters
+
+Importing pendsim is cheap: the names below load MuJoCo, sympy or python-control only when
+first used. It registers every task as a Gymnasium environment (``pendsim/<rig>-<task>-v0``);
+dm_control and shimmy are imported only when one is made.
 """
 
-import os
+from __future__ import annotations
 
-# Offscreen rendering: MuJoCo picks its GL backend when first imported. With no display, EGL
-# (pendsim.render falls back to OSMesa if EGL cannot start). A MUJOCO_GL already set wins.
+import importlib
+import os
+from typing import Any
+
+# Offscreen rendering: MuJoCo and dm_control pick their GL backend from MUJOCO_GL when first
+# imported. With no display, EGL (pendsim.render falls back to OSMesa if EGL cannot start).
+# This is the one place pendsim sets it; a MUJOCO_GL already set wins.
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
-from pendsim import systems
-from pendsim.linearize import (
-    Linearization,
-    NotAnEquilibriumError,
-    linearize,
-    linearize_system,
-)
+from pendsim import gymnasium_envs, systems  # noqa: E402 - after MUJOCO_GL
 
 __version__ = "0.1.0"
 
+GYMNASIUM_IDS = gymnasium_envs.register_all()
 
-def _register_gymnasium() -> tuple[str, ...]:
-    # Gymnasium IDs pendsim/<domain>-<task>-v0 for every suite task; dm_control and shimmy
-    # are imported only when an environment is made.
-    from pendsim import gymnasium_envs
-    from pendsim.suite._tasks import TASK_NAMES
+_LAZY = {
+    "Linearization": "pendsim.linearize",
+    "linearize": "pendsim.linearize",
+    "linearize_system": "pendsim.linearize",
+    "NotAnEquilibriumError": "pendsim.errors",
+    "InputError": "pendsim.errors",
+}
 
-    return gymnasium_envs.register_all(TASK_NAMES)
 
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    if name in ("suite", "designs", "scenarios", "simulate", "policies"):
+        return importlib.import_module(f"pendsim.{name}")
+    raise AttributeError(f"module 'pendsim' has no attribute {name!r}")
 
-GYMNASIUM_IDS = _register_gymnasium()
 
 __all__ = [
     "GYMNASIUM_IDS",
+    "InputError",
     "Linearization",
     "NotAnEquilibriumError",
     "linearize",

@@ -1,7 +1,12 @@
 """``pendsim`` on the command line: argument parsing and printing only.
 
-Exit status 0 on success; 2 with one line on stderr for any bad input (unknown system,
-equilibrium or parameter, an unphysical value, a bad period), never a traceback.
+Exit status 0 on success; 2 with one line on stderr for bad input (an unknown system,
+equilibrium, scenario or parameter, an unphysical value, a bad period, an unwritable
+directory: anything raised as :class:`pendsim.errors.InputError`); 1 with one line when no
+offscreen OpenGL can be had. Any other exception is a bug and shows its traceback.
+
+The subcommands import what they need when they run, so ``pendsim --help`` and
+``pendsim params`` answer without loading MuJoCo, python-control or dm_control.
 """
 
 from __future__ import annotations
@@ -11,13 +16,15 @@ import json
 import sys
 from collections.abc import Sequence
 from types import ModuleType
+from typing import TYPE_CHECKING
 
-import numpy as np
+from pendsim import render, systems
+from pendsim.errors import InputError
 
-from controllers import analyze
-from pendsim import output, plots, render, scenarios, systems, validation
-from pendsim.designs import designs_for
-from pendsim.linearize import Linearization, linearize_system
+if TYPE_CHECKING:
+    import numpy as np
+
+    from pendsim.linearize import Linearization
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,21 +34,24 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-class UsageError(ValueError):
-    """Bad input found after parsing; reported as one line with exit status 2."""
-
-
 def _params(module: ModuleType, assignments: Sequence[str]) -> object:
     changes: dict[str, str] = {}
     for item in assignments:
         name, sep, value = item.partition("=")
         if not sep or not name or not value:
-            raise UsageError(f"--param expects NAME=VALUE; got {item!r}")
+            raise InputError(f"--param expects NAME=VALUE; got {item!r}")
         changes[name] = value
     return module.Params().replace_from_strings(changes)
 
 
+def _positive(value: float | None, flag: str) -> None:
+    if value is not None and not value > 0:
+        raise InputError(f"{flag} must be a positive number of seconds; got {value}")
+
+
 def _linearize(args: argparse.Namespace) -> Linearization:
+    from pendsim.linearize import linearize_system
+
     module = systems.get(args.system)
     params = _params(module, args.param)
     return linearize_system(module, at=args.at, params=params, dt=args.dt)
@@ -60,8 +70,10 @@ def _complex(values: np.ndarray) -> str:
     return ", ".join(f"{v.real:.6g}{v.imag:+.6g}j" if v.imag else f"{v.real:.6g}" for v in values)
 
 
-def _linearize_json(lin: Linearization) -> dict:
-    result = analyze(
+def _analysis(lin: Linearization):
+    from controllers import analyze
+
+    return analyze(
         lin.A,
         lin.B,
         lin.C,
@@ -70,6 +82,10 @@ def _linearize_json(lin: Linearization) -> dict:
         input_names=lin.input_names,
         output_names=lin.output_names,
     )
+
+
+def _linearize_json(lin: Linearization) -> dict:
+    result = _analysis(lin)
     return {
         "system": lin.system,
         "equilibrium": lin.equilibrium,
@@ -105,15 +121,7 @@ def _cmd_linearize(args: argparse.Namespace) -> None:
     if args.json:
         print(json.dumps(_linearize_json(lin)))
         return
-    result = analyze(
-        lin.A,
-        lin.B,
-        lin.C,
-        lin.D,
-        dt=lin.dt,
-        input_names=lin.input_names,
-        output_names=lin.output_names,
-    )
+    result = _analysis(lin)
     domain = "continuous time" if lin.dt is None else f"discrete, dt = {lin.dt:g} s (ZOH)"
     print(
         f"{lin.system} about {lin.equilibrium}, {domain}; MuJoCo linearised by central differences"
@@ -140,6 +148,11 @@ def _cmd_linearize(args: argparse.Namespace) -> None:
 
 
 def _cmd_analyze(args: argparse.Namespace) -> None:
+    import numpy as np
+
+    from controllers import analyze
+    from pendsim.linearize import linearize_system
+
     names = [args.system] if args.system else list(systems.SYSTEMS)
     print(
         f"{'system':<22}{'equilibrium':<12}{'unstable modes':>15}{'ctrb cond':>12}"
@@ -147,7 +160,7 @@ def _cmd_analyze(args: argparse.Namespace) -> None:
     )
     for name in names:
         module = systems.get(name)
-        for equilibrium in module.EQUILIBRIA:
+        for equilibrium in module.RIG.equilibria:
             lin = linearize_system(module, at=equilibrium)
             result = analyze(lin.A, lin.B, lin.C, lin.D)
             a_ref, _ = systems.analytic_linearization(module, lin.x0, 0.0)
@@ -161,6 +174,10 @@ def _cmd_analyze(args: argparse.Namespace) -> None:
 
 
 def _cmd_gains(args: argparse.Namespace) -> None:
+    import numpy as np
+
+    from pendsim.designs import designs_for
+
     module = systems.get(args.system)
     found = designs_for(module.NAME, _params(module, args.param))
     if args.json:
@@ -192,23 +209,26 @@ def _cmd_gains(args: argparse.Namespace) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> None:
+    from pendsim import output, scenarios
+    from pendsim.files import prepare_directory
+
     if args.list:
-        for system, known in scenarios.SCENARIOS.items():
+        for system, known in scenarios.all_scenarios().items():
             for name, scenario in known.items():
                 print(f"{system:<22}{name:<22}{scenario.summary}")
         return
     if args.system is None or args.scenario is None:
-        raise UsageError("run needs SYSTEM and --scenario NAME (or --list)")
+        raise InputError("run needs SYSTEM and --scenario NAME (or --list)")
     scenario = scenarios.get(args.system, args.scenario)  # bad names fail before any work
-    if args.duration is not None and not args.duration > 0:
-        raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
-    size = render.parse_size(args.size)
-    params = _params(systems.get(scenario.system), args.param)
-    render.check_camera(systems.get(scenario.system).build_model(params), args.camera)
+    _positive(args.duration, "--duration")
+    size = render.parse_size(args.size, name="--size")
+    module = systems.get(scenario.system)
+    params = _params(module, args.param)
+    render.check_camera(module.build_model(params), args.camera, name="--camera")
     if args.fps <= 0:
-        raise UsageError(f"--fps must be a positive integer; got {args.fps}")
+        raise InputError(f"--fps must be a positive integer; got {args.fps}")
     out = args.out or f"out/{scenario.system}/{scenario.name}"
-    directory = output.prepare_directory(out)  # refuse an unwritable --out before simulating
+    directory = prepare_directory(out, name="--out")  # refuse it before simulating
     result = scenarios.run_scenario(
         scenario.system,
         scenario.name,
@@ -231,26 +251,25 @@ def _cmd_run(args: argparse.Namespace) -> None:
     print(f"{scenario.system} / {scenario.name}: {scenario.summary}")
     print(f"  simulated     {run['time'][-1]:.3f} s, {len(run['time'])} samples")
     print(f"  settling time {settling} (joints within {scenario.band:g} of target)")
-    print(f"  peak input    {result.peak_input:.4g} {systems.get(scenario.system).INPUT_UNIT}")
+    unit = module.RIG.input_unit
+    print(f"  peak input    {result.peak_input:.4g} {unit}")
+    at_limit = result.saturated_samples * module.RIG.control_period
+    print(f"  at the limit  {result.saturated_samples} samples ({at_limit:.3g} s)")
     print(f"  final error   {result.final_error:.4g} (largest position deviation)")
     for path in written.values():
         print(f"  wrote         {path}")
 
 
-DEMO = (
-    ("cartpole", "swingup"),
-    ("unam_double_pendulum", "balance"),
-    ("double_cartpole", "balance"),
-)
-
-
 def _cmd_demo(args: argparse.Namespace) -> None:
-    if args.duration is not None and not args.duration > 0:
-        raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
-    root = output.prepare_directory(args.out)
+    from pendsim import output, scenarios
+    from pendsim.files import prepare_directory
+
+    _positive(args.duration, "--duration")
+    root = prepare_directory(args.out, name="--out")
     rows = []
-    for system, name in DEMO:
-        directory = output.prepare_directory(root / system / name)
+    for system, module in systems.SYSTEMS.items():
+        name = module.RIG.demo
+        directory = prepare_directory(root / system / name, name="--out")
         result = scenarios.run_scenario(system, name, duration=args.duration)
         output.write_run(result, directory, video=not args.no_video)
         settling = "—" if result.settling_time is None else f"{result.settling_time:.2f} s"
@@ -265,13 +284,17 @@ def _cmd_demo(args: argparse.Namespace) -> None:
 
 
 def _cmd_validate(args: argparse.Namespace) -> None:
+    from pendsim import plots, validation
+    from pendsim.files import prepare_directory
+
     if args.system != "unam_double_pendulum":
-        raise UsageError(f"validate supports unam_double_pendulum only; got {args.system!r}")
-    if not args.duration > 0:
-        raise UsageError(f"--duration must be a positive number of seconds; got {args.duration}")
+        raise InputError(f"validate supports unam_double_pendulum only; got {args.system!r}")
+    _positive(args.duration, "--duration")
     params = _params(systems.get(args.system), args.param)
-    measured = validation.read_measured(args.measured) if args.measured else None
-    directory = output.prepare_directory(args.out)
+    measured = (
+        validation.read_measured(args.measured, name="--measured") if args.measured else None
+    )
+    directory = prepare_directory(args.out, name="--out")
     t, angles = validation.simulated_free_response(params, duration=args.duration)
     plot = plots.plot_free_response(
         t,
@@ -294,8 +317,10 @@ def _cmd_validate(args: argparse.Namespace) -> None:
 
 def _cmd_params(args: argparse.Namespace) -> None:
     module = systems.get(args.system)
-    for name, value, unit, doc in _params(module, args.param).table():
-        print(f"{name:<22}{value!s:>12} {unit:<12}{doc}")
+    rows = _params(module, args.param).table()
+    width = max(len(unit) for _, _, unit, _ in rows) + 2
+    for name, value, unit, doc in rows:
+        print(f"{name:<22}{value!s:>12} {unit:<{width}}{doc}")
 
 
 def _add_system(
@@ -319,6 +344,10 @@ def _add_params(
     )
 
 
+def _default_first(rig) -> list[str]:
+    return [rig.default_equilibrium, *(e for e in rig.equilibria if e != rig.default_equilibrium)]
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``pendsim`` argument parser (one subcommand per job)."""
     parser = _Parser(prog="pendsim", description="Real pendulum rigs in MuJoCo.")
@@ -335,8 +364,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--at",
         metavar="EQUILIBRIUM",
         default=None,
-        help="named equilibrium: up (default) or down for the cart rigs; "
-        "down_down, up_up (default), down_up, up_down for the UNAM pendulum",
+        help="named equilibrium (default first): "
+        + "; ".join(
+            f"{name}: {', '.join(_default_first(m.RIG))}" for name, m in systems.SYSTEMS.items()
+        ),
     )
     lin.add_argument(
         "--dt",
@@ -415,9 +446,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser(
         "demo",
         help="every rig's headline scenario with video, plot and CSV",
-        description="Cart-pole swing-up caught by the LQG servo, UNAM balance with the "
-        "observer at 5 ms, double cart-pole balance from a perturbation: writes "
-        "DIR/<system>/<scenario>/ and prints what it ran.",
+        description="Every rig's headline scenario ("
+        + ", ".join(f"{name} {m.RIG.demo}" for name, m in systems.SYSTEMS.items())
+        + "): writes DIR/<system>/<scenario>/ and prints what it ran.",
     )
     demo.add_argument("--out", metavar="DIR", default="out", help="output directory (out/)")
     demo.add_argument(
@@ -463,7 +494,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         args.handler(args)
-    except ValueError as error:  # bad names and values: one line, no traceback
+    except InputError as error:  # bad input: one line, no traceback
         print(f"pendsim {args.command}: error: {error}", file=sys.stderr)
         return 2
     except render.RenderingError as error:  # no OpenGL to be had: one line too

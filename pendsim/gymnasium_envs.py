@@ -1,12 +1,18 @@
 """Every ``pendsim.suite`` task as a Gymnasium environment, through shimmy's dm_control wrapper.
 
 IDs are ``pendsim/<domain>-<task>-v0`` (e.g. ``pendsim/cartpole-balance-v0``), registered when
-``pendsim`` is imported. Keyword arguments of ``gymnasium.make`` go to :func:`make`.
+``pendsim`` is imported; the entry point is a string, so dm_control and shimmy are imported
+only when an environment is made. Gymnasium 1.x does not load plugins by itself: either
+``import pendsim`` first, or name the module in the ID,
+``gymnasium.make("pendsim:pendsim/cartpole-balance-v0")``, which imports it. Keyword
+arguments of ``gymnasium.make`` go to :func:`make`.
 """
 
 from __future__ import annotations
 
 import gymnasium
+
+from pendsim import systems
 
 NAMESPACE = "pendsim"
 
@@ -35,16 +41,18 @@ def make(
     return DmControlCompatibilityV0(env, render_mode=render_mode)
 
 
-def register_all(tasks) -> tuple[str, ...]:
-    """Register ``tasks`` (``(domain, task)`` pairs); already registered IDs are left alone."""
+def register_all() -> tuple[str, ...]:
+    """Register every rig's tasks (from the rigs' declarations); IDs already registered are
+    left alone. Returns the IDs."""
     ids = []
-    for domain, task in tasks:
-        name = env_id(domain, task)
-        if name not in gymnasium.registry:
-            gymnasium.register(
-                id=name,
-                entry_point=f"{__name__}:make",
-                kwargs={"domain_name": domain, "task_name": task},
-            )
-        ids.append(name)
+    for name, module in systems.SYSTEMS.items():
+        for task in module.RIG.tasks:
+            identifier = env_id(name, task.name)
+            if identifier not in gymnasium.registry:
+                gymnasium.register(
+                    id=identifier,
+                    entry_point=f"{__name__}:make",
+                    kwargs={"domain_name": name, "task_name": task.name},
+                )
+            ids.append(identifier)
     return tuple(ids)

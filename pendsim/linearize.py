@@ -6,9 +6,9 @@ slide, so ``nq = nv``), input ``u = ctrl``, output ``y = sensordata``:
 * continuous time: ``ẋ ≈ A·δx + B·δu``, ``y ≈ C·δx + D·δu`` by central differences of
   ``qacc`` and ``sensordata`` from ``mj_forward``;
 * sampled data at ``Ts = N·h``: ``x[k+1] ≈ A·x[k] + B·u[k]`` with ``u`` held over the ``N``
-  physics steps (zero-order hold), by central differences of the ``N`` steps. This works with
-  RK4, which ``mujoco.mjd_transitionFD`` refuses; for the other integrators and ``N = 1`` that
-  function is used.
+  physics steps (zero-order hold), by central differences of ``N`` calls of ``mj_step``. This
+  works with the rigs' RK4 integrator, which ``mujoco.mjd_transitionFD`` refuses, so that
+  function is not used.
 
 Step: ``EPS = 1e-6`` (absolute; the states are O(1) rad, m and rad/s). Central differences
 err by ~``EPS²·|f'''|`` ≈ 1e-12 from truncation and ~``ε_mach·|f|/EPS`` ≈ 1e-10 from rounding,
@@ -25,6 +25,8 @@ import mujoco
 import numpy as np
 
 from pendsim import systems
+from pendsim.errors import InputError, NotAnEquilibriumError
+from pendsim.mjstate import StateMap, steps_per_sample
 
 EPS = 1e-6
 # |f(x0, u0)| above this (in the units of ẋ) is a drift, not an equilibrium's rounding:
@@ -34,10 +36,6 @@ EQUILIBRIUM_TOL = 1e-9
 
 def _drift_size(drift: np.ndarray) -> float:
     return float(np.max(np.abs(drift), initial=0.0))
-
-
-class NotAnEquilibriumError(ValueError):
-    """Linearising about a point where the model is not at rest."""
 
 
 @dataclass(frozen=True)
@@ -69,95 +67,15 @@ class Linearization:
         return _drift_size(self.drift) <= EQUILIBRIUM_TOL
 
 
-def _names(model: mujoco.MjModel, obj: mujoco.mjtObj, count: int, what: str) -> tuple[str, ...]:
-    names = tuple(mujoco.mj_id2name(model, obj, i) for i in range(count))
-    unnamed = [i for i, n in enumerate(names) if not n]
-    if unnamed:
-        raise ValueError(f"every {what} must be named; {what} ids {unnamed} have no name")
-    return names
-
-
-def joint_names(model: mujoco.MjModel) -> tuple[str, ...]:
-    """The joint names in MuJoCo order; each must be a hinge or slide (one qpos, one dof)."""
-    names = _names(model, mujoco.mjtObj.mjOBJ_JOINT, model.njnt, "joint")
-    scalar = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
-    for name in names:
-        if int(model.joint(name).type[0]) not in scalar:
-            raise ValueError(f"joint {name!r} is not a hinge or slide; only those are supported")
-    return names
-
-
-def state_names(model: mujoco.MjModel) -> tuple[str, ...]:
-    """``[joint names..., joint names + "_dot"...]``, the order of ``x``."""
-    joints = joint_names(model)
-    return (*joints, *(f"{j}_dot" for j in joints))
-
-
-def input_names(model: mujoco.MjModel) -> tuple[str, ...]:
-    """The actuator names, the order of ``u``."""
-    return _names(model, mujoco.mjtObj.mjOBJ_ACTUATOR, model.nu, "actuator")
-
-
-def output_names(model: mujoco.MjModel) -> tuple[str, ...]:
-    """The sensor names, the order of ``y`` (each sensor must be scalar)."""
-    names = _names(model, mujoco.mjtObj.mjOBJ_SENSOR, model.nsensor, "sensor")
-    for name in names:
-        if model.sensor(name).dim[0] != 1:
-            raise ValueError(f"sensor {name!r} has dimension {model.sensor(name).dim[0]}; need 1")
-    return names
-
-
-def set_state(model: mujoco.MjModel, data: mujoco.MjData, x: np.ndarray, u: np.ndarray) -> None:
-    """Write ``x = [qpos; qvel]`` and ``u`` into ``data`` by joint and actuator name."""
-    joints = joint_names(model)
-    n = len(joints)
-    for i, joint in enumerate(joints):
-        data.joint(joint).qpos[0] = x[i]
-        data.joint(joint).qvel[0] = x[n + i]
-    for i, actuator in enumerate(input_names(model)):
-        data.actuator(actuator).ctrl[0] = u[i]
-
-
-def get_state(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-    """``[qpos; qvel]`` read by joint name."""
-    joints = joint_names(model)
-    qpos = [data.joint(j).qpos[0] for j in joints]
-    qvel = [data.joint(j).qvel[0] for j in joints]
-    return np.array(qpos + qvel)
-
-
-def _derivative(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-    joints = joint_names(model)
-    return np.array(
-        [data.joint(j).qvel[0] for j in joints] + [data.joint(j).qacc[0] for j in joints]
-    )
-
-
-def _outputs(model: mujoco.MjModel, data: mujoco.MjData) -> np.ndarray:
-    return np.array([data.sensor(s).data[0] for s in output_names(model)])
-
-
 def _check_vector(value: Sequence[float] | None, size: int, name: str) -> np.ndarray:
     if value is None:
         return np.zeros(size)
     array = np.asarray(value, dtype=float).reshape(-1)
     if array.shape != (size,):
-        raise ValueError(f"{name} has {array.size} entries; the model needs {size}")
+        raise InputError(f"{name} has {array.size} entries; the model needs {size}")
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} must be finite; got {array}")
+        raise InputError(f"{name} must be finite; got {array}")
     return array
-
-
-def steps_per_sample(model: mujoco.MjModel, dt: float, *, name: str = "dt") -> int:
-    """``N`` with ``dt = N·timestep``; ``ValueError`` (naming the argument ``name``) unless
-    ``dt`` is a positive whole multiple of the physics timestep."""
-    h = model.opt.timestep
-    if not np.isfinite(dt) or dt <= 0:
-        raise ValueError(f"{name} must be a positive number of seconds; got {dt}")
-    n = round(dt / h)
-    if n < 1 or abs(n * h - dt) > 1e-9 * dt:
-        raise ValueError(f"{name} = {dt} s is not a whole number of physics steps of {h} s")
-    return n
 
 
 def linearize(
@@ -175,8 +93,8 @@ def linearize(
         allow_drift: linearise even where ``f(x0, u0) ≠ 0``; the result's ``drift`` says how far
             from rest it is. Without it such a point raises :class:`NotAnEquilibriumError`.
     """
-    names = state_names(model)
-    n, m = len(names), model.nu
+    names = StateMap.of(model)
+    n, m = len(names.state_names), model.nu
     x0 = _check_vector(x0, n, "x0")
     u0 = _check_vector(u0, m, "u0")
     data = mujoco.MjData(model)
@@ -184,20 +102,20 @@ def linearize(
     if dt is None:
 
         def evaluate(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            set_state(model, data, x, u)
+            names.set(data, x, u)
             mujoco.mj_forward(model, data)
-            return _derivative(model, data), _outputs(model, data)
+            return names.derivative(data), names.readings(data)
     else:
         n_steps = steps_per_sample(model, dt)
 
         def evaluate(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             mujoco.mj_resetData(model, data)
-            set_state(model, data, x, u)
+            names.set(data, x, u)
             mujoco.mj_forward(model, data)
-            y = _outputs(model, data)
+            y = names.readings(data)
             for _ in range(n_steps):
                 mujoco.mj_step(model, data)
-            return get_state(model, data), y
+            return names.get(data), y
 
     f0, _ = evaluate(x0, u0)
     drift = f0 if dt is None else f0 - x0
@@ -230,9 +148,9 @@ def linearize(
         x0=x0,
         u0=u0,
         drift=drift,
-        state_names=names,
-        input_names=input_names(model),
-        output_names=output_names(model),
+        state_names=names.state_names,
+        input_names=names.input_names,
+        output_names=names.output_names,
     )
 
 
@@ -243,12 +161,14 @@ def linearize_system(
     params: object | None = None,
     dt: float | None = None,
 ) -> Linearization:
-    """Linearise a named rig about one of its named equilibria (default: DEFAULT_EQUILIBRIUM).
+    """Linearise a named rig about one of its named equilibria (default: the rig's
+    ``default_equilibrium``), read from the model's keyframes.
 
     ``params`` is the rig's ``Params`` (default: the documented values).
     """
     module = systems.get(system) if isinstance(system, str) else system
-    x0 = systems.equilibrium_state(module, at)
     model = module.build_model(params)
+    name = at or module.RIG.default_equilibrium
+    x0 = systems.equilibrium_state(module, name, model=model)
     result = linearize(model, x0, np.zeros(model.nu), dt=dt)
-    return replace(result, system=module.NAME, equilibrium=at or module.DEFAULT_EQUILIBRIUM)
+    return replace(result, system=module.NAME, equilibrium=name)

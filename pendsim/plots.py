@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
 
-from pendsim.output import atomic_path
+from pendsim.files import atomic_path
 from pendsim.simulate import Trajectory
 
 FIGURE_SIZE = (10.0, 8.0)  # inches
@@ -32,19 +33,19 @@ def _save(fig, target: str | os.PathLike, title: str) -> Path:
     return Path(target)
 
 
-def _unit(joint: str) -> str:
-    return "m" if joint == "slider" else "rad"
-
-
 def plot_run(
     trajectory: Trajectory,
     target: str | os.PathLike,
     *,
     title: str,
+    units: Mapping[str, str],
     input_unit: str,
     input_limit: float,
 ) -> Path:
-    """Write the run's figure to ``target`` (PNG): positions, velocities and the input."""
+    """Write the run's figure to ``target`` (PNG): positions, velocities and the input.
+
+    ``units`` gives each joint's position unit (``"m"`` or ``"rad"``).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -57,8 +58,8 @@ def plot_run(
     fig, axes = plt.subplots(3, 1, figsize=FIGURE_SIZE, dpi=DPI, sharex=True)
     for joint in joints:
         for axis, name, unit in (
-            (axes[0], joint, _unit(joint)),
-            (axes[1], f"{joint}_dot", f"{_unit(joint)}/s"),
+            (axes[0], joint, units[joint]),
+            (axes[1], f"{joint}_dot", f"{units[joint]}/s"),
         ):
             (line,) = axis.plot(t, trajectory[name], label=f"{name} ({unit})")
             for suffix, style, width, what in OVERLAYS:  # whatever the run recorded beside it

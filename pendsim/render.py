@@ -12,13 +12,17 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
-from pendsim.linearize import set_state
-from pendsim.output import atomic_path
-from pendsim.simulate import Trajectory
+from pendsim.errors import InputError
+from pendsim.files import atomic_path
+
+if TYPE_CHECKING:  # MuJoCo is imported where frames are made, so the CLI starts fast
+    import mujoco
+
+    from pendsim.simulate import Trajectory
 
 DEFAULT_FPS = 30
 DEFAULT_SIZE = (640, 480)  # width, height in pixels
@@ -34,31 +38,36 @@ def cameras(model: mujoco.MjModel) -> tuple[str, ...]:
     return tuple(model.camera(i).name for i in range(model.ncam))
 
 
-def check_camera(model: mujoco.MjModel, camera: str) -> None:
-    """``ValueError`` naming the model's cameras unless ``camera`` is one of them."""
+def check_camera(model: mujoco.MjModel, camera: str, *, name: str = "camera") -> None:
+    """``InputError`` (naming the argument ``name``) listing the model's cameras unless
+    ``camera`` is one of them."""
     if camera not in cameras(model):
-        raise ValueError(f"unknown camera {camera!r}; expected one of: {', '.join(cameras(model))}")
+        raise InputError(
+            f"unknown {name} {camera!r}; expected one of: {', '.join(cameras(model))}"
+        )
 
 
-def check_size(size: Sequence[int]) -> tuple[int, int]:
+def check_size(size: Sequence[int], *, name: str = "size") -> tuple[int, int]:
     """``(width, height)``: positive and even (H.264's 4:2:0 sampling needs even sides)."""
     width, height = (int(v) for v in size)
     if width <= 0 or height <= 0 or width % 2 or height % 2:
-        raise ValueError(f"size must be two positive even numbers WxH; got {width}x{height}")
+        raise InputError(f"{name} must be two positive even numbers WxH; got {width}x{height}")
     return width, height
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    """``"640x480"`` → ``(640, 480)``; ``ValueError`` for anything else."""
+def parse_size(text: str, *, name: str = "size") -> tuple[int, int]:
+    """``"640x480"`` → ``(640, 480)``; ``InputError`` (naming ``name``) for anything else."""
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(p.isdigit() for p in parts):
-        raise ValueError(f"--size must look like WIDTHxHEIGHT, e.g. 640x480; got {text!r}")
-    return check_size((int(parts[0]), int(parts[1])))
+        raise InputError(f"{name} must look like WIDTHxHEIGHT, e.g. 640x480; got {text!r}")
+    return check_size((int(parts[0]), int(parts[1])), name=name)
 
 
 def _renderer(model: mujoco.MjModel, width: int, height: int) -> mujoco.Renderer:
     # MuJoCo picks its GL backend from MUJOCO_GL when first imported; pendsim sets EGL there
     # when there is no display. If EGL cannot start, OSMesa is tried before giving up.
+    import mujoco
+
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
     try:
@@ -115,16 +124,20 @@ def render_frames(
     input_unit: str = "",
 ) -> np.ndarray:
     """Frames ``(nframe, height, width, 3)`` uint8 of ``trajectory``, overlay included."""
+    import mujoco
     from tqdm import tqdm
+
+    from pendsim.mjstate import StateMap
 
     check_camera(model, camera)
     width, height = check_size(size)
     if fps <= 0:
-        raise ValueError(f"fps must be a positive integer; got {fps}")
+        raise InputError(f"fps must be a positive integer; got {fps}")
     times = trajectory["time"]
     states = trajectory.states
     u = trajectory["u"]
     data = mujoco.MjData(model)
+    names = StateMap.of(model)
     renderer = _renderer(model, width, height)
     frames = []
     wanted = frame_times(times[-1] - times[0], fps) + times[0]
@@ -139,7 +152,7 @@ def render_frames(
     )
     try:
         for index in progress:
-            set_state(model, data, states[index], [u[index]])
+            names.set(data, states[index], [u[index]])
             mujoco.mj_forward(model, data)
             renderer.update_scene(data, camera=camera)
             lines = [f"t = {times[index]:6.2f} s", f"u = {u[index]:+7.2f} {input_unit}"]
@@ -179,7 +192,7 @@ def read_video(path: str | os.PathLike) -> tuple[dict, np.ndarray]:
         r"Video: (\w+)[^,]*, (\w+)[^,]*(?:\([^)]*\))?, (\d+)x(\d+).*?([\d.]+) fps", probe
     )
     if match is None:
-        raise ValueError(f"{path} holds no readable video stream")
+        raise InputError(f"{path} holds no readable video stream")
     codec, pix_fmt, width, height, fps = match.groups()
     raw = subprocess.run(
         [exe, "-v", "error", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "pipe:1"],

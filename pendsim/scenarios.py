@@ -1,5 +1,6 @@
 """The reports' experiments as named scenarios: a design, a start, what disturbs it, how long.
 
+Each rig package has a ``scenarios.py`` holding ``SCENARIOS``, a tuple of :class:`Scenario`.
 ``run_scenario(system, name)`` designs on the nominal parameters (``design_params``) and
 simulates on ``plant_params`` (default the same), so a parameter change between design and
 plant is one argument. Starts are written in the report's coordinates and mapped to MuJoCo's.
@@ -7,26 +8,36 @@ plant is one argument. Starts are written in the report's coordinates and mapped
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from controllers.laws import OpenLoop
-from controllers.swingup import wrap_angle
+from controllers.angles import wrap_angle
+from controllers.laws import Law, ObserverFeedback, OpenLoop, simulate_linear
 from pendsim import systems
-from pendsim.designs import designs_for
-from pendsim.simulate import Disturbance, Sensing, Trajectory, simulate
+from pendsim.designs import runnable_law
+from pendsim.errors import InputError
+from pendsim.simulate import Disturbance, Sensing, Trajectory, saturated_samples, simulate
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Scenario:
-    """One documented experiment. ``design`` None means open loop with ``open_loop`` input."""
+    """One documented experiment.
+
+    ``design`` names the law (None: open loop with ``open_loop``'s schedule). ``start`` is in
+    the report's coordinates and order. The run settles once every joint of ``settle_joints``
+    stays within ``band`` (m or rad) of its target (the ``equilibrium``, with the cart at
+    ``reference`` when there is one). ``feedback=False`` runs the design's observer with its
+    input held at the operating point; ``linear_twin`` also runs the law on its own linear
+    model, recorded as ``<state>_linear`` columns.
+    """
 
     system: str
     name: str
     summary: str
-    start: tuple[float, ...]  # report coordinates and order
+    start: tuple[float, ...]
     duration: float  # s
     design: str | None = None
     open_loop: OpenLoop | None = None
@@ -34,169 +45,49 @@ class Scenario:
     reference: float = 0.0
     input_step: tuple[float, float] | None = None  # (time s, value) added to the input
     sensing: Sensing = field(default_factory=Sensing)
-    linear_twin: bool = False  # also run the same law on the linear sampled model
-    angles: tuple[str, ...] = ()  # MuJoCo joints whose deviation defines settling
-    band: float = 0.01  # settled once those joints stay this close to target (rad or m)
-    feedback: bool = True  # False: the design's observer runs, its input is held at zero
-    equilibrium: str | None = None  # the target of an open-loop run (default: the rig's)
+    linear_twin: bool = False
+    settle_joints: tuple[str, ...] = ()
+    band: float = 0.01
+    feedback: bool = True
+    equilibrium: str | None = None  # the target (default: the rig's default equilibrium)
+
+    def __post_init__(self) -> None:
+        if (self.design is None) == (self.open_loop is None):
+            raise InputError(f"scenario {self.name!r} needs exactly one of design or open_loop")
 
 
-_U = systems.unam_double_pendulum.CONTROL_PERIOD
-_C = systems.cartpole.CONTROL_PERIOD
-_D = systems.double_cartpole.CONTROL_PERIOD
-_THETA_DOWN = (np.radians(30.0), 0.0, 0.0, 0.0)
-_UP_MINUS_5 = (np.pi - np.radians(5.0), 0.0, np.pi, 0.0)
+def scenarios_of(system: str) -> dict[str, Scenario]:
+    """A rig's scenarios by name."""
+    module = systems.get(system)
+    found = importlib.import_module(f"{module.__name__}.scenarios").SCENARIOS
+    return {s.name: s for s in found}
 
-SCENARIOS: dict[str, dict[str, Scenario]] = {
-    "cartpole": {
-        s.name: s
-        for s in (
-            Scenario(
-                "cartpole",
-                "disturbance",
-                "LQR on the observer from (0.05, 0, 0.05, 0); a 0.05 N·m kick at 4 s",
-                (0.05, 0.0, 0.05, 0.0),
-                8.0,
-                design="lqr",
-                disturbances=(Disturbance("hinge", 4.0, 0.05, 0.01),),
-                angles=("hinge",),
-            ),
-            # The controller does not know the 7 V: the observer's model is then wrong by a
-            # constant force, and with 5 V of authority left the cart reaches its end stop
-            # (the report's linear, unlimited simulation cannot show this).
-            Scenario(
-                "cartpole",
-                "step_input",
-                "integral servo from (0.05, 0, 0.05, 0); an unknown 7 V added to the "
-                "input from 1 s",
-                (0.05, 0.0, 0.05, 0.0),
-                8.0,
-                design="servo",
-                input_step=(1.0, 7.0),
-                angles=("hinge",),
-            ),
-            Scenario(
-                "cartpole",
-                "servo_step",
-                "integral servo, step to r = −0.15 m from (0.1, 0, −0.05, 0.1)",
-                (0.1, 0.0, -0.05, 0.1),
-                8.0,
-                design="servo",
-                reference=-0.15,
-                angles=("hinge",),
-            ),
-            Scenario(
-                "cartpole",
-                "observer",
-                "observer from (0, 0, 0, 1) with zero input: the pendulum falls",
-                (0.0, 0.0, 0.0, 1.0),
-                0.6,
-                design="observer",
-                feedback=False,
-            ),
-            Scenario(
-                "cartpole",
-                "kalman",
-                "LQR on the Kalman filter from (0, 0, 0.09, 0.2), noisy encoders",
-                (0.0, 0.0, 0.09, 0.2),
-                8.0,
-                design="kalman",
-                sensing=Sensing(noise_std=(2e-5, 1.3e-3)),
-                angles=("hinge",),
-            ),
-            Scenario(
-                "cartpole",
-                "swingup",
-                "energy swing-up from hanging at rest, caught by the LQG servo",
-                (0.0, 0.0, np.pi, 0.0),
-                30.0,
-                design="swingup",
-                angles=("hinge",),
-            ),
-        )
-    },
-    "unam_double_pendulum": {
-        s.name: s
-        for s in (
-            Scenario(
-                "unam_double_pendulum",
-                "linear_vs_nonlinear",
-                "digital pole placement + observer from θ1 − π = −5°, MuJoCo against the "
-                "linear sampled model, unquantised",
-                _UP_MINUS_5,
-                10.0,
-                design="pole_placement_digital",
-                sensing=Sensing(quantize=False),
-                linear_twin=True,
-                angles=("shoulder", "elbow"),
-            ),
-            Scenario(
-                "unam_double_pendulum",
-                "free_response",
-                "released from rest at θ1 = 30°, θ2 = 0, 0 V",
-                _THETA_DOWN,
-                15.0,
-                open_loop=OpenLoop(dt=_U),
-                equilibrium="down_down",
-            ),
-            Scenario(
-                "unam_double_pendulum",
-                "balance",
-                "digital pole placement + observer at 5 ms, 0.3° encoders, from θ1 − π = −5°",
-                _UP_MINUS_5,
-                10.0,
-                design="pole_placement_digital",
-                angles=("shoulder", "elbow"),
-                band=0.02,
-            ),
-        )
-    },
-    "double_cartpole": {
-        s.name: s
-        for s in (
-            Scenario(
-                "double_cartpole",
-                "balance",
-                "LQR + observer from θ1 = θ2 = 0.05 rad",
-                (0.0, 0.05, 0.05, 0.0, 0.0, 0.0),
-                8.0,
-                design="lqr",
-                angles=("hinge_1", "hinge_2"),
-            ),
-            Scenario(
-                "double_cartpole",
-                "pulse",
-                "open loop from upright: a 1 N force pulse for 2 s",
-                (0.0,) * 6,
-                2.0,
-                open_loop=OpenLoop(dt=_D, level=1.0, start=0.0, stop=2.0),
-                equilibrium="up",
-            ),
-        )
-    },
-}
+
+def all_scenarios() -> dict[str, dict[str, Scenario]]:
+    """Every rig's scenarios, by rig and name."""
+    return {name: scenarios_of(name) for name in systems.SYSTEMS}
 
 
 def get(system: str, name: str) -> Scenario:
-    """A scenario by rig and name; ``ValueError`` listing the rig's scenarios otherwise."""
-    module = systems.get(system)
-    known = SCENARIOS[module.NAME]
+    """A scenario by rig and name; ``InputError`` listing the rig's scenarios otherwise."""
+    known = scenarios_of(system)
     if name not in known:
-        raise ValueError(
-            f"unknown scenario {name!r} for {module.NAME}; expected one of: {', '.join(known)}"
+        raise InputError(
+            f"unknown scenario {name!r} for {system}; expected one of: {', '.join(known)}"
         )
     return known[name]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Result:
     """A scenario's trajectory and its one-screen figures."""
 
     scenario: Scenario
     trajectory: Trajectory
     settling_time: float | None  # s; None if it never settles (or open loop)
-    peak_input: float
-    final_error: float
+    peak_input: float  # the largest |u| applied
+    final_error: float  # the largest position deviation from target at the end (m or rad)
+    saturated_samples: int  # samples at which the law asked for its whole authority
     plant_params: object | None = None  # what the rig was simulated with (None: documented)
 
 
@@ -214,17 +105,16 @@ def run_scenario(
     module = systems.get(scenario.system)
     duration = scenario.duration if duration is None else duration
     if not np.isfinite(duration) or duration <= 0:
-        raise ValueError(f"duration must be a positive number of seconds; got {duration}")
-    if scenario.design is None:
+        raise InputError(f"duration must be a positive number of seconds; got {duration}")
+    law: Law
+    if scenario.open_loop is not None:
         law = scenario.open_loop
-        x_op = systems.equilibrium_state(module, scenario.equilibrium)
     else:
-        law = designs_for(module.NAME, design_params)[scenario.design].law
+        law = runnable_law(module.NAME, scenario.design, design_params)
         if not scenario.feedback:
-            law = replace(law, K=np.zeros_like(law.K))
-        x_op = getattr(law, "x_op", None)
-        if x_op is None:
-            x_op = systems.equilibrium_state(module)
+            if not isinstance(law, ObserverFeedback):
+                raise InputError(f"design {scenario.design!r} has no observer to run alone")
+            law = law.without_feedback()
     x0 = module.from_report(scenario.start)
     disturb: Callable[[float], float] | None = None
     if scenario.input_step is not None:
@@ -243,43 +133,50 @@ def run_scenario(
         seed=seed,
     )
     if scenario.linear_twin:
+        if not isinstance(law, ObserverFeedback):
+            raise InputError(f"design {scenario.design!r} has no linear model to run")
         trajectory = _with_linear_twin(trajectory, law, x0)
-    figures = _figures(scenario, trajectory, np.asarray(x_op))
-    return Result(scenario, trajectory, *figures, plant_params=plant_params)
-
-
-def _with_linear_twin(trajectory: Trajectory, law, x0: np.ndarray) -> Trajectory:
-    # The same law on its own linear sampled model, fed unquantised outputs.
-    x, state, rows = x0 - law.x_op, law.initial_state(), []
-    for _ in range(len(trajectory.data)):
-        rows.append(x + law.x_op)
-        state, u, _ = law.step(state, law.C @ x + law.y_op, 0.0)
-        x = law.A @ x + law.B @ (u - law.u_op)
-    names = tuple(f"{s}_linear" for s in trajectory.state_names)
-    return replace(
-        trajectory,
-        columns=trajectory.columns + names,
-        data=np.hstack([trajectory.data, np.array(rows)]),
+    target = systems.equilibrium_state(module, scenario.equilibrium, model=model)
+    limit = float(np.max(np.abs(model.actuator(module.RIG.actuator).ctrlrange)))
+    return Result(
+        scenario=scenario,
+        trajectory=trajectory,
+        **_performance(scenario, module.RIG, trajectory, target),
+        saturated_samples=int(saturated_samples(trajectory, limit).size),
+        plant_params=plant_params,
     )
 
 
-def _figures(scenario: Scenario, run: Trajectory, x_op: np.ndarray) -> tuple:
-    peak = float(np.max(np.abs(run["u"])))
-    target = dict(zip(run.state_names, x_op, strict=True))
-    if scenario.reference and "slider" in target:
-        target["slider"] = scenario.reference
-    positions = run.state_names[: len(run.state_names) // 2]
-    final_error = max(abs(_wrapped(run[j][-1] - target[j], j)) for j in positions)
+def _with_linear_twin(trajectory: Trajectory, law: ObserverFeedback, x0: np.ndarray) -> Trajectory:
+    # The same law on its own linear sampled model, fed unquantised outputs.
+    states = simulate_linear(law, law.design_model(), x0, len(trajectory.data))
+    names = tuple(f"{s}_linear" for s in trajectory.state_names)
+    return replace(
+        trajectory, columns=trajectory.columns + names, data=np.hstack([trajectory.data, states])
+    )
+
+
+def _performance(scenario: Scenario, rig, run: Trajectory, x_target: np.ndarray) -> dict:
+    # settling time, peak input and final error, in the joints' own units
+    target = dict(zip(run.state_names, x_target, strict=True))
+    if scenario.reference and rig.cart is not None:
+        target[rig.cart.name] = scenario.reference
+
+    def deviation(joint: str) -> np.ndarray:
+        delta = run[joint] - target[joint]
+        return wrap_angle(delta) if rig.joint(joint).kind == "hinge" else delta
+
+    final_error = max(abs(float(deviation(j)[-1])) for j in rig.joint_names)
     settling = None
-    if scenario.design is not None and scenario.angles:
+    if scenario.design is not None and scenario.settle_joints:
         outside = np.zeros(len(run["time"]), dtype=bool)
-        for joint in scenario.angles:
-            outside |= np.abs(_wrapped(run[joint] - target[joint], joint)) > scenario.band
+        for joint in scenario.settle_joints:
+            outside |= np.abs(deviation(joint)) > scenario.band
         if not outside[-1]:
             last = np.flatnonzero(outside)
             settling = float(run["time"][last[-1] + 1]) if last.size else 0.0
-    return settling, peak, float(final_error)
-
-
-def _wrapped(delta, joint: str):
-    return delta if joint == "slider" else wrap_angle(delta)
+    return {
+        "settling_time": settling,
+        "peak_input": float(np.max(np.abs(run["u"]))),
+        "final_error": final_error,
+    }

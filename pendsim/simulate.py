@@ -1,39 +1,26 @@
 """The sampled-data closed loop: MuJoCo every physics step, the controller every ``dt``.
 
-Each sample the controller sees what the rig's sensors give: each encoder's reading rounded to
-a whole count (the resolution in the model's ``<sensor>_resolution`` numerics), optional
-Gaussian noise, and a delay of whole samples. Its output is clipped to the actuator's
-``ctrlrange`` and held (ZOH) over the physics steps until the next sample. Disturbances add a
-generalised force on a named joint over a time window. The result is one row per sample.
+Each sample the law (any :class:`controllers.laws.Law`) sees what the rig's sensors give:
+each encoder's reading rounded to a whole count (the resolution in the model's
+``<sensor>_resolution`` numerics), optional Gaussian noise, and a delay of whole samples. Its
+output is clipped to the actuator's ``ctrlrange`` and held (ZOH) over the physics steps until
+the next sample. Disturbances add a generalised force on a named joint over a time window.
+The result is one row per sample.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import Protocol
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from pendsim.linearize import (
-    get_state,
-    input_names,
-    output_names,
-    set_state,
-    state_names,
-    steps_per_sample,
-)
-
-
-class Law(Protocol):
-    """What the runner needs of a controller (see :class:`controllers.laws.ObserverFeedback`)."""
-
-    dt: float
-
-    def initial_state(self) -> np.ndarray: ...
-
-    def step(self, state: np.ndarray, y: np.ndarray, r: np.ndarray | float): ...
+from controllers.laws import Law
+from pendsim.encoders import quantize, resolutions
+from pendsim.errors import InputError
+from pendsim.mjstate import StateMap, steps_per_sample
 
 
 @dataclass(frozen=True)
@@ -46,10 +33,11 @@ class Disturbance:
     duration: float = 0.01
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class Sensing:
-    """How the controller sees the rig: quantise to encoder counts, noise (std per sensor, in
-    the sensor's unit), and a delay of whole samples."""
+    """How the controller sees the rig: readings rounded to encoder counts (``quantize``),
+    Gaussian noise of standard deviation ``noise_std`` (per sensor, in the sensor's unit) added
+    after rounding, and a delay of ``delay_samples`` whole samples."""
 
     quantize: bool = True
     noise_std: float | Sequence[float] = 0.0
@@ -57,9 +45,9 @@ class Sensing:
 
     def __post_init__(self) -> None:
         if self.delay_samples < 0 or int(self.delay_samples) != self.delay_samples:
-            raise ValueError(f"delay_samples must be a whole number >= 0; got {self.delay_samples}")
+            raise InputError(f"delay_samples must be a whole number >= 0; got {self.delay_samples}")
         if np.any(np.asarray(self.noise_std) < 0):
-            raise ValueError(f"noise_std must be >= 0; got {self.noise_std}")
+            raise InputError(f"noise_std must be >= 0; got {self.noise_std}")
 
 
 @dataclass(frozen=True)
@@ -67,13 +55,15 @@ class Trajectory:
     """One row per controller sample; ``columns`` names the columns of ``data``.
 
     Columns: ``time``; the true state by ``state_names`` (MuJoCo order); each sensor's
-    measurement as ``<sensor>``; the estimate as ``<state>_hat`` where the law estimates;
-    ``r`` the reference; ``u_cmd`` the input asked for; ``u`` the input applied.
+    measurement as ``<sensor>`` (what the law was given); the law's estimate as ``<state>_hat``
+    for each state it estimates; ``r`` the reference; ``u_cmd`` the input the law asked for
+    (within its own limit); ``u`` the input applied (after any input disturbance, clipped to
+    the actuator's range).
     """
 
     columns: tuple[str, ...]
     data: np.ndarray
-    state_names: tuple[str, ...] = field(default=())
+    state_names: tuple[str, ...] = ()
 
     def __getitem__(self, name: str) -> np.ndarray:
         try:
@@ -85,23 +75,6 @@ class Trajectory:
     def states(self) -> np.ndarray:
         """The true state, shape ``(nsample, nstate)``."""
         return np.column_stack([self[s] for s in self.state_names])
-
-
-def quantize(reading: np.ndarray | float, step: np.ndarray | float) -> np.ndarray:
-    """An encoder's reading: the position rounded to a whole number of counts of ``step``."""
-    return step * np.round(np.asarray(reading) / step)
-
-
-def _resolutions(model: mujoco.MjModel, sensors: Sequence[str]) -> np.ndarray:
-    steps = []
-    for sensor in sensors:
-        try:
-            steps.append(float(model.numeric(f"{sensor}_resolution").data[0]))
-        except KeyError:
-            raise ValueError(
-                f"model has no numeric {sensor}_resolution for sensor {sensor!r}"
-            ) from None
-    return np.array(steps)
 
 
 def simulate(
@@ -119,61 +92,82 @@ def simulate(
     """Run ``law`` in closed loop on ``model`` from ``x0 = [qpos; qvel]`` for ``duration`` s.
 
     ``reference`` is a constant or a function of time; ``input_disturbance(t)`` is added to the
-    controller's output before clipping (an input step, say). The same ``seed`` gives the same
+    law's output before clipping (an input step, say). The same ``seed`` gives the same
     trajectory, bit for bit.
+
+    Raises:
+        InputError: a non-positive duration, a law period that is not a whole number of
+            physics steps, a law reading sensors or driving actuators the model lacks, or a
+            disturbance on a joint the model lacks.
     """
     if not np.isfinite(duration) or duration <= 0:
-        raise ValueError(f"duration must be a positive number of seconds; got {duration}")
-    n_steps = steps_per_sample(model, law.dt)
-    names = state_names(model)
-    unknown = sorted({d.joint for d in disturbances} - set(names))
-    if unknown:
-        raise ValueError(
-            f"disturbances name unknown joints {unknown}; the model has "
-            f"{', '.join(names[: len(names) // 2])}"
+        raise InputError(f"duration must be a positive number of seconds; got {duration}")
+    n_steps = steps_per_sample(model, law.dt, name="the law's dt")
+    names = StateMap.of(model)
+    signals = law.signals
+    missing = sorted(set(signals.outputs) - set(names.output_names))
+    if missing or tuple(signals.inputs) != names.input_names:
+        raise InputError(
+            f"the law reads {signals.outputs} and drives {signals.inputs}; the model has "
+            f"sensors {names.output_names} and actuators {names.input_names}"
         )
-    sensors = output_names(model)
-    (actuator,) = input_names(model)
+    joints = names.state_names[: len(names.state_names) // 2]
+    unknown = sorted({d.joint for d in disturbances} - set(joints))
+    if unknown:
+        raise InputError(
+            f"disturbances name unknown joints {unknown}; the model has {', '.join(joints)}"
+        )
+    read = [names.output_names.index(s) for s in signals.outputs]
+    (actuator,) = names.input_names
     low, high = model.actuator(actuator).ctrlrange
-    step_size = _resolutions(model, sensors)
-    noise = np.broadcast_to(np.asarray(sensing.noise_std, dtype=float), (len(sensors),))
+    step_size = resolutions(model, signals.outputs)
+    noise = np.broadcast_to(np.asarray(sensing.noise_std, dtype=float), (len(read),))
+    pushes = [(model.joint(d.joint).dofadr[0], d) for d in disturbances]
     rng = np.random.default_rng(seed)
     data = mujoco.MjData(model)
-    set_state(model, data, np.asarray(x0, dtype=float), [0.0])
+    names.set(data, np.asarray(x0, dtype=float), [0.0])
     mujoco.mj_forward(model, data)
-    pending: list[np.ndarray] = []
+    pending: deque[np.ndarray] = deque()
     state = law.initial_state()
     rows = []
     n_samples = round(duration / law.dt)
     for k in range(n_samples + 1):
         t = data.time
-        reading = np.array([data.sensor(s).data[0] for s in sensors])
+        reading = names.readings(data)[read]
         if sensing.quantize:
             reading = quantize(reading, step_size)
-        reading = reading + noise * rng.standard_normal(len(sensors))
+        reading = reading + noise * rng.standard_normal(len(read))
         pending.append(reading)
-        y = pending.pop(0) if len(pending) > sensing.delay_samples else pending[0]
-        r = reference(t) if callable(reference) else reference
-        state, u_cmd, x_hat = law.step(state, y, r)
-        u_cmd = float(np.asarray(u_cmd).reshape(-1)[0])
+        y = pending.popleft() if len(pending) > sensing.delay_samples else pending[0]
+        r = float(reference(t)) if callable(reference) else float(reference)
+        state, u_cmd, estimate = law.step(state, y, r)
+        u_cmd = float(u_cmd[0])
         offset = 0.0 if input_disturbance is None else float(input_disturbance(t))
         u = float(np.clip(u_cmd + offset, low, high))
-        if x_hat is None:  # this law (or this mode of it) estimates nothing
-            x_hat = np.full(len(names), np.nan)
-        rows.append(np.concatenate([[t], get_state(model, data), y, x_hat, [r, u_cmd, u]]))
+        rows.append(np.concatenate([[t], names.get(data), y, estimate, [r, u_cmd, u]]))
         if k == n_samples:
             break
-        data.actuator(actuator).ctrl[0] = u
+        names.set_input(data, [u])
         for _ in range(n_steps):
-            for d in disturbances:
-                data.joint(d.joint).qfrc_applied[0] = 0.0
-            for d in disturbances:
+            for dof, _d in pushes:
+                data.qfrc_applied[dof] = 0.0
+            for dof, d in pushes:
                 if d.time <= data.time < d.time + d.duration:
-                    data.joint(d.joint).qfrc_applied[0] += d.value
+                    data.qfrc_applied[dof] += d.value
             mujoco.mj_step(model, data)
-    columns = ("time", *names, *sensors, *(f"{s}_hat" for s in names), "r", "u_cmd", "u")
-    table = np.array(rows)
-    if np.all(np.isnan(table[:, [columns.index(f"{s}_hat") for s in names]])):
-        keep = [i for i, c in enumerate(columns) if not c.endswith("_hat")]
-        columns, table = tuple(columns[i] for i in keep), table[:, keep]
-    return Trajectory(columns=columns, data=table, state_names=names)
+    columns = (
+        "time",
+        *names.state_names,
+        *signals.outputs,
+        *(f"{s}_hat" for s in signals.estimates),
+        "r",
+        "u_cmd",
+        "u",
+    )
+    return Trajectory(columns=columns, data=np.array(rows), state_names=names.state_names)
+
+
+def saturated_samples(trajectory: Trajectory, limit: float) -> np.ndarray:
+    """The samples at which the law asked for its whole authority: ``|u_cmd| ≥ limit``
+    (to rounding; a law clips its own output at its limit)."""
+    return np.flatnonzero(np.abs(trajectory["u_cmd"]) >= limit * (1 - 1e-12))

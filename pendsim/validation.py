@@ -10,6 +10,7 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from pendsim import scenarios, systems
+from pendsim.errors import InputError
 
 PERIOD_WINDOW = 3.0  # s: the thesis compares the first seconds, before Coulomb friction shows
 # A crest must stand out by this fraction of the signal's range (quantised recordings have
@@ -40,9 +41,9 @@ def simulated_free_response(params=None, *, duration: float = 15.0):
     result = scenarios.run_scenario(
         "unam_double_pendulum", "free_response", duration=duration, plant_params=params
     )
-    rig = systems.unam_double_pendulum
-    report = result.trajectory.states @ rig.REPORT_MAP.matrix.T
-    names = rig.REPORT_MAP.state_names
+    report_map = systems.unam_double_pendulum.RIG.report_map
+    report = result.trajectory.states @ report_map.matrix.T
+    names = report_map.state_names
     t = result.trajectory["time"]
     return t, {
         "theta1": report[:, names.index("theta1")],
@@ -50,18 +51,23 @@ def simulated_free_response(params=None, *, duration: float = 15.0):
     }
 
 
-def read_measured(path: str | os.PathLike):
+def read_measured(path: str | os.PathLike, *, name: str = "measured"):
     """A recording as CSV with a header: ``time`` and either ``theta1, theta2`` (absolute, rad,
-    the thesis's) or ``shoulder, elbow`` (the encoders': elbow relative). ``ValueError`` if not."""
+    the thesis's) or ``shoulder, elbow`` (the encoders': elbow relative).
+
+    Raises:
+        InputError: naming the argument ``name``, when the file cannot be read or lacks those
+            columns.
+    """
     try:
         with open(path, encoding="utf-8") as handle:
             header = [h.strip() for h in handle.readline().split(",")]
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     except (OSError, ValueError) as error:
-        raise ValueError(f"--measured {str(path)!r} cannot be read as CSV: {error}") from None
+        raise InputError(f"{name} {str(path)!r} cannot be read as CSV: {error}") from None
     if "time" not in header or data.shape[1] != len(header):
-        raise ValueError(
-            f"--measured {str(path)!r} needs a header with time and theta1, theta2 "
+        raise InputError(
+            f"{name} {str(path)!r} needs a header with time and theta1, theta2 "
             f"(or shoulder, elbow); found {', '.join(header)}"
         )
     column = {name: data[:, i] for i, name in enumerate(header)}
@@ -70,8 +76,8 @@ def read_measured(path: str | os.PathLike):
     elif {"shoulder", "elbow"} <= column.keys():
         angles = {"theta1": column["shoulder"], "theta2": column["shoulder"] + column["elbow"]}
     else:
-        raise ValueError(
-            f"--measured {str(path)!r} needs theta1, theta2 or shoulder, elbow "
+        raise InputError(
+            f"{name} {str(path)!r} needs theta1, theta2 or shoulder, elbow "
             f"columns; found {', '.join(header)}"
         )
     return column["time"], angles

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from pendsim.output import atomic_path
+from pendsim.files import atomic_path
 from pendsim.render import read_video
 
 # (system, scenario, time of the still in s, file name)

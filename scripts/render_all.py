@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from pendsim import output, scenarios
+from pendsim.files import prepare_directory
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -25,10 +26,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-video", action="store_true")
     args = parser.parse_args(argv)
     root = Path(args.out)
-    for system, known in scenarios.SCENARIOS.items():
+    for system, known in scenarios.all_scenarios().items():
         for name in known:
             result = scenarios.run_scenario(system, name, duration=args.duration)
-            directory = output.prepare_directory(root / system / name)
+            directory = prepare_directory(root / system / name)
             output.write_run(result, directory, video=not args.no_video)
             print(f"{system:<22}{name:<22}{directory}/")
     return 0

@@ -10,6 +10,7 @@ import sys
 from collections.abc import Sequence
 
 from pendsim import output, scenarios
+from pendsim.files import prepare_directory
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -21,7 +22,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--camera", default="track")
     args = parser.parse_args(argv)
     result = scenarios.run_scenario(args.system, args.scenario, duration=args.duration)
-    written = output.write_run(result, output.prepare_directory(args.out), camera=args.camera)
+    written = output.write_run(result, prepare_directory(args.out), camera=args.camera)
     for kind, path in written.items():
         print(f"{kind:<6}{path}")
     return 0

@@ -11,7 +11,7 @@ from pendsim import systems
 
 SYSTEM_NAMES = tuple(systems.SYSTEMS)
 EQUILIBRIA = tuple(
-    (name, eq) for name, module in systems.SYSTEMS.items() for eq in module.EQUILIBRIA
+    (name, eq) for name, module in systems.SYSTEMS.items() for eq in module.RIG.equilibria
 )
 # Seeded draws of every real parameter within ±30 % of its default, per rig.
 DRAW_SEEDS = (0, 1, 2)
@@ -67,7 +67,7 @@ ALL_PARAM_CASES = tuple(
 def random_state(module, model, rng: np.random.Generator) -> np.ndarray:
     """A MuJoCo state ``[qpos; qvel]`` inside the joint ranges (limits inactive)."""
     qpos, qvel = [], []
-    for joint in module.JOINTS:
+    for joint in module.RIG.joint_names:
         jnt = model.joint(joint)
         if bool(jnt.limited[0]):
             low, high = jnt.range

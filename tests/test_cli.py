@@ -46,17 +46,17 @@ def test_linearize_json_contract(capsys, system):
     result = json.loads(out)
     assert result.keys() >= JSON_KEYS
     module = systems.get(system)
-    joints = list(module.JOINTS)
+    joints = list(module.RIG.joint_names)
     assert result["state_names"] == joints + [f"{j}_dot" for j in joints]
     assert result["system"] == system
-    assert result["equilibrium"] == module.DEFAULT_EQUILIBRIUM
+    assert result["equilibrium"] == module.RIG.default_equilibrium
     assert result["dt"] is None
-    assert result["input_names"] == [module.ACTUATOR]
-    assert result["output_names"] == list(module.SENSORS)
+    assert result["input_names"] == [module.RIG.actuator]
+    assert result["output_names"] == list(module.RIG.sensors)
     n = len(result["state_names"])
     assert np.shape(result["A"]) == (n, n)
     assert np.shape(result["B"]) == (n, 1)
-    assert np.shape(result["C"]) == (len(module.SENSORS), n)
+    assert np.shape(result["C"]) == (len(module.RIG.sensors), n)
     reference = linearize_system(system)
     np.testing.assert_array_equal(result["A"], reference.A)  # same arithmetic, same numbers
     eig = np.array([complex(re, im) for re, im in result["eigenvalues"]])
@@ -118,7 +118,7 @@ def test_analyze_lists_every_rig_and_equilibrium(capsys):
     status, out, _ = _run(capsys, "analyze")
     assert status == 0
     for name, module in systems.SYSTEMS.items():
-        for equilibrium in module.EQUILIBRIA:
+        for equilibrium in module.RIG.equilibria:
             assert any(line.split()[:2] == [name, equilibrium] for line in out.splitlines())
 
 
@@ -193,7 +193,7 @@ def test_gains_json_contract(capsys, system):
     assert result["system"] == system
     assert DESIGN_NAMES[system] <= result["designs"].keys()
     module = systems.get(system)
-    joints = list(module.JOINTS)
+    joints = list(module.RIG.joint_names)
     for name, design in result["designs"].items():
         assert {"kind", "state_names", "dt", "discretization", "closed_loop_poles"} <= design.keys()
         assert "K" in design or "L" in design or "gains" in design, name

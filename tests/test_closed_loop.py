@@ -30,12 +30,12 @@ def test_unam_digital_pole_placement_with_observer_balances_from_minus_5_degrees
     module = systems.unam_double_pendulum
     law = _designs(module.NAME)["pole_placement_digital"].law
     run = simulate(module.build_model(), law, _unam_start(-5.0), duration=10.0)
-    report = run.states @ module.REPORT_MAP.matrix.T
+    report = run.states @ module.RIG.report_map.matrix.T
     settled = run["time"] >= 5.0
     # "holds": both links within 1° of upright from 5 s on, the voltage inside ±24 V
     assert np.max(np.abs(report[settled, 0] - np.pi)) < np.radians(1.0)
     assert np.max(np.abs(report[settled, 2] - np.pi)) < np.radians(1.0)
-    assert np.max(np.abs(run["u"])) <= module.Params().V_max
+    assert np.max(np.abs(run["u"])) <= module.Params().u_max
     # Estimation error of the measured angles: the 0.3° encoders alone give a uniform
     # rounding error of mean |e| = step/4 ≈ 0.0013 rad; the thesis's rig (noise, friction it
     # does not model) reports 0.0034–0.0038 rad. Same size: above half the rounding error
@@ -71,7 +71,7 @@ def test_cartpole_designs_hold_through_a_disturbance(design):
     # (never touching the ±0.16 m stops), the voltage inside ±12 V
     assert np.max(np.abs(run["hinge"][last])) < 0.02
     assert np.max(np.abs(run["slider"])) < module.Params().travel / 2
-    assert np.max(np.abs(run["u"])) <= module.Params().V_max
+    assert np.max(np.abs(run["u"])) <= module.Params().u_max
     kicked = (run["time"] > 4.0) & (run["time"] < 4.5)
     assert np.max(np.abs(run["hinge"][kicked])) > 1e-3, "the disturbance did act"
 
@@ -105,7 +105,7 @@ def test_cartpole_estimates_converge_to_the_true_state(design, settle):
     )
     steps = module.encoder_resolutions(module.Params())
     late = run["time"] >= settle
-    error = {s: np.abs(run[f"{s}_hat"] - run[s]) for s in module.JOINTS}
+    error = {s: np.abs(run[f"{s}_hat"] - run[s]) for s in module.RIG.joint_names}
     assert np.max(error["slider"][late]) < 0.1 * error["slider"][0]
     assert np.max(error["hinge"][late]) < steps["hinge_encoder"]  # within one count
     for rate in ("slider_dot", "hinge_dot"):
@@ -118,7 +118,7 @@ def test_double_cartpole_lqr_with_observer_balances():
     law = _designs(module.NAME)["lqr"].law
     start = module.from_report([0.0, 0.05, 0.05, 0.0, 0.0, 0.0])
     run = simulate(module.build_model(), law, start, duration=8.0)
-    report = run.states @ module.REPORT_MAP.matrix.T
+    report = run.states @ module.RIG.report_map.matrix.T
     last = run["time"] >= 6.0
     assert np.max(np.abs(report[last, 1:3])) < 0.01  # both poles within 0.01 rad of upright
     assert np.max(np.abs(run["slider"])) < module.Params().travel / 2
@@ -181,7 +181,7 @@ def test_designs_put_the_documented_poles():
         for p in poles:  # nearest neighbour
             i = int(np.argmin([abs(g - p) for g in got]))
             assert abs(got.pop(i) - p) < 1e-6 * abs(p)
-    dt = systems.unam_double_pendulum.CONTROL_PERIOD
+    dt = systems.unam_double_pendulum.RIG.control_period
     digital = unam["pole_placement_digital"].closed_loop_poles
     for p in np.exp(np.array([-5 + 1j, -5 - 1j, -14, -15]) * dt):
         assert np.min(np.abs(digital - p)) < 1e-9
@@ -221,7 +221,7 @@ def test_cartpole_swingup_then_lqg_catches_inside_the_rail():
     assert np.max(np.abs(run["slider"][swinging])) < 1.1 * law.travel
     assert np.max(np.abs(run["slider"])) < module.Params().travel / 2
     assert np.max(np.abs(upright[run["time"] >= 27.0])) < 0.02
-    assert np.max(np.abs(run["u"])) <= module.Params().V_max
+    assert np.max(np.abs(run["u"])) <= module.Params().u_max
 
 
 def test_disturbance_on_an_unknown_joint_is_refused():

@@ -47,7 +47,7 @@ def test_continuous_linearisation_matches_analytic(system, equilibrium, case):
     assert lin.is_equilibrium
 
 
-@pytest.mark.parametrize("equilibrium", list(systems.unam_double_pendulum.EQUILIBRIA))
+@pytest.mark.parametrize("equilibrium", list(systems.unam_double_pendulum.RIG.equilibria))
 def test_unam_absolute_convention_matches_its_analytic_model(equilibrium):
     module = systems.unam_double_pendulum
     params = module.Params(damping_convention="absolute")
@@ -67,16 +67,16 @@ def test_mujoco_qacc_matches_analytic_f_at_random_states(system, params):
     data = mujoco.MjData(model)
     analytic = module.analytic_model(params)
     rng = np.random.default_rng(11)
-    low, high = model.actuator(module.ACTUATOR).ctrlrange
+    low, high = model.actuator(module.RIG.actuator).ctrlrange
     for _ in range(25):
         x = random_state(module, model, rng)
         u = rng.uniform(low, high)
         set_state(model, data, x, [u])
         mujoco.mj_forward(model, data)
-        n = len(module.JOINTS)
-        xdot_mujoco = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.JOINTS]])
+        n = len(module.RIG.joint_names)
+        xdot_mujoco = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.RIG.joint_names]])
         expected = analytic.f(module.to_report(x), u)
-        actual = module.REPORT_MAP.matrix @ xdot_mujoco
+        actual = module.RIG.report_map.matrix @ xdot_mujoco
         np.testing.assert_allclose(
             actual, expected, rtol=QACC_RTOL, atol=QACC_RTOL * np.max(np.abs(expected))
         )
@@ -153,7 +153,7 @@ def test_unam_free_response_matches_solve_ivp(convention):
         t_eval=t,
     )
     assert reference.success
-    report = mujoco_states @ module.REPORT_MAP.matrix.T
+    report = mujoco_states @ module.RIG.report_map.matrix.T
     theta = [0, 2]  # θ1 and θ2 in the thesis's order
     np.testing.assert_allclose(
         report[:, theta], reference.y.T[:, theta], rtol=0, atol=FREE_RESPONSE_ATOL
@@ -183,9 +183,9 @@ def test_energy_is_conserved_without_friction(system):
     changes, start = CONSERVATIVE[system]
     model = module.build_model(module.Params().replace(**changes))
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
-    x0 = np.concatenate([[start[j] for j in module.JOINTS], np.zeros(len(module.JOINTS))])
+    x0 = np.concatenate([[start[j] for j in module.RIG.joint_names], np.zeros(len(module.RIG.joint_names))])
     states = _simulate(model, x0, 10.0)
-    n = len(module.JOINTS)
+    n = len(module.RIG.joint_names)
     if system != "unam_double_pendulum":  # the end stops would take energy out
         assert np.max(np.abs(states[:, 0])) < 0.9 * model.joint("slider").range[1]
     energies = np.array([_energy(model, x) for x in states[::100]])
@@ -204,7 +204,7 @@ def test_non_equilibrium_reports_the_drift():
     lin = linearize(model, x0, [0.0], allow_drift=True)
     assert not lin.is_equilibrium
     f = module.analytic_model().f(module.to_report(x0), 0.0)
-    np.testing.assert_allclose(module.REPORT_MAP.matrix @ lin.drift, f, rtol=QACC_RTOL)
+    np.testing.assert_allclose(module.RIG.report_map.matrix @ lin.drift, f, rtol=QACC_RTOL)
     # a constant voltage moves the equilibrium too
     with pytest.raises(NotAnEquilibriumError):
         linearize(model, module.from_report([0, 0, 0, 0]), [5.0])
@@ -227,16 +227,16 @@ def test_coordinate_maps_are_inverse_and_absolute(system):
     module = systems.get(system)
     rng = np.random.default_rng(3)
     for _ in range(10):
-        x = rng.normal(size=2 * len(module.JOINTS))
+        x = rng.normal(size=2 * len(module.RIG.joint_names))
         np.testing.assert_allclose(
             module.from_report(module.to_report(x)), x, rtol=1e-14, atol=1e-14
         )
     # the report's θ2 is absolute: the relative elbow/hinge_2 angle adds to the first hinge
     if system != "cartpole":
-        n = len(module.JOINTS)
+        n = len(module.RIG.joint_names)
         x = np.zeros(2 * n)
         x[n - 2], x[n - 1] = 0.25, 0.5  # first hinge 0.25, relative 0.5
-        report = dict(zip(module.REPORT_MAP.state_names, module.to_report(x), strict=True))
+        report = dict(zip(module.RIG.report_map.state_names, module.to_report(x), strict=True))
         assert report["theta2"] == pytest.approx(0.75)
     with pytest.raises(ValueError, match=r"state has shape"):
         module.to_report([0.0])

@@ -117,7 +117,7 @@ def test_zero_reset_noise_starts_exactly_at_the_goal(domain):
     env.reset()
     rig = physics.rig
     x_goal = pendsim.systems.equilibrium_state(rig)
-    for i, joint in enumerate(rig.JOINTS):
+    for i, joint in enumerate(rig.RIG.joint_names):
         assert physics.joint_position(joint) == pytest.approx(x_goal[i], abs=1e-15)
         assert physics.joint_velocity(joint) == 0.0
 

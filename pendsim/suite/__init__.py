@@ -1,5 +1,7 @@
 """pendsim's rigs as dm_control tasks, shaped like ``dm_control.suite``.
 
+Each rig's domain is the ``task.py`` of its package (``pendsim.systems.<rig>.task``).
+
 >>> from pendsim import suite
 >>> env = suite.load("cartpole", "balance")
 >>> time_step = env.reset()
@@ -7,24 +9,29 @@
 
 from __future__ import annotations
 
-import inspect
+import importlib
+from types import ModuleType
 
-from pendsim.suite import (
-    _base,
-    cartpole,
-    double_cartpole,
-    unam_double_pendulum,
-)
+from pendsim import systems
+from pendsim.errors import InputError
 
-_DOMAINS = {m.Physics.rig.NAME: m for m in (cartpole, double_cartpole, unam_double_pendulum)}
+TASK_KWARGS = ("params", "observe_state", "reset_noise_scale", "random", "time_limit")
 
-ALL_TASKS = tuple((domain, task) for domain, module in _DOMAINS.items() for task in module.SUITE)
+
+def domain(name: str) -> ModuleType:
+    """The dm_control domain module of rig ``name``."""
+    if name not in systems.SYSTEMS:
+        raise InputError(
+            f"unknown domain {name!r}; expected one of: {', '.join(systems.SYSTEMS)}"
+        )
+    return importlib.import_module(f"{systems.get(name).__name__}.task")
+
+
+ALL_TASKS = tuple((d, t.name) for d, m in systems.SYSTEMS.items() for t in m.RIG.tasks)
 BENCHMARKING = tuple(
-    (domain, task)
-    for domain, module in _DOMAINS.items()
-    for task in module.SUITE.tagged("benchmarking")
+    (d, t.name) for d, m in systems.SYSTEMS.items() for t in m.RIG.tasks if "benchmarking" in t.tags
 )
-TASKS_BY_DOMAIN = {domain: tuple(module.SUITE) for domain, module in _DOMAINS.items()}
+TASKS_BY_DOMAIN = {d: tuple(t.name for t in m.RIG.tasks) for d, m in systems.SYSTEMS.items()}
 
 
 def load(
@@ -40,28 +47,21 @@ def load(
     ``reset_noise_scale``, ``random``, ``time_limit``. ``environment_kwargs`` go to
     ``control.Environment`` (``control_timestep`` among them).
     """
-    if domain_name not in _DOMAINS:
-        raise ValueError(f"unknown domain {domain_name!r}; expected one of: {', '.join(_DOMAINS)}")
-    module = _DOMAINS[domain_name]
+    module = domain(domain_name)
     if task_name not in module.SUITE:
-        raise ValueError(
+        raise InputError(
             f"unknown task {task_name!r} for {domain_name}; expected one of: "
             f"{', '.join(module.SUITE)}"
         )
     kwargs = dict(task_kwargs or {})
-    if environment_kwargs is not None:
-        kwargs["environment_kwargs"] = environment_kwargs
-    factory = module.SUITE[task_name]
-    accepted = set(inspect.signature(_base.make_environment).parameters) | {"time_limit"}
-    unknown = set(kwargs) - accepted
+    unknown = set(kwargs) - set(TASK_KWARGS)
     if unknown:
-        raise ValueError(
-            f"unknown task_kwargs {sorted(unknown)}; expected some of: "
-            f"params, observe_state, reset_noise_scale, random, time_limit"
+        raise InputError(
+            f"unknown task_kwargs {sorted(unknown)}; expected some of: {', '.join(TASK_KWARGS)}"
         )
-    env = factory(**kwargs)
+    env = module.SUITE[task_name](environment_kwargs=environment_kwargs, **kwargs)
     env.task.visualize_reward = visualize_reward
     return env
 
 
-__all__ = ["ALL_TASKS", "BENCHMARKING", "TASKS_BY_DOMAIN", "load"]
+__all__ = ["ALL_TASKS", "BENCHMARKING", "TASKS_BY_DOMAIN", "domain", "load"]

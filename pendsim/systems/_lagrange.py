@@ -16,6 +16,8 @@ import numpy as np
 import sympy as sp
 import sympy.physics.mechanics as me
 
+from controllers.exceptions import InputError
+
 
 @dataclass(frozen=True)
 class LagrangianModel:
@@ -133,7 +135,7 @@ class AnalyticModel:
     def _split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(x, dtype=float)
         if x.shape != (len(self.order),):
-            raise ValueError(f"x has shape {x.shape}; expected ({len(self.order)},)")
+            raise InputError(f"x has shape {x.shape}; expected ({len(self.order)},)")
         generalised = np.empty_like(x)
         generalised[list(self.order)] = x
         n = len(x) // 2

@@ -12,6 +12,8 @@ import math
 from collections.abc import Mapping
 from typing import Any, Self
 
+from controllers.exceptions import InputError
+
 # What a field may hold. "positive": finite and > 0 (masses, lengths, resistances...);
 # "nonnegative": finite and >= 0 (friction, gravity); "count": an integer >= 1.
 CHECKS = ("positive", "nonnegative", "count")
@@ -23,27 +25,27 @@ def param(default: Any, unit: str, doc: str, *, check: str | tuple[str, ...] = "
     ``check`` is one of :data:`CHECKS` or a tuple of allowed strings (a choice).
     """
     if isinstance(check, str) and check not in CHECKS:
-        raise ValueError(f"check must be one of {CHECKS} or a tuple of choices, got {check!r}")
+        raise InputError(f"check must be one of {CHECKS} or a tuple of choices, got {check!r}")
     return dataclasses.field(default=default, metadata={"unit": unit, "doc": doc, "check": check})
 
 
 def _check_value(name: str, value: Any, check: str | tuple[str, ...]) -> None:
     if isinstance(check, tuple):
         if value not in check:
-            raise ValueError(f"parameter {name} must be one of {', '.join(check)}; got {value!r}")
+            raise InputError(f"parameter {name} must be one of {', '.join(check)}; got {value!r}")
         return
     if check == "count":
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise ValueError(f"parameter {name} must be an integer >= 1; got {value!r}")
+            raise InputError(f"parameter {name} must be an integer >= 1; got {value!r}")
         return
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(f"parameter {name} must be a real number; got {value!r}")
+        raise InputError(f"parameter {name} must be a real number; got {value!r}")
     if not math.isfinite(value):
-        raise ValueError(f"parameter {name} must be finite; got {value!r}")
+        raise InputError(f"parameter {name} must be finite; got {value!r}")
     if check == "positive" and value <= 0:
-        raise ValueError(f"parameter {name} must be > 0; got {value!r}")
+        raise InputError(f"parameter {name} must be > 0; got {value!r}")
     if check == "nonnegative" and value < 0:
-        raise ValueError(f"parameter {name} must be >= 0; got {value!r}")
+        raise InputError(f"parameter {name} must be >= 0; got {value!r}")
 
 
 class RigParams:
@@ -68,10 +70,10 @@ class RigParams:
         for f in dataclasses.fields(cls):  # type: ignore[arg-type]
             if f.name == name:
                 return f
-        raise ValueError(f"unknown parameter {name!r}; expected one of: {', '.join(cls.names())}")
+        raise InputError(f"unknown parameter {name!r}; expected one of: {', '.join(cls.names())}")
 
     def replace(self, **changes: Any) -> Self:
-        """A copy with some values changed; an unknown name raises ``ValueError``."""
+        """A copy with some values changed; an unknown name raises ``InputError``."""
         for name in changes:
             self._field(name)
         return dataclasses.replace(self, **changes)  # type: ignore[type-var]
@@ -89,7 +91,7 @@ class RigParams:
                 parsed[name] = int(text) if check == "count" else float(text)
             except ValueError:
                 kind = "an integer" if check == "count" else "a number"
-                raise ValueError(f"parameter {name} must be {kind}; got {text!r}") from None
+                raise InputError(f"parameter {name} must be {kind}; got {text!r}") from None
         return self.replace(**parsed)
 
     def table(self) -> list[tuple[str, Any, str, str]]:

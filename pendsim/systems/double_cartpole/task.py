@@ -20,18 +20,26 @@ With ``observe_state=True`` the true velocities are added:
 | slider_velocity | m/s | [-100, 100] | cart velocity |
 | hinge_1_velocity | rad/s | [-100, 100] | lower pole angular velocity |
 | hinge_2_velocity | rad/s | [-100, 100] | upper pole angular velocity, relative |
+
+Rewards: ``(1 + cos e)/2`` per absolute-angle error ``e`` from upright × cart centring × small
+force; the sparse tasks pay 1 with both poles inside ±0.2 rad and the cart in the middle half
+of the rail, 0 elsewhere.
 """
 
 from __future__ import annotations
 
-from pendsim.suite._base import RigPhysics, task_suite
-from pendsim.systems import double_cartpole as rig
+from dm_control.utils import containers
+
+from pendsim.suite._base import RigPhysics, make_environment
+from pendsim.systems.double_cartpole import RIG
+
+SUITE = containers.TaggedTasks()
 
 
 class Physics(RigPhysics):
     """The double cart-pole's named accessors."""
 
-    rig = rig
+    rig = RIG
 
     def cart_position(self) -> float:
         """Cart position x (m)."""
@@ -43,9 +51,29 @@ class Physics(RigPhysics):
         return theta1, theta1 + self.joint_position("hinge_2")
 
 
-def get_model_and_assets() -> tuple[str, dict]:
-    """The shipped MJCF and its (empty) assets, as dm_control's domains return them."""
-    return rig.build_spec().to_xml(), {}
+def _make_env(task: str, **kwargs):
+    return make_environment(Physics, RIG.task(task), **kwargs)
 
 
-SUITE = task_suite(Physics)
+@SUITE.add(*RIG.task("balance").tags)
+def balance(**kwargs):
+    """Keep both poles upright from near upright; smooth reward, 10 s."""
+    return _make_env("balance", **kwargs)
+
+
+@SUITE.add(*RIG.task("balance_sparse").tags)
+def balance_sparse(**kwargs):
+    """Keep both poles upright from near upright; sparse reward, 10 s."""
+    return _make_env("balance_sparse", **kwargs)
+
+
+@SUITE.add(*RIG.task("swingup").tags)
+def swingup(**kwargs):
+    """Swing both poles up from hanging and hold them; smooth reward, 20 s."""
+    return _make_env("swingup", **kwargs)
+
+
+@SUITE.add(*RIG.task("swingup_sparse").tags)
+def swingup_sparse(**kwargs):
+    """Swing both poles up from hanging and hold them; sparse reward, 20 s."""
+    return _make_env("swingup_sparse", **kwargs)

@@ -1,0 +1,31 @@
+"""The double cart-pole report's experiments. Starts are the report's
+``(x, θ1, θ2, ẋ, θ̇1, θ̇2)``."""
+
+from __future__ import annotations
+
+from controllers.laws import OpenLoop
+from pendsim.scenarios import Scenario
+from pendsim.systems.double_cartpole import RIG
+
+SCENARIOS = (
+    Scenario(
+        system="double_cartpole",
+        name="balance",
+        summary="LQR + observer from θ1 = θ2 = 0.05 rad",
+        start=(0.0, 0.05, 0.05, 0.0, 0.0, 0.0),
+        duration=8.0,
+        design="lqr",
+        settle_joints=("hinge_1", "hinge_2"),
+    ),
+    Scenario(
+        system="double_cartpole",
+        name="pulse",
+        summary="open loop from upright: a 1 N force pulse for 2 s",
+        start=(0.0,) * 6,
+        duration=2.0,
+        open_loop=OpenLoop(
+            dt=RIG.control_period, signals=RIG.signals, level=1.0, start=0.0, stop=2.0
+        ),
+        equilibrium="up",
+    ),
+)

@@ -1,0 +1,47 @@
+"""The UNAM thesis's experiments. Starts are the thesis's ``(θ1, θ̇1, θ2, θ̇2)``."""
+
+from __future__ import annotations
+
+import math
+
+from controllers.laws import OpenLoop
+from pendsim.scenarios import Scenario
+from pendsim.simulate import Sensing
+from pendsim.systems.unam_double_pendulum import RIG
+
+UP_MINUS_5 = (math.pi - math.radians(5.0), 0.0, math.pi, 0.0)  # θ1 − π = −5°
+RELEASE = (math.radians(30.0), 0.0, 0.0, 0.0)  # θ1 = 30°, θ2 = 0, at rest
+
+SCENARIOS = (
+    Scenario(
+        system="unam_double_pendulum",
+        name="linear_vs_nonlinear",
+        summary="digital pole placement + observer from θ1 − π = −5°, MuJoCo against the "
+        "linear sampled model, unquantised",
+        start=UP_MINUS_5,
+        duration=10.0,
+        design="pole_placement_digital",
+        sensing=Sensing(quantize=False),
+        linear_twin=True,
+        settle_joints=("shoulder", "elbow"),
+    ),
+    Scenario(
+        system="unam_double_pendulum",
+        name="free_response",
+        summary="released from rest at θ1 = 30°, θ2 = 0, 0 V",
+        start=RELEASE,
+        duration=15.0,
+        open_loop=OpenLoop(dt=RIG.control_period, signals=RIG.signals),
+        equilibrium="down_down",
+    ),
+    Scenario(
+        system="unam_double_pendulum",
+        name="balance",
+        summary="digital pole placement + observer at 5 ms, 0.3° encoders, from θ1 − π = −5°",
+        start=UP_MINUS_5,
+        duration=10.0,
+        design="pole_placement_digital",
+        settle_joints=("shoulder", "elbow"),
+        band=0.02,
+    ),
+)

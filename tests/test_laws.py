@@ -1,0 +1,350 @@
+"""controllers.laws: the law contract, batches equal to their members, the laws' own linear
+models, the hysteresis switch and the energy pump. No MuJoCo here."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from controllers import PID, InputError, dlqr, dkalman, luenberger
+from controllers.angles import wrap_angle
+from controllers.exceptions import DimensionError
+from controllers.laws import (
+    CatchRegion,
+    HysteresisSwitch,
+    LinearPlant,
+    ObserverFeedback,
+    OpenLoop,
+    OutputPID,
+    Signals,
+    closed_loop_matrix,
+    simulate_linear,
+)
+from controllers.swingup import CartPendulumPlant, EnergyPump
+
+BATCH = 7
+# Eigenvalues of a 6×6 or 9×9 real matrix: backward stable, a few ulps of its norm.
+EIG_TOL = 1e-9
+
+
+def _plant(seed: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    # a discrete double integrator pair with a little coupling: 4 states, 1 input, 2 outputs
+    dt = 0.01
+    a = np.eye(4) + dt * np.eye(4, k=2)
+    a[2, 1], a[3, 1] = 0.02 * (1 + seed), 0.05  # the second coordinate is unstable
+    b = np.array([[0.0], [0.0], [dt], [-2 * dt]])
+    c = np.eye(4)[:2]
+    return a, b, c
+
+
+SIGNALS = Signals(outputs=("y0", "y1"), inputs=("u",), estimates=("x0", "x1", "x2", "x3"))
+
+
+def observer_law(form: str = "predictor", integral: bool = False) -> ObserverFeedback:
+    a, b, c = _plant()
+    ci = np.array([[1.0, 0.0, 0.0, 0.0]]) if integral else None
+    if integral:
+        a_aug = np.block([[a, np.zeros((4, 1))], [-0.01 * ci, np.eye(1)]])
+        b_aug = np.vstack([b, [[0.0]]])
+        k = dlqr(a_aug, b_aug, np.eye(5), [[1.0]], dt=0.01).K
+    else:
+        k = dlqr(a, b, np.eye(4), [[1.0]], dt=0.01).K
+    if form == "current":
+        l_gain = dkalman(a, b, c, [[1.0]], 0.1 * np.eye(2), dt=0.01).L_filter
+    else:
+        l_gain = luenberger(a, c, [0.5, 0.55, 0.6, 0.65])
+    return ObserverFeedback(
+        A=a,
+        B=b,
+        C=c,
+        K=k,
+        L=l_gain,
+        dt=0.01,
+        x_op=np.array([0.1, -0.2, 0.0, 0.0]),
+        y_op=np.array([0.1, -0.2]),
+        u_op=np.array([0.3]),
+        signals=SIGNALS,
+        u_max=2.0,
+        form=form,
+        Ci=ci,
+    )
+
+
+def pump_law() -> EnergyPump:
+    return EnergyPump(
+        plant=CartPendulumPlant(M=0.1, m=0.5, l=0.4, g=9.81, c_u=3.7, c_v=53.6),
+        dt=0.001,
+        u_max=12.0,
+        signals=SIGNALS,
+        x_output="y0",
+        theta_output="y1",
+    )
+
+
+def switch_law() -> HysteresisSwitch:
+    balance = observer_law("current", integral=True)
+    balance = ObserverFeedback(
+        **{**balance.__dict__, "dt": 0.001, "x_op": np.zeros(4), "y_op": np.zeros(2)}
+    )
+    region = CatchRegion(outputs=("y1",), center=(0.0,), catch=(0.2,), release=(0.5,), wrap=(True,))
+    return HysteresisSwitch(first=pump_law(), second=balance, region=region)
+
+
+LAWS = {
+    "observer_predictor": lambda: observer_law("predictor"),
+    "observer_current": lambda: observer_law("current"),
+    "servo_current": lambda: observer_law("current", integral=True),
+    "servo_predictor": lambda: observer_law("predictor", integral=True),
+    "pid": lambda: OutputPID(
+        pid=PID(kp=-50.0, ki=-200.0, kd=-3.0, tf=0.002, dt=0.001, u_max=12.0),
+        output="y1",
+        signals=Signals(outputs=("y0", "y1"), inputs=("u",)),
+    ),
+    "open_loop": lambda: OpenLoop(
+        dt=0.01, signals=Signals(("y0", "y1"), ("u",)), level=1.0, start=0.02, stop=0.05
+    ),
+    "pump": pump_law,
+    "switch": switch_law,
+}
+
+
+def _readings(rng: np.random.Generator, n: int) -> np.ndarray:
+    # angles spread over whole turns, so the switch sees both of its zones in one batch
+    return np.column_stack([rng.uniform(-0.05, 0.05, n), rng.uniform(-4.0, 4.0, n)])
+
+
+def _row(tree, i: int):
+    if isinstance(tree, tuple):
+        return type(tree)(*(_row(t, i) for t in tree))
+    return np.asarray(tree)[i]
+
+
+def _assert_same(got, want) -> None:
+    if isinstance(want, tuple):
+        for g, w in zip(got, want, strict=True):
+            _assert_same(g, w)
+    else:
+        np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("name", list(LAWS))
+def test_a_batch_step_is_its_members_single_steps_bit_for_bit(name):
+    law = LAWS[name]()
+    rng = np.random.default_rng(1)
+    batch_state = law.initial_state(BATCH)
+    singles = [law.initial_state() for _ in range(BATCH)]
+    for _ in range(40):  # long enough for the switch to catch and release some members
+        y = _readings(rng, BATCH)
+        r = rng.uniform(-0.1, 0.1, BATCH)
+        batch_state, u, estimate = law.step(batch_state, y, r)
+        assert u.shape == (BATCH, 1)
+        assert estimate.shape == (BATCH, len(law.signals.estimates))
+        for i in range(BATCH):
+            singles[i], u_i, e_i = law.step(singles[i], y[i], r[i])
+            np.testing.assert_array_equal(u[i], u_i)
+            np.testing.assert_array_equal(estimate[i], e_i)
+    for i in range(BATCH):
+        _assert_same(_row(batch_state, i), singles[i])
+
+
+def test_the_switch_batch_really_mixed_its_modes():
+    # the batch test above is only as strong as its mix of modes: check it had one
+    law = switch_law()
+    rng = np.random.default_rng(1)
+    state, seen = law.initial_state(BATCH), set()
+    for _ in range(40):
+        state = law.step(state, _readings(rng, BATCH), rng.uniform(-0.1, 0.1, BATCH)).state
+        seen.add(tuple(state.mode))
+    modes = np.array(sorted(seen))
+    assert modes.min() == 0 and modes.max() == 1
+    assert any(0 < sum(m) < BATCH for m in seen), "some step had both modes at once"
+
+
+@pytest.mark.parametrize("name", ["observer_predictor", "observer_current", "servo_current", "pid"])
+def test_the_laws_linear_controller_is_its_step_without_saturation(name):
+    # Small signals never reach u_max, so step and the linear system must agree to rounding.
+    law = LAWS[name]()
+    ctrl = law.linear_controller()
+    rng = np.random.default_rng(2)
+    state, z = law.initial_state(), np.zeros(ctrl.A.shape[0])
+    for _ in range(50):
+        y = ctrl.y_op + 1e-3 * rng.standard_normal(len(law.signals.outputs))
+        r = ctrl.r_op + 1e-3 * rng.standard_normal()
+        state, u, _ = law.step(state, y, r)
+        inputs = np.concatenate([y - ctrl.y_op, [r - ctrl.r_op]])
+        u_linear = ctrl.C @ z + ctrl.D @ inputs + ctrl.u_op
+        z = ctrl.A @ z + ctrl.B @ inputs
+        np.testing.assert_allclose(u, u_linear, rtol=1e-9, atol=1e-12)
+
+
+def _nearest(actual, expected, tol):
+    actual = list(np.asarray(actual, dtype=complex))
+    for value in np.asarray(expected, dtype=complex):
+        i = int(np.argmin([abs(a - value) for a in actual]))
+        assert abs(actual[i] - value) <= tol * max(1.0, abs(value)), (actual, expected)
+        actual.pop(i)
+
+
+@pytest.mark.parametrize("form", ["predictor", "current"])
+def test_loop_poles_are_the_controllers_and_the_observers(form):
+    # Separation principle, through the law's own linear model: an independent check of
+    # linear_controller (and of the law's estimator) against the gains' eigenvalues.
+    law = observer_law(form)
+    plant = law.design_model()
+    loop = closed_loop_matrix(plant, law.linear_controller())
+    a, b, c = plant.A, plant.B, plant.C
+    observer = a - (a @ law.L if form == "current" else law.L) @ c
+    expected = np.concatenate([np.linalg.eigvals(a - b @ law.K), np.linalg.eigvals(observer)])
+    _nearest(np.linalg.eigvals(loop), expected, EIG_TOL)
+
+
+def test_simulate_linear_returns_to_the_operating_point():
+    law = observer_law("predictor")
+    plant = law.design_model()
+    states = simulate_linear(law, plant, plant.x_op + [0.05, 0.0, 0.0, 0.0], 800)
+    assert states.shape == (800, 4)
+    np.testing.assert_allclose(states[0], plant.x_op + [0.05, 0, 0, 0])
+    # slowest closed-loop pole |z| ≈ 0.99 per 10 ms: 800 samples shrink 0.05 below 1e-3
+    assert np.max(np.abs(states[-1] - plant.x_op)) < 1e-3
+
+
+@pytest.mark.parametrize("name", ["observer_predictor", "servo_current", "pump"])
+def test_seeded_state_predicts_what_it_was_seeded_with(name):
+    law = LAWS[name]()
+    estimate = np.array([0.01, 0.3, -0.2, 1.5])
+    np.testing.assert_allclose(law.prediction(law.seeded_state(estimate)), estimate, atol=1e-15)
+    batch = np.vstack([estimate, np.full(4, np.nan)])
+    seeded = law.seeded_state(batch)
+    fresh = law.prediction(law.initial_state(1))[0]
+    got = law.prediction(seeded)
+    np.testing.assert_allclose(got[0], estimate, atol=1e-15)
+    np.testing.assert_array_equal(np.isnan(got[1]), np.isnan(fresh))  # unknown: a fresh start
+
+
+def test_switch_catches_and_releases_with_hysteresis():
+    law = switch_law()
+    state = law.initial_state()
+    modes = []
+    for theta in (np.pi, 0.3, 0.15, 0.3, 0.45, 0.55, 0.3, 2 * np.pi + 0.1):
+        state, u, _ = law.step(state, np.array([0.0, theta]))
+        modes.append(int(state.mode))
+        assert abs(u[0]) <= 12.0
+    # swing until inside 0.2 rad, keep balancing out to 0.5 rad, swing again beyond it; an
+    # encoder that counted a whole turn still reads as inside (wrapped)
+    assert modes == [0, 0, 1, 1, 1, 0, 0, 1]
+
+
+def test_switch_hands_the_estimate_over_without_a_jump():
+    law = switch_law()
+    state = law.initial_state()
+    for theta in (0.9, 0.7, 0.5, 0.35):  # the pump tracks the pendulum coming up
+        state = law.step(state, np.array([0.0, theta])).state
+    handed = law.first.prediction(state.first)
+    after = law.step(state, np.array([0.0, 0.1]))
+    assert int(after.state.mode) == 1
+    # The balance law started from the pump's prediction, then took this reading: its
+    # estimate is the prediction plus its own correction, L·(y − C·x̂).
+    l_gain, c = law.second.L, law.second.C
+    expected = handed + l_gain @ (np.array([0.0, 0.1]) - c @ handed)
+    np.testing.assert_allclose(after.estimate, expected, rtol=1e-12, atol=1e-15)
+
+
+def test_energy_and_feedback_linearisation_closed_forms():
+    plant = pump_law().plant
+    assert plant.energy(0.0, 0.0) == 0.0
+    assert plant.energy(np.pi, 0.0) == pytest.approx(-2 * 0.5 * 9.81 * 0.4, rel=1e-15)
+    # hanging at rest (θ = π): F = M·a, u = (F + c_v·ẋ)/c_u
+    assert plant.input_for_acceleration(2.0, np.pi, 0.0, 0.1) == pytest.approx(
+        (0.1 * 2.0 + 53.6 * 0.1) / 3.7, rel=1e-12
+    )
+
+
+def _cart_pendulum(plant: CartPendulumPlant, x: np.ndarray, u: float) -> np.ndarray:
+    # The point-mass cart-pole (θ from upright) with the drive F = c_u·u − c_v·ẋ:
+    # (M+m)·ẍ + m·l·cos θ·θ̈ − m·l·sin θ·θ̇² = F and cos θ·ẍ + l·θ̈ − g·sin θ = 0.
+    _, theta, xd, thd = x
+    s, c = np.sin(theta), np.cos(theta)
+    force = plant.c_u * u - plant.c_v * xd
+    mass = np.array([[plant.M + plant.m, plant.m * plant.l * c], [c, plant.l]])
+    rhs = np.array([force + plant.m * plant.l * s * thd**2, plant.g * s])
+    xdd, thdd = np.linalg.solve(mass, rhs)
+    return np.array([xd, thd, xdd, thdd])
+
+
+@pytest.mark.slow
+def test_pump_swings_a_hanging_pendulum_up_inside_its_travel():
+    # The pump alone on the point-mass cart-pole (no MuJoCo): from hanging almost at rest it
+    # must bring the energy from −2·m·g·l more than half way to the top within 15 s (on the
+    # MuJoCo rig it arrives after about 21 s: test_cartpole) while the cart stays inside the
+    # travel it was given (+10 % for the position loop's overshoot). RK4 at 1 ms is far below
+    # the 15 rad/s position loop's time scale.
+    law = pump_law()
+    plant, h = law.plant, law.dt
+    x = np.array([0.0, np.pi - 0.01, 0.0, 0.0])
+    state, peak, cart = law.initial_state(), -np.inf, 0.0
+    for _ in range(15000):
+        state, u, _ = law.step(state, x[:2])
+        u = float(u[0])
+        k1 = _cart_pendulum(plant, x, u)
+        k2 = _cart_pendulum(plant, x + h / 2 * k1, u)
+        k3 = _cart_pendulum(plant, x + h / 2 * k2, u)
+        k4 = _cart_pendulum(plant, x + h * k3, u)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        peak = max(peak, plant.energy(x[1], x[3]))
+        cart = max(cart, abs(x[0]))
+    e_down = -2 * plant.m * plant.g * plant.l
+    assert peak > 0.5 * e_down, "more than half way to the upright energy"
+    assert cart < 1.1 * law.travel
+
+
+def test_open_loop_schedule():
+    law = LAWS["open_loop"]()
+    state, out = law.initial_state(), []
+    for _ in range(7):
+        state, u, estimate = law.step(state, np.zeros(2))
+        out.append(float(u[0]))
+        assert estimate.shape == (0,)
+    assert out == [0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0]  # level from 0.02 s until 0.05 s
+
+
+def test_wrap_angle_keeps_shapes_and_lands_in_the_half_open_interval():
+    angles = np.array([[-np.pi, np.pi, 3 * np.pi], [0.1, -7.0, 2 * np.pi]])
+    wrapped = wrap_angle(angles)
+    assert wrapped.shape == angles.shape
+    assert np.all((wrapped > -np.pi) & (wrapped <= np.pi))
+    np.testing.assert_allclose(np.cos(wrapped), np.cos(angles), atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("make", "error", "message"),
+    [
+        (
+            lambda: ObserverFeedback(**{**observer_law().__dict__, "signals": Signals(("y",), ("u",))}),
+            DimensionError,
+            r"signals name 1 outputs, 1 inputs and 0 estimates; C, B and A make it 2, 1 and 4",
+        ),
+        (
+            lambda: OutputPID(pid=LAWS["pid"]().pid, output="y9", signals=LAWS["pid"]().signals),
+            InputError,
+            r"output 'y9' is not read",
+        ),
+        (
+            lambda: CatchRegion(outputs=("y1",), center=(0.0,), catch=(0.6,), release=(0.5,), wrap=(True,)),
+            InputError,
+            r"need 0 < catch < release for hysteresis",
+        ),
+        (
+            lambda: HysteresisSwitch(first=pump_law(), second=observer_law(), region=switch_law().region),
+            InputError,
+            r"both laws need one period",
+        ),
+        (
+            lambda: observer_law().step(observer_law().initial_state(), np.zeros((2, 2, 2))),
+            DimensionError,
+            r"y must be \(p,\) or \(N, p\)",
+        ),
+    ],
+)
+def test_contract_errors_say_what_was_expected(make, error, message):
+    with pytest.raises(error, match=message):
+        make()
