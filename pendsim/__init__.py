@@ -28,9 +28,9 @@ __version__ = "0.1.0"
 GYMNASIUM_IDS = gymnasium_envs.register_all()
 
 _LAZY = {
-    "Linearization": "pendsim.linearize",
-    "linearize": "pendsim.linearize",
-    "linearize_system": "pendsim.linearize",
+    "Linearization": "pendsim.linearization",
+    "linearize": "pendsim.linearization",
+    "linearize_system": "pendsim.linearization",
     "NotAnEquilibriumError": "pendsim.errors",
     "InputError": "pendsim.errors",
 }

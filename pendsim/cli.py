@@ -24,7 +24,7 @@ from pendsim.errors import InputError
 if TYPE_CHECKING:
     import numpy as np
 
-    from pendsim.linearize import Linearization
+    from pendsim.linearization import Linearization
 
 
 class _Parser(argparse.ArgumentParser):
@@ -50,7 +50,7 @@ def _positive(value: float | None, flag: str) -> None:
 
 
 def _linearize(args: argparse.Namespace) -> Linearization:
-    from pendsim.linearize import linearize_system
+    from pendsim.linearization import linearize_system
 
     module = systems.get(args.system)
     params = _params(module, args.param)
@@ -151,7 +151,7 @@ def _cmd_analyze(args: argparse.Namespace) -> None:
     import numpy as np
 
     from controllers import analyze
-    from pendsim.linearize import linearize_system
+    from pendsim.linearization import linearize_system
 
     names = [args.system] if args.system else list(systems.SYSTEMS)
     print(

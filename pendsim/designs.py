@@ -19,7 +19,7 @@ import numpy as np
 from controllers.laws import Law, ObserverFeedback, Signals
 from pendsim import systems
 from pendsim.errors import InputError
-from pendsim.linearize import Linearization
+from pendsim.linearization import Linearization
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -1,6 +1,8 @@
 """The sampled-data closed loop: MuJoCo every physics step, the controller every ``dt``.
 
-Each sample the law (any :class:`controllers.laws.Law`) sees what the rig's sensors give:
+Each sample the law (any :class:`controllers.laws.Law`) sees what the rig's sensors give at
+that instant (``mj_step`` evaluates sensors before it integrates, so they are brought up to
+the sampled state first):
 each encoder's reading rounded to a whole count (the resolution in the model's
 ``<sensor>_resolution`` numerics), optional Gaussian noise, and a delay of whole samples. Its
 output is clipped to the actuator's ``ctrlrange`` and held (ZOH) over the physics steps until
@@ -155,6 +157,9 @@ def simulate(
                 if d.time <= data.time < d.time + d.duration:
                     data.qfrc_applied[dof] += d.value
             mujoco.mj_step(model, data)
+        # mj_step evaluates the sensors before it integrates: bring them to the new state
+        mujoco.mj_fwdPosition(model, data)
+        mujoco.mj_sensorPos(model, data)
     columns = (
         "time",
         *names.state_names,

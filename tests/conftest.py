@@ -77,3 +77,64 @@ def random_state(module, model, rng: np.random.Generator) -> np.ndarray:
             qpos.append(rng.uniform(-np.pi, np.pi))
             qvel.append(rng.uniform(-4.0, 4.0))
     return np.array(qpos + qvel)
+
+
+def sampled_plant(system: str, dt: float):
+    """The MuJoCo rig's own sampled linear model at ``dt`` about its default equilibrium (the
+    truth a design's Tustin or ZOH model approximates)."""
+    from controllers.laws import LinearPlant
+    from pendsim.linearization import linearize_system
+
+    lin = linearize_system(systems.get(system), dt=dt)
+    return LinearPlant(
+        A=lin.A, B=lin.B, C=lin.C, dt=dt, x_op=lin.x0, y_op=lin.C @ lin.x0, u_op=lin.u0
+    )
+
+
+def _loop_with_reading_error(system: str, law):
+    # The MuJoCo rig's own sampled model at the law's period in feedback with the law's
+    # linear model, driven by an error w on the readings (y = C·x + w); the loop state is
+    # [x − x_op; law state].
+    from controllers.laws import closed_loop_matrix
+    from pendsim.linearization import linearize_system
+
+    module = systems.get(system)
+    lin = linearize_system(module, dt=law.dt)
+    plant = sampled_plant(system, law.dt)
+    ctrl = law.linear_controller()
+    loop = closed_loop_matrix(plant, ctrl)
+    p = lin.C.shape[0]
+    b_w = np.vstack([lin.B @ ctrl.D[:, :p], ctrl.B[:, :p]])
+    steps = np.array([module.encoder_resolutions(module.Params())[s] for s in lin.output_names])
+    return loop, b_w, lin.A.shape[0], steps
+
+
+def quantisation_bound(system: str, law, noise_std=0.0) -> np.ndarray:
+    """The most each state can deviate from the operating point, in steady state, when the
+    only thing disturbing the design's linearised loop is what is wrong with the readings:
+    each is off by at most half a count (plus, with Gaussian noise, four of its standard
+    deviations, exceeded once in ~16 000 samples), so
+    ``|x_j| ≤ Σ_i w_i·Σ_k |h_ji(k)|`` with ``w_i`` that error and ``h_ji`` the loop's response
+    from reading i to state j (its ℓ1 norm: a guaranteed bound for the linear loop, limit
+    cycles included). Shape ``(n,)``, MuJoCo's state order."""
+    loop, b_w, n, steps = _loop_with_reading_error(system, law)
+    amplitude = steps / 2 + 4 * np.broadcast_to(np.asarray(noise_std, dtype=float), steps.shape)
+    if np.max(np.abs(np.linalg.eigvals(loop))) >= 1:
+        raise AssertionError("the design's linearised loop is not stable")
+    total, response = np.zeros((n, len(steps))), b_w
+    while np.max(np.abs(response)) > 1e-13 * np.max(np.abs(b_w)):
+        total += np.abs(response[:n])
+        response = loop @ response
+    return total @ amplitude
+
+
+def rounding_spread(system: str, law) -> np.ndarray:
+    """Standard deviation of the estimation error ``x̂ − x`` of each state when the readings'
+    rounding errors are white and uniform (variance step²/12) — the usual model of a
+    quantiser driven by a moving signal — from the loop's discrete Lyapunov equation."""
+    import scipy.linalg
+
+    loop, b_w, n, steps = _loop_with_reading_error(system, law)
+    covariance = scipy.linalg.solve_discrete_lyapunov(loop, b_w @ np.diag(steps**2 / 12) @ b_w.T)
+    error = np.hstack([-np.eye(n), np.eye(n), np.zeros((n, loop.shape[0] - 2 * n))])
+    return np.sqrt(np.diag(error @ covariance @ error.T))

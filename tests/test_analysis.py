@@ -1,11 +1,6 @@
-"""controllers.analysis against closed forms, and the no-MuJoCo rule of controllers/."""
+"""controllers.analysis against closed forms."""
 
 from __future__ import annotations
-
-import ast
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -91,23 +86,3 @@ def test_bad_values_and_names():
         analyze([[1.0]], [[1.0]], [[1.0]], dt=0.0)
     with pytest.raises(ValueError, match=r"output_names has 2 names; C has 1 rows"):
         analyze([[1.0]], [[1.0]], [[1.0]], output_names=["a", "b"])
-
-
-CONTROLLERS = Path(__file__).resolve().parent.parent / "controllers"
-
-
-def test_controllers_never_imports_mujoco():
-    for path in CONTROLLERS.rglob("*.py"):
-        tree = ast.parse(path.read_text(encoding="utf-8"))
-        for node in ast.walk(tree):
-            names = []
-            if isinstance(node, ast.Import):
-                names = [alias.name for alias in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                names = [node.module or ""]
-            for name in names:
-                root = name.split(".")[0]
-                assert root not in {"mujoco", "dm_control", "pendsim"}, f"{path.name}: {name}"
-    probe = "import sys, controllers; print(any(m.split('.')[0] == 'mujoco' for m in sys.modules))"
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"

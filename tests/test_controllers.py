@@ -5,6 +5,7 @@ from __future__ import annotations
 import control
 import numpy as np
 import pytest
+import scipy.linalg
 
 from controllers import (
     PID,
@@ -113,18 +114,41 @@ def test_scalar_kalman_closed_forms():
     np.testing.assert_allclose(gains.L_predictor, [[p * c / r]], rtol=RTOL)
 
 
-def test_discrete_kalman_predictor_and_filter_gains():
-    a = np.array([[1.0, 0.01], [0.0, 1.0]])
+def _predictor_covariance(a, c, gq, rn, gain):
+    # Steady-state error covariance of x̂⁺ = A·x̂ + B·u + L·(y − C·x̂) for any stable gain L:
+    # e⁺ = (A − L·C)·e + G·w − L·v, so P = (A − LC)·P·(A − LC)ᵀ + G·Q·Gᵀ + L·R·Lᵀ.
+    closed = a - gain @ c
+    return scipy.linalg.solve_discrete_lyapunov(closed, gq + gain @ rn @ gain.T)
+
+
+def test_discrete_kalman_gains_are_the_minimum_variance_ones():
+    # Independent of how dkalman computes its gains: the predictor gain must give the error
+    # covariance dkalman reports, and every other gain a larger one; the filter gain must
+    # minimise the a-posteriori covariance (I − K·C)·P·(I − K·C)ᵀ + K·R·Kᵀ.
+    a = np.array([[1.0, 0.01], [0.05, 1.0]])
     g = np.array([[0.0], [0.01]])
     c = np.array([[1.0, 0.0]])
-    gains = dkalman(a, g, c, [[10.0]], [[1.0]], dt=0.01)
-    # python-control's dlqe returns the predictor gain
-    l_dlqe, p_dlqe, _ = control.dlqe(a, g, c, [[10.0]], [[1.0]])
+    qn, rn = np.array([[10.0]]), np.array([[1.0]])
+    gains = dkalman(a, g, c, qn, rn, dt=0.01)
+    gq = g @ qn @ g.T
+    p_opt = _predictor_covariance(a, c, gq, rn, gains.L_predictor)
+    np.testing.assert_allclose(p_opt, gains.P, rtol=1e-8)  # Lyapunov vs Riccati solvers
+    l_dlqe, _, _ = control.dlqe(a, g, c, qn, rn)  # python-control's predictor gain
     np.testing.assert_allclose(gains.L_predictor, l_dlqe, rtol=1e-8)
-    np.testing.assert_allclose(gains.P, p_dlqe, rtol=1e-8)
-    np.testing.assert_allclose(gains.L_predictor, a @ gains.L_filter, rtol=RTOL)
-    m = gains.P @ c.T / (c @ gains.P @ c.T + 1.0)
-    np.testing.assert_allclose(gains.L_filter, m, rtol=RTOL)
+
+    def posterior(k):
+        i_kc = np.eye(2) - k @ c
+        return i_kc @ gains.P @ i_kc.T + k @ rn @ k.T
+
+    m_opt = posterior(gains.L_filter)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        delta = 1e-3 * rng.standard_normal(gains.L_predictor.shape)
+        perturbed = _predictor_covariance(a, c, gq, rn, gains.L_predictor + delta)
+        # optimality: P(L + δ) − P(L) is positive semidefinite (second order in δ)
+        assert np.linalg.eigvalsh(perturbed - p_opt).min() > -1e-12 * np.abs(p_opt).max()
+        assert np.trace(perturbed) > np.trace(p_opt)
+        assert np.trace(posterior(gains.L_filter + delta)) > np.trace(m_opt)
 
 
 def test_discretisation_and_pole_map():
@@ -222,55 +246,6 @@ def test_failure_paths(call, error, message):
         call()
 
 
-def _swingup(**changes):
-    from controllers.laws import ObserverFeedback
-    from controllers.swingup import CartPendulumPlant, EnergySwingUp
-
-    plant = CartPendulumPlant(M=0.1, m=0.5, l=0.4, g=9.81, c_u=3.7, c_v=53.6)
-    a = np.eye(4) + 0.001 * np.eye(4, k=2)
-    balance = ObserverFeedback(
-        A=a,
-        B=np.ones((4, 1)),
-        C=np.eye(4)[:2],
-        K=np.ones((1, 4)),
-        L=np.zeros((4, 2)),
-        dt=0.001,
-        x_op=np.zeros(4),
-        y_op=np.zeros(2),
-        u_op=np.zeros(1),
-        u_max=12.0,
-    )
-    return EnergySwingUp(plant=plant, balance=balance, dt=0.001, u_max=12.0, **changes)
-
-
-def test_swingup_energy_and_feedback_linearisation_closed_forms():
-    law = _swingup()
-    plant = law.plant
-    assert plant.energy(0.0, 0.0) == 0.0
-    assert plant.energy(np.pi, 0.0) == pytest.approx(-2 * 0.5 * 9.81 * 0.4, rel=1e-15)
-    # hanging at rest (θ = π): F = M·a, u = (F + c_v·ẋ)/c_u
-    assert plant.input_for_acceleration(2.0, np.pi, 0.0, 0.1) == pytest.approx(
-        (0.1 * 2.0 + 53.6 * 0.1) / 3.7, rel=1e-12
-    )
-
-
-def test_swingup_hands_over_with_hysteresis():
-    law = _swingup(catch_angle=0.2, release_angle=0.5)
-    state = law.initial_state()
-    modes = []
-    for theta in (np.pi, 0.3, 0.15, 0.3, 0.45, 0.55, 0.3):  # readings of the pendulum angle
-        state, u, _ = law.step(state, np.array([0.0, theta]))
-        modes.append(int(state[0]))
-        assert abs(u[0]) <= 12.0
-    # swing until inside 0.2 rad, keep balancing out to 0.5 rad, swing again beyond it
-    assert modes == [0, 0, 1, 1, 1, 0, 0]
-
-
-def test_swingup_rejects_a_hysteresis_band_the_wrong_way_round():
-    with pytest.raises(ValueError, match=r"need 0 < catch_angle < release_angle < π"):
-        _swingup(catch_angle=0.6, release_angle=0.5)
-
-
 def test_lqg_loop_poles_are_controller_and_estimator_poles():
     # Separation principle: the observer-based loop [x; e] is block triangular.
     from controllers import dlqg
@@ -309,5 +284,7 @@ def test_running_stats_match_numpy():
     stats = RunningStats.empty(3).update(data[:20]).update(data[20:])
     np.testing.assert_allclose(stats.mean, data.mean(axis=0), rtol=1e-12)
     np.testing.assert_allclose(stats.std, data.std(axis=0, ddof=1), rtol=1e-12)
+    from controllers.ars import ARSConfig
+
     with pytest.raises(ValueError, match=r"need 1 <= top_directions <= n_directions"):
-        __import__("controllers.ars").ars.ARSConfig(n_directions=2, top_directions=3)
+        ARSConfig(n_directions=2, top_directions=3)

@@ -1,4 +1,5 @@
-"""MuJoCo against the independent Euler–Lagrange models: f, A, B, sampled data, trajectories."""
+"""MuJoCo against the independent Euler–Lagrange models of every rig: f, A, B, sampled data,
+energy. (Each rig's own comparisons, e.g. the UNAM free response, are in tests/systems/.)"""
 
 from __future__ import annotations
 
@@ -6,21 +7,18 @@ import control
 import mujoco
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
 from pendsim import NotAnEquilibriumError, linearize, linearize_system, systems
-from pendsim.linearize import get_state, set_state
+from pendsim.mjstate import get_state, set_state
 from tests.conftest import ALL_PARAM_CASES, EQUILIBRIA, random_state
 
-# A and B: central differences are good to ~1e-9 relative (pendsim.linearize.EPS), and MuJoCo's
+# A and B: central differences are good to ~1e-9 relative (pendsim.linearization.EPS), and MuJoCo's
 # point masses carry 1e-12 kg·m² of rotational inertia, < 1e-8 of the smallest m·l² even at
 # −30 % draws. Entries are compared relative to the matrix's largest entry.
 LIN_RTOL = 1e-7
 # qacc: no differencing, only the point-mass inertia (< 1e-8 relative) and rounding.
 QACC_RTOL = 1e-7
-# The UNAM free response: the issue's bound, 1e-6 rad over 2 s (RK4 at 1 ms: ~h⁴ per unit time).
-FREE_RESPONSE_ATOL = 1e-6
 # Energy of the undamped, unforced rigs over 10 s with RK4 at 1 ms, relative to the motion's
 # potential-energy swing. A priori RK4's state error is ~(ω·h)⁴·ω·t ≈ 1e-6 for ω ≈ 10 rad/s;
 # the energy error on these smooth motions is far smaller (measured ~1e-9). 1e-8 keeps a
@@ -45,19 +43,6 @@ def test_continuous_linearisation_matches_analytic(system, equilibrium, case):
     _assert_matrix_close(lin.A, a_ref, LIN_RTOL, "A")
     _assert_matrix_close(lin.B, b_ref, LIN_RTOL, "B")
     assert lin.is_equilibrium
-
-
-@pytest.mark.parametrize("equilibrium", list(systems.unam_double_pendulum.RIG.equilibria))
-def test_unam_absolute_convention_matches_its_analytic_model(equilibrium):
-    module = systems.unam_double_pendulum
-    params = module.Params(damping_convention="absolute")
-    lin = linearize_system(module, at=equilibrium, params=params)
-    a_ref, b_ref = systems.analytic_linearization(module, lin.x0, 0.0, params)
-    _assert_matrix_close(lin.A, a_ref, LIN_RTOL, "A")
-    _assert_matrix_close(lin.B, b_ref, LIN_RTOL, "B")
-    # and the two conventions are different systems (b2 acts on another velocity)
-    a_rel, _ = systems.analytic_linearization(module, lin.x0, 0.0, module.Params())
-    assert np.max(np.abs(a_rel - a_ref)) > 1e3 * LIN_RTOL * np.max(np.abs(a_ref))
 
 
 @pytest.mark.parametrize(("system", "params"), ALL_PARAM_CASES)
@@ -130,35 +115,6 @@ def _simulate(model: mujoco.MjModel, x0: np.ndarray, duration: float) -> np.ndar
         mujoco.mj_step(model, data)
         states.append(get_state(model, data))
     return np.array(states)
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("convention", ["relative", "absolute"])
-def test_unam_free_response_matches_solve_ivp(convention):
-    module = systems.unam_double_pendulum
-    params = module.Params(damping_convention=convention)
-    model = module.build_model(params)
-    x0_report = np.array([np.radians(30.0), 0.0, 0.0, 0.0])  # θ1 = 30°, θ2 = 0, at rest, 0 V
-    duration = 2.0
-    mujoco_states = _simulate(model, module.from_report(x0_report), duration)
-    t = np.arange(len(mujoco_states)) * model.opt.timestep
-    analytic = module.analytic_model(params)
-    reference = solve_ivp(
-        lambda _t, x: analytic.f(x, 0.0),
-        (0.0, duration),
-        x0_report,
-        method="DOP853",
-        rtol=1e-12,
-        atol=1e-12,
-        t_eval=t,
-    )
-    assert reference.success
-    report = mujoco_states @ module.RIG.report_map.matrix.T
-    theta = [0, 2]  # θ1 and θ2 in the thesis's order
-    np.testing.assert_allclose(
-        report[:, theta], reference.y.T[:, theta], rtol=0, atol=FREE_RESPONSE_ATOL
-    )
-    assert np.ptp(report[:, 0]) > np.radians(30), "it did swing"
 
 
 def _energy(model: mujoco.MjModel, x: np.ndarray) -> float:

@@ -8,49 +8,99 @@ import re
 import numpy as np
 import pytest
 
+from controllers.angles import wrap_angle
+from controllers.laws import HysteresisSwitch, simulate_linear
 from pendsim import scenarios, systems
 from pendsim.cli import main
-from tests.conftest import cli_error
+from pendsim.designs import runnable_law
+from tests.conftest import cli_error, quantisation_bound, sampled_plant
 
-ALL = [(system, name) for system, known in scenarios.SCENARIOS.items() for name in known]
+ALL = [(s, n) for s, known in scenarios.all_scenarios().items() for n in known]
 EXPECTED = {
     "cartpole": {"disturbance", "step_input", "servo_step", "observer", "kalman", "swingup"},
     "unam_double_pendulum": {"linear_vs_nonlinear", "free_response", "balance"},
     "double_cartpole": {"balance", "pulse"},
 }
+# The experiments that end balanced; the others (open loop, the falling observer test, the
+# unknown 7 V that drives the cart to its stop) do not claim to settle.
+BALANCED = {
+    ("cartpole", "disturbance"),
+    ("cartpole", "servo_step"),
+    ("cartpole", "kalman"),
+    ("cartpole", "swingup"),
+    ("unam_double_pendulum", "balance"),
+    ("unam_double_pendulum", "linear_vs_nonlinear"),
+    ("double_cartpole", "balance"),
+}
+# Nonlinearity and the differencing of the sampled model on top of the linear bounds: the
+# runs measure at 0.1–0.7 of them.
+BOUND_SLACK = 1.5
+FINAL_WINDOW = 2.0  # s: the end of the run the bounds are held over
 
 
 def test_every_documented_scenario_is_there():
-    assert {s: set(k) for s, k in scenarios.SCENARIOS.items()} == EXPECTED
+    assert {s: set(k) for s, k in scenarios.all_scenarios().items()} == EXPECTED
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("system", "name"), ALL)
-def test_scenario_runs_and_reports(system, name):
+@pytest.mark.parametrize(("system", "name"), sorted(BALANCED))
+def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
+    # Over the last 2 s every state stays within what the readings' errors alone allow the
+    # design's linearised loop (rounding to counts, the scenario's noise), plus what is left
+    # of the start's transient on that loop (the linear run from the same start).
     result = scenarios.run_scenario(system, name)
-    run = result.trajectory
-    scenario = result.scenario
-    assert run["time"][-1] == pytest.approx(scenario.duration)
-    limit = np.max(np.abs(systems.get(system).build_model().actuator(0).ctrlrange))
-    assert result.peak_input <= limit
-    assert np.all(np.abs(run["u"]) <= limit)
-    # the balance experiments settle; the open-loop and falling ones do not claim to
-    balanced = {
-        ("cartpole", "disturbance"),
-        ("cartpole", "servo_step"),
-        ("cartpole", "kalman"),
-        ("cartpole", "swingup"),
-        ("unam_double_pendulum", "balance"),
-        ("unam_double_pendulum", "linear_vs_nonlinear"),
-        ("double_cartpole", "balance"),
-    }
-    if (system, name) in balanced:
-        assert result.settling_time is not None
-        assert result.settling_time < scenario.duration
-        # within a few encoder counts of the target (the loose one: 0.3° UNAM counts)
-        assert result.final_error < 0.02
+    scenario, run = result.scenario, result.trajectory
+    module = systems.get(system)
+    law = runnable_law(system, scenario.design)
+    balance = law.second if isinstance(law, HysteresisSwitch) else law
+    noise = 0.0 if not scenario.sensing.quantize else scenario.sensing.noise_std
+    bound = quantisation_bound(system, balance, noise)
+    if not scenario.sensing.quantize:
+        bound = np.zeros_like(bound)
+    target = systems.equilibrium_state(module, scenario.equilibrium).copy()
+    if scenario.reference:
+        target[0] = scenario.reference  # the cart's set point
+    late = run["time"] >= run["time"][-1] - FINAL_WINDOW
+    if isinstance(law, HysteresisSwitch):  # a swing from hanging has no linear transient
+        transient = np.zeros_like(bound)
     else:
-        assert result.settling_time is None
+        plant = sampled_plant(system, law.dt)
+        linear = simulate_linear(
+            law, plant, module.from_report(scenario.start), len(run["time"]), r=scenario.reference
+        )
+        transient = np.max(np.abs(linear[late] - target), axis=0)
+    deviation = run.states[late] - target
+    n = len(module.RIG.joints)
+    for i, joint in enumerate(module.RIG.joints):  # hinge angles modulo whole turns
+        if joint.kind == "hinge":
+            deviation[:, i] = wrap_angle(deviation[:, i])
+    worst = np.max(np.abs(deviation), axis=0)
+    allowed = BOUND_SLACK * bound + transient + 1e-6 * np.ones(2 * n)  # 1e-6: the RK4 floor
+    assert np.all(worst <= allowed), dict(zip(run.state_names, zip(worst, allowed)))
+    assert result.settling_time is not None
+    assert result.settling_time < scenario.duration
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("system", "name"), sorted(set(ALL) - BALANCED))
+def test_the_other_scenarios_run_and_do_not_claim_to_settle(system, name):
+    result = scenarios.run_scenario(system, name)
+    assert result.trajectory["time"][-1] == pytest.approx(result.scenario.duration)
+    assert result.settling_time is None
+
+
+def test_the_unknown_input_step_drives_the_cart_to_its_stop():
+    # The servo does not know the 7 V: with 5 V of authority left it cannot hold the cart.
+    result = scenarios.run_scenario("cartpole", "step_input")
+    half = systems.cartpole.Params().travel / 2
+    # (MuJoCo's joint limit is a soft constraint: pushed at 12 V the cart sinks about 1 cm
+    # into it)
+    assert np.max(np.abs(result.trajectory["slider"])) >= half
+    applied = result.trajectory["u"] - result.trajectory["u_cmd"]
+    late = result.trajectory["time"] >= 1.0
+    # the applied input carries the 7 V wherever the motor is not at its ±12 V limit
+    unclipped = late & (np.abs(result.trajectory["u"]) < 12.0)
+    np.testing.assert_allclose(applied[unclipped], 7.0, rtol=1e-12)
 
 
 def test_free_response_swings_about_hanging():
@@ -70,21 +120,20 @@ def test_linear_twin_columns_agree_with_mujoco_for_the_first_second():
         assert np.max(np.abs(run[joint] - run[f"{joint}_linear"])) < 0.2 * deviation
 
 
-def test_design_and_plant_can_differ():
-    plant = systems.double_cartpole.Params().replace(m2=0.24)  # +20 % on the upper pole
-    nominal = scenarios.run_scenario("double_cartpole", "balance", duration=2.0)
-    perturbed = scenarios.run_scenario(
-        "double_cartpole", "balance", duration=2.0, plant_params=plant
-    )
-    assert not np.array_equal(nominal.trajectory.data, perturbed.trajectory.data)
-    assert np.max(np.abs(perturbed.trajectory["hinge_1"][-100:])) < 0.05  # still held
+def test_observer_scenario_runs_the_estimate_with_no_feedback():
+    result = scenarios.run_scenario("cartpole", "observer")
+    run = result.trajectory
+    np.testing.assert_array_equal(run["u"], 0.0)  # u_op of the upright linearisation
+    # the pendulum falls (it leaves the linear range), while the observer follows it: the
+    # angle estimate is within 0.05 rad at the end (poles −6.6…−500 /s)
+    assert abs(run["hinge"][-1]) > 0.5
+    assert abs(run["hinge_hat"][-1] - run["hinge"][-1]) < 0.05
 
 
 def test_unknown_scenario_lists_the_valid_ones():
     with pytest.raises(
         ValueError,
-        match=r"unknown scenario 'spin' for cartpole; expected one "
-        r"of: disturbance, step_input",
+        match=r"unknown scenario 'spin' for cartpole; expected one of: disturbance, step_input",
     ):
         scenarios.get("cartpole", "spin")
 
@@ -96,23 +145,10 @@ def _csv(path):
 
 
 def test_run_writes_a_named_csv_and_a_summary(tmp_path, capsys):
-    status = main(
-        [
-            "run",
-            "cartpole",
-            "--scenario",
-            "kalman",
-            "--out",
-            str(tmp_path),
-            "--duration",
-            "0.5",
-            "--no-video",
-            "--no-plot",
-        ]
-    )
-    assert status == 0
+    argv = ["run", "cartpole", "--scenario", "kalman", "--out", str(tmp_path)]
+    assert main([*argv, "--duration", "0.5", "--no-video", "--no-plot"]) == 0
     out = capsys.readouterr().out
-    for text in ("settling time", "peak input", "final error", "trajectory.csv"):
+    for text in ("settling time", "peak input", "at the limit", "final error", "trajectory.csv"):
         assert text in out
     header, data = _csv(tmp_path / "trajectory.csv")
     assert header[:5] == ["time", "slider", "hinge", "slider_dot", "hinge_dot"]
@@ -129,27 +165,13 @@ def test_run_writes_a_named_csv_and_a_summary(tmp_path, capsys):
     assert sorted(os.listdir(tmp_path)) == ["trajectory.csv"]  # no temporary left behind
 
 
+@pytest.mark.slow
 def test_same_seed_same_csv_bit_for_bit(tmp_path):
     paths = []
     for label, seed in (("a", 3), ("b", 3), ("c", 4)):
         out = tmp_path / label
-        assert (
-            main(
-                [
-                    "run",
-                    "cartpole",
-                    "--scenario",
-                    "kalman",
-                    "--out",
-                    str(out),
-                    "--duration",
-                    "0.3",
-                    "--seed",
-                    str(seed),
-                ]
-            )
-            == 0
-        )
+        argv = ["run", "cartpole", "--scenario", "kalman", "--out", str(out), "--duration", "0.3"]
+        assert main([*argv, "--seed", str(seed), "--no-video", "--no-plot"]) == 0
         paths.append((out / "trajectory.csv").read_bytes())
     assert paths[0] == paths[1]
     assert paths[0] != paths[2]

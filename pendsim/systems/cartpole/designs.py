@@ -27,7 +27,7 @@ from pendsim.designs import (
     operating_point,
     report_weights,
 )
-from pendsim.linearize import linearize_system
+from pendsim.linearization import linearize_system
 from pendsim.systems import cartpole
 from pendsim.systems.cartpole.model import drive_constants
 from pendsim.systems.cartpole.params import Params

@@ -7,7 +7,7 @@ import numpy as np
 
 import controllers as ctl
 from pendsim.designs import Design, observer_feedback, observer_poles, report_weights
-from pendsim.linearize import linearize_system
+from pendsim.linearization import linearize_system
 from pendsim.systems import double_cartpole
 from pendsim.systems.double_cartpole.params import Params
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import controllers as ctl
 from pendsim.designs import Design, observer_feedback, observer_poles
-from pendsim.linearize import linearize_system
+from pendsim.linearization import linearize_system
 from pendsim.systems import unam_double_pendulum
 from pendsim.systems.unam_double_pendulum.params import Params
 
