@@ -82,4 +82,29 @@ def __dir__() -> list[str]:
     return sorted([*globals(), *_EXPORTS])
 
 
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "PID",
+    "Analysis",
+    "Channel",
+    "ControllabilityError",
+    "DimensionError",
+    "Gain",
+    "InputError",
+    "KalmanGain",
+    "ObservabilityError",
+    "acker",
+    "analyze",
+    "c2d",
+    "condition_number",
+    "dkalman",
+    "dlqg",
+    "dlqi",
+    "dlqr",
+    "kalman",
+    "lqr",
+    "luenberger",
+    "map_poles",
+    "place",
+    "servo_plant",
+    "wrap_angle",
+]

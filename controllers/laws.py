@@ -402,7 +402,9 @@ class OpenLoop:
     def __post_init__(self) -> None:
         _validate.sample_period(self.dt)
         if self.signals.estimates:
-            raise InputError("an open-loop schedule estimates nothing; signals.estimates must be empty")
+            raise InputError(
+                "an open-loop schedule estimates nothing; signals.estimates must be empty"
+            )
 
     def initial_state(self, batch: int | None = None) -> np.ndarray:
         """Sample 0."""
@@ -569,6 +571,35 @@ class HysteresisSwitch:
             return law.seeded_state(estimate[..., :0])
         return law.seeded_state(estimate[..., self._order(law)])
 
+    def _next_mode(self, before: np.ndarray, deviation: np.ndarray) -> np.ndarray:
+        inside = np.all(np.abs(deviation) < np.array(self.region.catch), axis=-1)
+        outside = np.any(np.abs(deviation) > np.array(self.region.release), axis=-1)
+        mode = np.where((before == 0) & inside, 1, np.where((before == 1) & outside, 0, before))
+        return mode.astype(np.int8)
+
+    def _step_one(self, state: SwitchState, y: np.ndarray, r) -> Step:
+        # one run: the same decisions as the batch path, without gathering and scattering
+        deviation, columns = self._deviation(y[None])
+        before = np.asarray(state.mode)
+        mode = self._next_mode(before, deviation[0])
+        first, second = state.first, state.second
+        if mode != before:
+            handed = self.prediction(state)
+            if mode == 1:
+                second = self._seed(self.second, handed)
+            else:
+                first = self._seed(self.first, handed)
+        if mode == 1:
+            readings = y.copy()
+            readings[columns] = np.array(self.region.center) + deviation[0]
+            part = self.second.step(second, readings, r)
+            second, law = part.state, self.second
+        else:
+            part = self.first.step(first, y, r)
+            first, law = part.state, self.first
+        estimate = self._in_switch_order(law, part.estimate)
+        return Step(SwitchState(mode, first, second), part.u, estimate)
+
     def _deviation(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         columns = [self.signals.outputs.index(o) for o in self.region.outputs]
         wrap = np.array(self.region.wrap)
@@ -579,18 +610,13 @@ class HysteresisSwitch:
         """One sample: choose each run's law (with hysteresis), hand over where the choice
         changed, step each law on its runs."""
         batch = batch_size(y)
-        if batch is None:  # one run: a batch of one, squeezed afterwards
-            lifted = _tree_map(lambda a: np.asarray(a)[None], state)
-            result = self.step(lifted, np.asarray(y, dtype=float)[None], np.reshape(r, (1,)))
-            return Step(*_tree_map(lambda a: a[0], tuple(result)))
+        if batch is None:
+            return self._step_one(state, np.asarray(y, dtype=float), r)
         y = np.asarray(y, dtype=float)
         r = np.broadcast_to(np.asarray(r, dtype=float), (batch,))
         deviation, columns = self._deviation(y)
-        inside = np.all(np.abs(deviation) < np.array(self.region.catch), axis=-1)
-        outside = np.any(np.abs(deviation) > np.array(self.region.release), axis=-1)
         before = np.asarray(state.mode)
-        mode = np.where((before == 0) & inside, 1, np.where((before == 1) & outside, 0, before))
-        mode = mode.astype(np.int8)
+        mode = self._next_mode(before, deviation)
         first, second = state.first, state.second
         entering = np.flatnonzero((mode == 1) & (before == 0))
         if entering.size:

@@ -38,7 +38,7 @@ class PID:
             raise InputError(f"u_max must be > 0; got {self.u_max}")
 
     def initial_state(self, batch: int | None = None) -> np.ndarray:
-        """``[integrator, derivative filter state]``, both zero: shape ``(2,)`` or ``(batch, 2)``."""
+        """``[integrator, derivative filter]``, both zero: shape ``(2,)`` or ``(batch, 2)``."""
         return np.zeros(2 if batch is None else (batch, 2))
 
     def step(self, state: np.ndarray, error: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:

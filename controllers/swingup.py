@@ -155,7 +155,9 @@ class EnergyPump:
         thd_c = np.where(primed, thd_p + gain_2 * error_th, 0.0)
 
         a, direction = self._acceleration(x_c, th_c, xd_c, thd_c, np.asarray(state.direction))
-        u = np.clip(self.plant.input_for_acceleration(a, th_c, thd_c, xd_c), -self.u_max, self.u_max)
+        u = np.clip(
+            self.plant.input_for_acceleration(a, th_c, thd_c, xd_c), -self.u_max, self.u_max
+        )
 
         g, l = self.plant.g, self.plant.l
         thdd = (g * np.sin(th_c) - a * np.cos(th_c)) / l

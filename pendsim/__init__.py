@@ -21,7 +21,7 @@ from typing import Any
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
-from pendsim import gymnasium_envs, systems  # noqa: E402 - after MUJOCO_GL
+from pendsim import gymnasium_envs, systems
 
 __version__ = "0.1.0"
 

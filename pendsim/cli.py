@@ -291,9 +291,7 @@ def _cmd_validate(args: argparse.Namespace) -> None:
         raise InputError(f"validate supports unam_double_pendulum only; got {args.system!r}")
     _positive(args.duration, "--duration")
     params = _params(systems.get(args.system), args.param)
-    measured = (
-        validation.read_measured(args.measured, name="--measured") if args.measured else None
-    )
+    measured = validation.read_measured(args.measured, name="--measured") if args.measured else None
     directory = prepare_directory(args.out, name="--out")
     t, angles = validation.simulated_free_response(params, duration=args.duration)
     plot = plots.plot_free_response(

@@ -86,7 +86,9 @@ class StateMap:
         """``x = [qpos; qvel]``, a copy."""
         return np.concatenate([data.qpos[self._qpos], data.qvel[self._qvel]])
 
-    def set(self, data: mujoco.MjData, x: Sequence[float], u: Sequence[float] | None = None) -> None:
+    def set(
+        self, data: mujoco.MjData, x: Sequence[float], u: Sequence[float] | None = None
+    ) -> None:
         """Write ``x = [qpos; qvel]`` (and ``u``, if given) into ``data``."""
         x = np.asarray(x, dtype=float)
         n = len(self._qpos)

@@ -42,9 +42,7 @@ def check_camera(model: mujoco.MjModel, camera: str, *, name: str = "camera") ->
     """``InputError`` (naming the argument ``name``) listing the model's cameras unless
     ``camera`` is one of them."""
     if camera not in cameras(model):
-        raise InputError(
-            f"unknown {name} {camera!r}; expected one of: {', '.join(cameras(model))}"
-        )
+        raise InputError(f"unknown {name} {camera!r}; expected one of: {', '.join(cameras(model))}")
 
 
 def check_size(size: Sequence[int], *, name: str = "size") -> tuple[int, int]:

@@ -16,6 +16,10 @@ PERIOD_WINDOW = 3.0  # s: the thesis compares the first seconds, before Coulomb 
 # A crest must stand out by this fraction of the signal's range (quantised recordings have
 # flat tops and single-count wiggles that are not crests).
 CREST_PROMINENCE = 0.05
+# Each crest's time is the vertex of a parabola fitted to the samples this close to it: 0.3°
+# counts leave a free response's crest flat for ~±30 ms, and a sample's noise would pick any
+# point of that plateau; ±50 ms of a 0.5–1 s swing is still parabolic to a few per cent.
+CREST_FIT = 0.05  # s
 
 
 @dataclass(frozen=True)
@@ -27,13 +31,27 @@ class Crests:
 
 
 def crests(t: np.ndarray, angle: np.ndarray, *, window: float = PERIOD_WINDOW) -> Crests:
-    """Crests of ``angle`` within the first ``window`` seconds, and their spacing."""
+    """Crests of ``angle`` within the first ``window`` seconds, and their spacing.
+
+    A crest is a peak standing out by :data:`CREST_PROMINENCE` of the signal's range; its
+    time is the vertex of a least-squares parabola through the samples within
+    :data:`CREST_FIT` of it (so flat, quantised tops and noise do not move it by samples).
+    """
     keep = t <= t[0] + window
-    signal = np.asarray(angle)[keep]
+    times, signal = np.asarray(t, dtype=float)[keep], np.asarray(angle, dtype=float)[keep]
     span = float(np.ptp(signal)) if signal.size else 0.0
     peaks, _ = find_peaks(signal, prominence=CREST_PROMINENCE * span if span > 0 else None)
-    times = np.asarray(t)[keep][peaks]
-    return Crests(times=times, periods=np.diff(times))
+    refined = []
+    for peak in peaks:
+        near = np.abs(times - times[peak]) <= CREST_FIT
+        if np.count_nonzero(near) < 3:
+            refined.append(times[peak])
+            continue
+        a, b, _ = np.polyfit(times[near] - times[peak], signal[near], 2)
+        vertex = -b / (2 * a) if a < 0 else 0.0
+        refined.append(times[peak] + float(np.clip(vertex, -CREST_FIT, CREST_FIT)))
+    found = np.array(refined)
+    return Crests(times=found, periods=np.diff(found))
 
 
 def simulated_free_response(params=None, *, duration: float = 15.0):

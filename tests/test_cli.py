@@ -219,3 +219,43 @@ def test_gains_human_output(capsys):
     status, out, _ = _run(capsys, "gains", "unam_double_pendulum")
     assert status == 0
     assert "[pole_placement_digital] state_feedback, dt = 0.005 s (zoh)" in out
+
+
+def test_a_bug_is_not_reported_as_bad_input(monkeypatch):
+    # Only InputError is a usage error; anything else raised inside a command is a bug and
+    # must keep its traceback (here: propagate out of main).
+    from pendsim import cli
+
+    def broken(_args):
+        raise ValueError("an internal inconsistency")
+
+    monkeypatch.setattr(cli, "_cmd_params", broken)
+    with pytest.raises(ValueError, match="an internal inconsistency"):
+        cli.main(["params", "cartpole"])
+
+
+def test_library_errors_name_arguments_and_the_cli_names_flags(tmp_path, capsys):
+    from pendsim.errors import InputError
+    from pendsim.files import prepare_directory
+    from pendsim.validation import read_measured
+
+    assert issubclass(InputError, ValueError)
+    with pytest.raises(InputError, match=r"^directory '/proc/pendsim' cannot be written"):
+        prepare_directory("/proc/pendsim")
+    with pytest.raises(InputError, match=r"^measured '/no/such.csv' cannot be read"):
+        read_measured("/no/such.csv")
+    line = cli_error(capsys, ["validate", "unam_double_pendulum", "--out", "/proc/pendsim"])
+    assert "--out '/proc/pendsim' cannot be written" in line
+
+
+def test_params_table_columns_line_up(capsys):
+    status, out, _ = _run(capsys, "params", "cartpole")
+    assert status == 0
+    rows = out.splitlines()
+    assert len(rows) == len(systems.cartpole.Params().table())
+    # the meaning column starts at the same place on every row (the longest unit fits)
+    starts = {
+        row.index(doc)
+        for row, (_, _, _, doc) in zip(rows, systems.cartpole.Params().table(), strict=True)
+    }
+    assert len(starts) == 1

@@ -68,7 +68,11 @@ def test_delay_shows_the_law_readings_whole_samples_late():
     law = _law("unam_double_pendulum", "pole_placement_digital")
     model = UNAM.build_model()
     run = simulate(
-        model, law, _unam_start(-2.0), duration=0.3, sensing=Sensing(quantize=False, delay_samples=3)
+        model,
+        law,
+        _unam_start(-2.0),
+        duration=0.3,
+        sensing=Sensing(quantize=False, delay_samples=3),
     )
     truth = np.column_stack([run[j] for j in UNAM.RIG.joint_names])
     shown = _sensor_columns(run, UNAM.RIG.sensors)

@@ -59,7 +59,9 @@ def test_mujoco_qacc_matches_analytic_f_at_random_states(system, params):
         set_state(model, data, x, [u])
         mujoco.mj_forward(model, data)
         n = len(module.RIG.joint_names)
-        xdot_mujoco = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.RIG.joint_names]])
+        xdot_mujoco = np.concatenate(
+            [x[n:], [data.joint(j).qacc[0] for j in module.RIG.joint_names]]
+        )
         expected = analytic.f(module.to_report(x), u)
         actual = module.RIG.report_map.matrix @ xdot_mujoco
         np.testing.assert_allclose(
@@ -132,14 +134,15 @@ CONSERVATIVE = {  # undamped, unactuated variants and a start that stays inside 
 }
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("system", list(CONSERVATIVE))
 def test_energy_is_conserved_without_friction(system):
     module = systems.get(system)
     changes, start = CONSERVATIVE[system]
     model = module.build_model(module.Params().replace(**changes))
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
-    x0 = np.concatenate([[start[j] for j in module.RIG.joint_names], np.zeros(len(module.RIG.joint_names))])
+    x0 = np.concatenate(
+        [[start[j] for j in module.RIG.joint_names], np.zeros(len(module.RIG.joint_names))]
+    )
     states = _simulate(model, x0, 10.0)
     n = len(module.RIG.joint_names)
     if system != "unam_double_pendulum":  # the end stops would take energy out

@@ -6,13 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers import PID, InputError, dlqr, dkalman, luenberger
+from controllers import PID, InputError, dkalman, dlqr, luenberger
 from controllers.angles import wrap_angle
 from controllers.exceptions import DimensionError
 from controllers.laws import (
     CatchRegion,
     HysteresisSwitch,
-    LinearPlant,
     ObserverFeedback,
     OpenLoop,
     OutputPID,
@@ -156,7 +155,8 @@ def test_the_switch_batch_really_mixed_its_modes():
         state = law.step(state, _readings(rng, BATCH), rng.uniform(-0.1, 0.1, BATCH)).state
         seen.add(tuple(state.mode))
     modes = np.array(sorted(seen))
-    assert modes.min() == 0 and modes.max() == 1
+    assert modes.min() == 0
+    assert modes.max() == 1
     assert any(0 < sum(m) < BATCH for m in seen), "some step had both modes at once"
 
 
@@ -201,9 +201,10 @@ def test_loop_poles_are_the_controllers_and_the_observers(form):
 def test_simulate_linear_returns_to_the_operating_point():
     law = observer_law("predictor")
     plant = law.design_model()
-    states = simulate_linear(law, plant, plant.x_op + [0.05, 0.0, 0.0, 0.0], 800)
+    start = plant.x_op + np.array([0.05, 0.0, 0.0, 0.0])
+    states = simulate_linear(law, plant, start, 800)
     assert states.shape == (800, 4)
-    np.testing.assert_allclose(states[0], plant.x_op + [0.05, 0, 0, 0])
+    np.testing.assert_allclose(states[0], start)
     # slowest closed-loop pole |z| ≈ 0.99 per 10 ms: 800 samples shrink 0.05 below 1e-3
     assert np.max(np.abs(states[-1] - plant.x_op)) < 1e-3
 
@@ -319,7 +320,9 @@ def test_wrap_angle_keeps_shapes_and_lands_in_the_half_open_interval():
     ("make", "error", "message"),
     [
         (
-            lambda: ObserverFeedback(**{**observer_law().__dict__, "signals": Signals(("y",), ("u",))}),
+            lambda: ObserverFeedback(
+                **{**observer_law().__dict__, "signals": Signals(("y",), ("u",))}
+            ),
             DimensionError,
             r"signals name 1 outputs, 1 inputs and 0 estimates; C, B and A make it 2, 1 and 4",
         ),
@@ -329,12 +332,16 @@ def test_wrap_angle_keeps_shapes_and_lands_in_the_half_open_interval():
             r"output 'y9' is not read",
         ),
         (
-            lambda: CatchRegion(outputs=("y1",), center=(0.0,), catch=(0.6,), release=(0.5,), wrap=(True,)),
+            lambda: CatchRegion(
+                outputs=("y1",), center=(0.0,), catch=(0.6,), release=(0.5,), wrap=(True,)
+            ),
             InputError,
             r"need 0 < catch < release for hysteresis",
         ),
         (
-            lambda: HysteresisSwitch(first=pump_law(), second=observer_law(), region=switch_law().region),
+            lambda: HysteresisSwitch(
+                first=pump_law(), second=observer_law(), region=switch_law().region
+            ),
             InputError,
             r"both laws need one period",
         ),

@@ -1,11 +1,8 @@
-"""Videos, plots, the demo and the validation, headless (MUJOCO_GL=egl set here)."""
+"""Videos, plots, the demo and the validation, headless (pendsim sets MUJOCO_GL=egl)."""
 
 from __future__ import annotations
 
 import os
-
-os.environ.setdefault("MUJOCO_GL", "egl")
-
 import re
 
 import numpy as np
@@ -14,6 +11,7 @@ from PIL import Image
 
 from pendsim import output, plots, scenarios
 from pendsim.cli import main
+from pendsim.files import atomic_path
 from pendsim.render import read_video
 from tests.conftest import cli_error
 
@@ -47,6 +45,7 @@ def unam_video(tmp_path_factory):
     return directory
 
 
+@pytest.mark.slow  # the module's video is rendered for it (about 1.5 s)
 def test_video_decodes_with_the_frames_and_size_asked_for(unam_video):
     meta, frames = _decode(unam_video / "video.mp4")
     assert meta["codec"] == "h264"
@@ -113,47 +112,7 @@ def test_demo_on_a_short_duration_writes_every_file(tmp_path, capsys):
         assert system in out
 
 
-def test_validate_prints_a_period_table(tmp_path, capsys):
-    assert (
-        main(["validate", "unam_double_pendulum", "--out", str(tmp_path), "--duration", "4"]) == 0
-    )
-    out = capsys.readouterr().out
-    rows = [line for line in out.splitlines() if "periods [" in line]
-    assert len(rows) == 2  # θ1 and θ2
-    periods = [float(v) for v in re.search(r"periods \[([^\]]*)\]", rows[0]).group(1).split(",")]
-    # small swings of the coupled pendulum: about 2π·sqrt(l/g) for l ≈ 0.2 m, i.e. ~1 s
-    assert all(0.5 < p < 2.0 for p in periods)
-    assert (tmp_path / "free_response.png").is_file()
-
-
-def test_validate_overlays_a_measured_recording(tmp_path, capsys):
-    # A "recording" made from the model itself, rounded to the rig's 0.3° encoder counts:
-    # the two period tables must then agree to about one sample.
-    from pendsim.validation import simulated_free_response
-
-    t, angles = simulated_free_response(duration=3.5)
-    step = np.radians(0.3)
-    recording = tmp_path / "rig.csv"
-    table = np.column_stack(
-        [t, step * np.round(angles["theta1"] / step), step * np.round(angles["theta2"] / step)]
-    )
-    np.savetxt(recording, table, delimiter=",", header="time,theta1,theta2", comments="")
-    assert (
-        main(
-            [
-                "validate",
-                "unam_double_pendulum",
-                "--measured",
-                str(recording),
-                "--out",
-                str(tmp_path / "plots"),
-                "--duration",
-                "3.5",
-            ]
-        )
-        == 0
-    )
-    out = capsys.readouterr().out
+def _period_tables(out: str) -> dict[tuple[str, str], list[float]]:
     tables = {}
     for line in out.splitlines():
         match = re.match(
@@ -161,10 +120,72 @@ def test_validate_overlays_a_measured_recording(tmp_path, capsys):
         )
         if match:
             tables[(match.group(1), match.group(2))] = [float(v) for v in match.group(3).split(",")]
-    for name in ("theta1",):
-        np.testing.assert_allclose(
-            tables[("measured", name)], tables[("MuJoCo", name)], atol=0.011
-        )  # two 5 ms samples
+    return tables
+
+
+SAMPLE = 0.005  # s: the recording's and the model's sample period
+
+
+def test_validate_reads_a_recording_of_another_rig_right(tmp_path, capsys):
+    # A "rig" that is not the model: link 2 10 % longer and 50 % more friction on link 1,
+    # recorded through 0.3° encoders with 0.3 mrad of noise. validate must report that rig's
+    # periods (both links) as its own clean simulation has them, and the model's as an
+    # independent integration of the analytic twin has them.
+    from scipy.integrate import solve_ivp
+
+    from pendsim import systems
+    from pendsim.validation import crests, simulated_free_response
+
+    rig = systems.unam_double_pendulum
+    other = rig.Params().replace(l2=0.173 * 1.1, b1=0.003)
+    t, clean = simulated_free_response(other, duration=3.5)
+    rng = np.random.default_rng(0)
+    step = np.radians(0.3)
+    recorded = {
+        k: step * np.round(v / step) + 3e-4 * rng.standard_normal(v.shape) for k, v in clean.items()
+    }
+    recording = tmp_path / "rig.csv"
+    table = np.column_stack([t, recorded["theta1"], recorded["theta2"]])
+    np.savetxt(recording, table, delimiter=",", header="time,theta1,theta2", comments="")
+    argv = ["validate", "unam_double_pendulum", "--measured", str(recording)]
+    assert main([*argv, "--out", str(tmp_path / "plots"), "--duration", "3.5"]) == 0
+    tables = _period_tables(capsys.readouterr().out)
+
+    analytic = rig.analytic_model()
+    reference = solve_ivp(
+        lambda _t, x: analytic.f(x, 0.0),
+        (0.0, 3.5),
+        [np.radians(30.0), 0.0, 0.0, 0.0],
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-10,
+        t_eval=t,
+    )
+    for index, name in ((0, "theta1"), (2, "theta2")):
+        truth = crests(t, clean[name])
+        # Rounded to counts, a crest is flat for ±√(step/|θ̈|) (19–36 ms here); the parabola
+        # fit must find it well inside that: half of it, per crest, or the print's 1 ms.
+        curvature = np.abs(np.gradient(np.gradient(clean[name], t), t))
+        plateau = np.sqrt(step / curvature[np.searchsorted(t, truth.times)])
+        tolerance = (plateau[1:] + plateau[:-1]) / 2 + 1e-3
+        measured = np.array(tables[("measured", name)])
+        assert np.all(np.abs(measured - truth.periods) <= tolerance), (measured, truth.periods)
+        model = crests(t, reference.y[index]).periods
+        np.testing.assert_allclose(tables[("MuJoCo", name)], model, atol=SAMPLE)
+    # and the two rigs differ by more than that: the overlay is not the model twice
+    gap = np.abs(np.subtract(tables[("measured", "theta1")][:3], tables[("MuJoCo", "theta1")][:3]))
+    assert gap.max() > 4 * SAMPLE
+    assert (tmp_path / "plots" / "free_response.png").is_file()
+
+
+def test_crests_of_two_tones_are_found_where_they_are():
+    # a clean signal whose crests are known: a 1 s tone plus a small 0.25 s one
+    from pendsim.validation import crests
+
+    t = np.arange(0.0, 3.0, 0.001)
+    found = crests(t, np.cos(2 * np.pi * t) + 0.02 * np.cos(8 * np.pi * t), window=3.0)
+    np.testing.assert_allclose(found.times, [1.0, 2.0], atol=2e-3)
+    np.testing.assert_allclose(found.periods, [1.0], atol=2e-3)
 
 
 @pytest.mark.parametrize(
@@ -174,7 +195,7 @@ def test_validate_overlays_a_measured_recording(tmp_path, capsys):
         (["run", "cartpole", "--scenario", "spin"], r"unknown scenario 'spin'"),
         (
             ["run", "cartpole", "--scenario", "kalman", "--camera", "drone"],
-            r"unknown camera 'drone'; expected one of: fixed, track",
+            r"unknown --camera 'drone'; expected one of: fixed, track",
         ),
         (
             ["run", "cartpole", "--scenario", "kalman", "--param", "mass=1"],
@@ -227,13 +248,72 @@ def test_an_interrupted_write_leaves_no_half_file(tmp_path):
         pass
 
     def interrupted_write():
-        with output.atomic_path(target) as temporary:
+        with atomic_path(target) as temporary:
             temporary.write_bytes(b"half a video")
             raise Interrupted
 
     with pytest.raises(Interrupted):
         interrupted_write()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_writer_failing_midway_keeps_the_old_file(tmp_path, monkeypatch):
+    # A plot that fails while being saved must leave the previous plot.png as it was, and
+    # no temporary beside it.
+    import matplotlib.figure
+
+    from pendsim.simulate import Trajectory
+
+    target = tmp_path / "plot.png"
+    target.write_bytes(b"the previous plot")
+
+    def fails(self, path, **_kwargs):
+        with open(path, "wb") as handle:
+            handle.write(b"\x89PNG half")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", fails)
+    run = Trajectory(
+        columns=("time", "q", "q_dot", "r", "u_cmd", "u"),
+        data=np.zeros((3, 6)),
+        state_names=("q", "q_dot"),
+    )
+    with pytest.raises(OSError, match="disk full"):
+        plots.plot_run(run, target, title="t", units={"q": "rad"}, input_unit="V", input_limit=1)
+    assert target.read_bytes() == b"the previous plot"
+    assert [p.name for p in tmp_path.iterdir()] == ["plot.png"]
+
+
+def test_the_camera_projection_used_by_the_framing_test_matches_the_render(tmp_path):
+    # tests/test_models.py holds every tip inside the frame by projecting it with the camera's
+    # pose and fovy; here the projection is checked against a rendered image: the cart-pole's
+    # yellow bob must be drawn where the projection puts it (within 3 % of the frame).
+    import mujoco
+
+    from pendsim import systems
+    from pendsim.mjstate import StateMap
+    from pendsim.render import _renderer
+    from tests.test_models import project
+
+    model = systems.cartpole.build_model()
+    data = mujoco.MjData(model)
+    StateMap.of(model).set(data, [0.1, 2.3, 0.0, 0.0])
+    mujoco.mj_forward(model, data)
+    width, height = 320, 240
+    renderer = _renderer(model, width, height)
+    try:
+        renderer.update_scene(data, camera="track")
+        image = renderer.render().astype(int)
+    finally:
+        renderer.close()
+    red, green, blue = image[..., 0], image[..., 1], image[..., 2]
+    yellow = (red > 150) & (green > 0.85 * red) & (blue < 0.6 * red)  # not the orange pole
+    rows, cols = np.nonzero(yellow)
+    assert rows.size > 10, "the bob is drawn"
+    x, y, _ = project(model, data, "track", data.geom("bob").xpos)
+    expected = ((x + 1) / 2 * width, (1 - y) / 2 * height)
+    assert abs(cols.mean() - expected[0]) < 0.03 * width
+    assert abs(rows.mean() - expected[1]) < 0.03 * height
 
 
 def test_no_opengl_is_one_line_not_a_traceback(tmp_path, capsys, monkeypatch):

@@ -16,6 +16,7 @@ from pendsim.designs import runnable_law
 from tests.conftest import cli_error, quantisation_bound, sampled_plant
 
 ALL = [(s, n) for s, known in scenarios.all_scenarios().items() for n in known]
+LONG_RUN = 3000  # samples: a scenario longer than this takes over a second to simulate
 EXPECTED = {
     "cartpole": {"disturbance", "step_input", "servo_step", "observer", "kalman", "swingup"},
     "unam_double_pendulum": {"linear_vs_nonlinear", "free_response", "balance"},
@@ -42,8 +43,18 @@ def test_every_documented_scenario_is_there():
     assert {s: set(k) for s, k in scenarios.all_scenarios().items()} == EXPECTED
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("system", "name"), sorted(BALANCED))
+def _cases(pairs):
+    # slow where the scenario simulates more than LONG_RUN samples
+    cases = []
+    for system, name in sorted(pairs):
+        scenario = scenarios.get(system, name)
+        samples = scenario.duration / systems.get(system).RIG.control_period
+        marks = [pytest.mark.slow] if samples > LONG_RUN else []
+        cases.append(pytest.param(system, name, marks=marks, id=f"{system}-{name}"))
+    return cases
+
+
+@pytest.mark.parametrize(("system", "name"), _cases(BALANCED))
 def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
     # Over the last 2 s every state stays within what the readings' errors alone allow the
     # design's linearised loop (rounding to counts, the scenario's noise), plus what is left
@@ -76,13 +87,14 @@ def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
             deviation[:, i] = wrap_angle(deviation[:, i])
     worst = np.max(np.abs(deviation), axis=0)
     allowed = BOUND_SLACK * bound + transient + 1e-6 * np.ones(2 * n)  # 1e-6: the RK4 floor
-    assert np.all(worst <= allowed), dict(zip(run.state_names, zip(worst, allowed)))
+    assert np.all(worst <= allowed), dict(
+        zip(run.state_names, zip(worst, allowed, strict=True), strict=True)
+    )
     assert result.settling_time is not None
     assert result.settling_time < scenario.duration
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("system", "name"), sorted(set(ALL) - BALANCED))
+@pytest.mark.parametrize(("system", "name"), _cases(set(ALL) - BALANCED))
 def test_the_other_scenarios_run_and_do_not_claim_to_settle(system, name):
     result = scenarios.run_scenario(system, name)
     assert result.trajectory["time"][-1] == pytest.approx(result.scenario.duration)
@@ -165,7 +177,6 @@ def test_run_writes_a_named_csv_and_a_summary(tmp_path, capsys):
     assert sorted(os.listdir(tmp_path)) == ["trajectory.csv"]  # no temporary left behind
 
 
-@pytest.mark.slow
 def test_same_seed_same_csv_bit_for_bit(tmp_path):
     paths = []
     for label, seed in (("a", 3), ("b", 3), ("c", 4)):

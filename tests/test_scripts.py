@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import importlib.util
-import os
 from pathlib import Path
 
 import pytest
@@ -32,7 +31,6 @@ def test_print_gains(capsys):
 
 @pytest.mark.render
 def test_render_run_and_stills(tmp_path, capsys):
-    os.environ.setdefault("MUJOCO_GL", "egl")
     out = tmp_path / "run"
     assert (
         _load("render_run").main(
@@ -44,6 +42,7 @@ def test_render_run_and_stills(tmp_path, capsys):
     capsys.readouterr()
 
 
+@pytest.mark.slow
 def test_render_all_without_video(tmp_path, capsys):
     assert (
         _load("render_all").main(["--out", str(tmp_path), "--duration", "0.05", "--no-video"]) == 0
@@ -51,7 +50,6 @@ def test_render_all_without_video(tmp_path, capsys):
     assert len(list(tmp_path.rglob("trajectory.csv"))) == 11
 
 
-@pytest.mark.slow
 def test_learning_script_prints_a_curve_beside_the_lqr(capsys):
     script = _load("learn_double_cartpole")
     assert script.main(["--iterations", "1", "--episode-seconds", "0.2"]) == 0

@@ -149,14 +149,14 @@ def test_every_rig_is_one_folder_with_the_same_parts():
 
 
 def _loaded_after(code: str) -> list[str]:
-    probe = f"import sys, json\n{code}\nprint(json.dumps(sorted(m for m in {HEAVY!r} if m in sys.modules)))"
+    loaded = f"sorted(m for m in {HEAVY!r} if m in sys.modules)"
+    probe = f"import sys, json\n{code}\nprint(json.dumps({loaded}))"
     out = subprocess.run(
         [sys.executable, "-c", probe], capture_output=True, text=True, check=True, cwd=ROOT
     ).stdout
     return json.loads(out.strip().splitlines()[-1])
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize(
     "code",
     [

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import os
 import re
 import unittest
 import warnings
-
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 import gymnasium
 import numpy as np
@@ -15,9 +12,9 @@ import pytest
 from dm_env import test_utils
 
 import pendsim
-from controllers.swingup import wrap_angle
-from pendsim import suite
-from pendsim.policies import DEFAULT_DESIGNS, check_timestep, policy
+from controllers.angles import wrap_angle
+from pendsim import suite, systems
+from pendsim.policies import check_timestep, policy
 from pendsim.suite import _base
 
 EXPECTED_TASKS = {
@@ -69,7 +66,7 @@ def _table(module) -> dict[str, tuple[str, float, float]]:
 
 @pytest.mark.parametrize("domain", list(suite.TASKS_BY_DOMAIN))
 def test_docstring_table_is_the_observation_spec(domain):
-    module = getattr(suite, domain)
+    module = suite.domain(domain)
     table = _table(module)
     for observe_state in (False, True):
         env = suite.load(domain, "balance", task_kwargs={"observe_state": observe_state})
@@ -115,11 +112,60 @@ def test_zero_reset_noise_starts_exactly_at_the_goal(domain):
     env = suite.load(domain, "balance", task_kwargs={"reset_noise_scale": 0.0})
     physics = env.physics
     env.reset()
-    rig = physics.rig
-    x_goal = pendsim.systems.equilibrium_state(rig)
-    for i, joint in enumerate(rig.RIG.joint_names):
+    x_goal = systems.equilibrium_state(systems.get(domain))
+    for i, joint in enumerate(physics.rig.joint_names):
         assert physics.joint_position(joint) == pytest.approx(x_goal[i], abs=1e-15)
         assert physics.joint_velocity(joint) == 0.0
+
+
+@pytest.mark.parametrize(("domain", "task"), [t for t in suite.ALL_TASKS if "swingup" in t[1]])
+def test_swingup_tasks_start_hanging(domain, task):
+    env = suite.load(domain, task, task_kwargs={"reset_noise_scale": 0.0})
+    env.reset()
+    rig = env.physics.rig
+    np.testing.assert_allclose(
+        wrap_angle(env.physics.absolute_angles() - rig.hanging), 0.0, atol=1e-15
+    )
+
+
+def _place(env, angles, cart: float = 0.0, control: float = 0.0) -> float:
+    # put the rig at absolute angles (and the cart at ``cart``), at rest, and read the reward
+    physics, rig = env.physics, env.physics.rig
+    qpos = rig.joint_positions(angles, cart=cart)
+    with physics.reset_context():
+        for joint, value in zip(rig.joint_names, qpos, strict=True):
+            physics.named.data.qpos[joint] = value
+            physics.named.data.qvel[joint] = 0.0
+        physics.named.data.ctrl[rig.actuator] = control
+    return env.task.get_reward(physics)
+
+
+@pytest.mark.parametrize(("domain", "task"), suite.ALL_TASKS)
+def test_smooth_and_sparse_rewards_at_and_around_the_goal(domain, task):
+    env = suite.load(domain, task)
+    env.reset()
+    rig, spec = env.physics.rig, rig_task(domain, task)
+    goal = np.array(spec.goal)
+    assert _place(env, goal) == 1.0  # exactly: at the goal, at rest, no input
+    if spec.sparse:
+        # 1 inside the ±0.2 rad box (every angle), 0 outside it; the cart counts too
+        assert _place(env, goal + 0.19) == 1.0
+        assert _place(env, goal + np.r_[0.21, np.zeros(len(goal) - 1)]) == 0.0
+        if rig.cart is not None:
+            half = float(env.physics.named.model.jnt_range[rig.cart.name][1])
+            assert _place(env, goal, cart=0.49 * half) == 1.0
+            assert _place(env, goal, cart=0.51 * half) == 0.0
+    else:
+        # each angle's error e costs (1 + cos e)/2; the whole input costs a fifth
+        e = 0.7
+        angles = goal + np.r_[e, np.zeros(len(goal) - 1)]
+        assert _place(env, angles) == pytest.approx((1 + np.cos(e)) / 2, rel=1e-12)
+        limit = float(env.physics.named.model.actuator_ctrlrange[rig.actuator][1])
+        assert _place(env, goal, control=limit) == pytest.approx(0.8, rel=1e-12)
+
+
+def rig_task(domain, task):
+    return systems.get(domain).RIG.task(task)
 
 
 def test_cart_at_end_stop_ends_the_episode_with_discount_zero():
@@ -169,10 +215,20 @@ def _episode_rewards(env, act) -> tuple[list[float], object]:
     return rewards, time_step
 
 
-BALANCE_POLICIES = [key for key in DEFAULT_DESIGNS if key[1].startswith("balance")]
+LONG_EPISODE = 3000  # steps: an episode longer than this takes over a second
+BALANCE_POLICIES = [
+    pytest.param(
+        name,
+        t.name,
+        marks=[pytest.mark.slow] if t.time_limit / module.RIG.control_period > LONG_EPISODE else [],
+        id=f"{name}-{t.name}",
+    )
+    for name, module in systems.SYSTEMS.items()
+    for t in module.RIG.tasks
+    if t.policy is not None and t.name.startswith("balance")
+]
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize(("domain", "task"), BALANCE_POLICIES)
 def test_documented_balance_policies_earn_at_least_0_9_per_step(domain, task):
     env = suite.load(domain, task, task_kwargs={"random": 0})
@@ -239,3 +295,28 @@ def test_physics_accessors_are_named():
     env.reset()
     assert env.physics.pole_angles() == (0.0, 0.0)
     assert isinstance(env.physics, _base.RigPhysics)
+
+
+@pytest.mark.slow
+def test_gymnasium_make_with_the_module_prefix_needs_no_import_of_pendsim():
+    # Gymnasium 1.x loads no plugins: "pendsim:<id>" makes it import pendsim, which registers.
+    import subprocess
+    import sys
+
+    code = (
+        "import gymnasium\n"
+        "env = gymnasium.make('pendsim:pendsim/cartpole-balance-v0')\n"
+        "observation, _ = env.reset(seed=0)\n"
+        "print(sorted(observation))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "['hinge_encoder', 'slider_encoder']"
+
+
+def test_registering_imports_neither_dm_control_nor_shimmy():
+    import subprocess
+    import sys
+
+    code = "import sys, pendsim; print([m for m in ('dm_control', 'shimmy') if m in sys.modules])"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -21,9 +21,7 @@ TASK_KWARGS = ("params", "observe_state", "reset_noise_scale", "random", "time_l
 def domain(name: str) -> ModuleType:
     """The dm_control domain module of rig ``name``."""
     if name not in systems.SYSTEMS:
-        raise InputError(
-            f"unknown domain {name!r}; expected one of: {', '.join(systems.SYSTEMS)}"
-        )
+        raise InputError(f"unknown domain {name!r}; expected one of: {', '.join(systems.SYSTEMS)}")
     return importlib.import_module(f"{systems.get(name).__name__}.task")
 
 

@@ -72,7 +72,9 @@ class Joint:
 
     def __post_init__(self) -> None:
         if self.kind not in JOINT_KINDS:
-            raise InputError(f"joint kind must be one of {', '.join(JOINT_KINDS)}; got {self.kind!r}")
+            raise InputError(
+                f"joint kind must be one of {', '.join(JOINT_KINDS)}; got {self.kind!r}"
+            )
 
     @property
     def unit(self) -> str:
@@ -181,7 +183,9 @@ class Rig:
         for joint in self.joints:
             if joint.name == name:
                 return joint
-        raise InputError(f"unknown joint {name!r} for {self.name}; expected one of {self.joint_names}")
+        raise InputError(
+            f"unknown joint {name!r} for {self.name}; expected one of {self.joint_names}"
+        )
 
     def absolute_angles(self, qpos: Sequence[float]) -> np.ndarray:
         """The pendulum's absolute angles (the report's) from MuJoCo joint positions,

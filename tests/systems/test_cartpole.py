@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from controllers.angles import wrap_angle
+from controllers.laws import simulate_linear
 from pendsim import linearize_system, systems
 from pendsim.designs import designs_for
 from pendsim.mjstate import StateMap
 from pendsim.simulate import Disturbance, saturated_samples, simulate
-from controllers.laws import simulate_linear
 from tests.conftest import quantisation_bound, sampled_plant
 
 RIG = systems.cartpole
@@ -166,8 +166,10 @@ def test_servo_tracks_a_step_with_zero_steady_state_error():
     assert np.max(np.abs(run["slider"])) < p.travel / 2
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("design", "settle"), [("observer", 2.0), ("kalman", 15.0)])
+@pytest.mark.parametrize(
+    ("design", "settle"),
+    [("observer", 2.0), pytest.param("kalman", 15.0, marks=pytest.mark.slow)],
+)
 def test_estimates_converge_to_the_true_state(design, settle):
     # The estimate starts at the operating point, the rig 0.05 m and 0.05 rad away. The
     # Luenberger observer's slowest poles are −6.6 /s (e^−13 by 2 s); the Kalman filter's
@@ -183,7 +185,6 @@ def test_estimates_converge_to_the_true_state(design, settle):
         assert np.max(np.abs(run[f"{rate}_hat"] - run[rate])[late]) < 0.05, rate
 
 
-@pytest.mark.slow
 def test_pid_holds_the_angle_while_the_cart_drifts():
     law = _designs()["pid"].law
     run = simulate(RIG.build_model(), law, RIG.from_report(START), duration=4.0)

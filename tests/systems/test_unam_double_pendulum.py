@@ -141,7 +141,6 @@ def test_absolute_convention_matches_its_analytic_model(equilibrium):
     assert np.max(np.abs(a_rel - a_ref)) > 1e3 * LIN_RTOL * scale
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("convention", ["relative", "absolute"])
 def test_free_response_matches_solve_ivp(convention):
     params = RIG.Params(damping_convention=convention)
@@ -200,7 +199,6 @@ def _start(deviation_deg: float) -> np.ndarray:
     return RIG.from_report([np.pi + np.radians(deviation_deg), 0.0, np.pi, 0.0])
 
 
-@pytest.mark.slow
 def test_digital_pole_placement_with_observer_balances_from_minus_5_degrees():
     p = RIG.Params()
     law = designs_for("unam_double_pendulum")["pole_placement_digital"].law
@@ -228,7 +226,6 @@ def test_digital_pole_placement_with_observer_balances_from_minus_5_degrees():
         assert error < THESIS_ESTIMATION_ERROR[joint]
 
 
-@pytest.mark.slow
 def test_linear_and_nonlinear_closed_loops_agree_for_small_deviations():
     law = designs_for("unam_double_pendulum")["pole_placement_digital"].law
     deviation = np.radians(-0.5)

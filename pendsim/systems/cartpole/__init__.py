@@ -99,21 +99,19 @@ NAME = RIG.name
 to_report = RIG.report_map.to_report
 from_report = RIG.report_map.from_report
 
-__getattr__ = lazy_exports(
-    __name__, {"drive_constants": "model", "dcmotor_constants": "model"}
-)
+__getattr__ = lazy_exports(__name__, {"drive_constants": "model", "dcmotor_constants": "model"})
 
 __all__ = [
     "NAME",
     "RIG",
     "Params",
-    "analytic_model",  # noqa: F822 - provided by __getattr__
-    "build_model",  # noqa: F822
-    "build_spec",  # noqa: F822
-    "dcmotor_constants",  # noqa: F822
-    "drive_constants",  # noqa: F822
-    "encoder_resolutions",  # noqa: F822
+    "analytic_model",
+    "build_model",
+    "build_spec",
+    "dcmotor_constants",
+    "drive_constants",
+    "encoder_resolutions",
     "from_report",
-    "mjcf",  # noqa: F822
+    "mjcf",
     "to_report",
 ]

@@ -99,9 +99,7 @@ def mjcf(p: Params | None = None) -> str:
     rail = stop + 0.01
     track = camera_distance(reach)
     fixed = camera_distance(reach, half_width=half + reach)
-    positions = {
-        name: [pose[j] for j in RIG.joint_names] for name, pose in RIG.equilibria.items()
-    }
+    positions = {name: [pose[j] for j in RIG.joint_names] for name, pose in RIG.equilibria.items()}
     return f"""<!--
   pendsim · cartpole — {RIG.title}.
   Generated from pendsim.systems.cartpole.Params by scripts/generate_models.py; do not edit.

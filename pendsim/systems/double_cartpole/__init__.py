@@ -103,11 +103,11 @@ __all__ = [
     "NAME",
     "RIG",
     "Params",
-    "analytic_model",  # noqa: F822 - provided by __getattr__
-    "build_model",  # noqa: F822
-    "build_spec",  # noqa: F822
-    "encoder_resolutions",  # noqa: F822
+    "analytic_model",
+    "build_model",
+    "build_spec",
+    "encoder_resolutions",
     "from_report",
-    "mjcf",  # noqa: F822
+    "mjcf",
     "to_report",
 ]

@@ -57,9 +57,7 @@ def mjcf(p: Params | None = None) -> str:
     rail = stop + 0.01
     track = camera_distance(reach)
     fixed = camera_distance(reach, half_width=half + reach)
-    positions = {
-        name: [pose[j] for j in RIG.joint_names] for name, pose in RIG.equilibria.items()
-    }
+    positions = {name: [pose[j] for j in RIG.joint_names] for name, pose in RIG.equilibria.items()}
     limit = vec([-p.u_max, p.u_max])
     return f"""<!--
   pendsim · double_cartpole — {RIG.title}.

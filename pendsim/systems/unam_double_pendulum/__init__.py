@@ -119,22 +119,20 @@ NAME = RIG.name
 to_report = RIG.report_map.to_report
 from_report = RIG.report_map.from_report
 
-__getattr__ = lazy_exports(
-    __name__, {"dcmotor_constants": "model", "motor_coefficients": "model"}
-)
+__getattr__ = lazy_exports(__name__, {"dcmotor_constants": "model", "motor_coefficients": "model"})
 
 __all__ = [
     "DAMPING_CONVENTIONS",
     "NAME",
     "RIG",
     "Params",
-    "analytic_model",  # noqa: F822 - provided by __getattr__
-    "build_model",  # noqa: F822
-    "build_spec",  # noqa: F822
-    "dcmotor_constants",  # noqa: F822
-    "encoder_resolutions",  # noqa: F822
+    "analytic_model",
+    "build_model",
+    "build_spec",
+    "dcmotor_constants",
+    "encoder_resolutions",
     "from_report",
-    "mjcf",  # noqa: F822
-    "motor_coefficients",  # noqa: F822
+    "mjcf",
+    "motor_coefficients",
     "to_report",
 ]

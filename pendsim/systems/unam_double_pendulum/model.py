@@ -84,9 +84,7 @@ def mjcf(p: Params | None = None) -> str:
     height = reach + CLEARANCE
     track = camera_distance(reach)
     fixed = camera_distance(height)
-    positions = {
-        name: [pose[j] for j in RIG.joint_names] for name, pose in RIG.equilibria.items()
-    }
+    positions = {name: [pose[j] for j in RIG.joint_names] for name, pose in RIG.equilibria.items()}
     point = vec([POINT_MASS_INERTIA] * 3)
     return f"""<!--
   pendsim · unam_double_pendulum — {RIG.title}.

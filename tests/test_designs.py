@@ -1,0 +1,61 @@
+"""Every documented design of every rig: the law it runs follows the contract, batches
+included, and says what it reads."""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from pendsim import systems
+from pendsim.designs import designs_for
+
+BATCH = 5
+
+
+@cache
+def _designs(system: str):
+    return designs_for(system)
+
+
+RUNNABLE = [
+    (system, name)
+    for system in systems.SYSTEMS
+    for name, design in _designs(system).items()
+    if design.law is not None
+]
+
+
+def _same(got, want) -> None:
+    if isinstance(want, tuple):
+        for g, w in zip(got, want, strict=True):
+            _same(g, w)
+    else:
+        np.testing.assert_array_equal(got, want)
+
+
+def _row(tree, i):
+    return type(tree)(*(_row(t, i) for t in tree)) if isinstance(tree, tuple) else tree[i]
+
+
+@pytest.mark.parametrize(("system", "name"), RUNNABLE)
+def test_a_batch_of_runs_steps_like_its_members_one_by_one(system, name):
+    module = systems.get(system)
+    law = _designs(system)[name].law
+    assert law.signals.outputs == module.RIG.sensors
+    assert law.signals.inputs == (module.RIG.actuator,)
+    x_op = systems.equilibrium_state(module)
+    y_op = x_op[: len(module.RIG.joints)]  # the encoders read the joint positions
+    rng = np.random.default_rng(4)
+    batch, singles = law.initial_state(BATCH), [law.initial_state() for _ in range(BATCH)]
+    for _ in range(25):
+        y = y_op + rng.normal(scale=0.05, size=(BATCH, len(y_op)))
+        r = rng.normal(scale=0.01, size=BATCH)
+        batch, u, estimate = law.step(batch, y, r)
+        for i in range(BATCH):
+            singles[i], u_i, e_i = law.step(singles[i], y[i], r[i])
+            np.testing.assert_array_equal(u[i], u_i)
+            np.testing.assert_array_equal(estimate[i], e_i)
+    for i in range(BATCH):
+        _same(_row(batch, i), singles[i])
