@@ -138,3 +138,29 @@ def rounding_spread(system: str, law) -> np.ndarray:
     covariance = scipy.linalg.solve_discrete_lyapunov(loop, b_w @ np.diag(steps**2 / 12) @ b_w.T)
     error = np.hstack([-np.eye(n), np.eye(n), np.zeros((n, loop.shape[0] - 2 * n))])
     return np.sqrt(np.diag(error @ covariance @ error.T))
+
+
+def assert_poles_match(actual, expected, tol: float) -> None:
+    """Every expected pole has its own nearest actual pole within ``tol`` (relative above 1):
+    eigenvalues matched by nearest neighbour, not by sorting."""
+    actual = list(np.asarray(actual, dtype=complex))
+    for value in np.asarray(expected, dtype=complex):
+        i = int(np.argmin([abs(a - value) for a in actual]))
+        assert abs(actual[i] - value) <= tol * max(1.0, abs(value)), (actual, expected)
+        actual.pop(i)
+
+
+def state_row(state, i: int):
+    """Member ``i`` of a batched law state (an array, or a NamedTuple of them)."""
+    if isinstance(state, tuple):
+        return type(state)(*(state_row(part, i) for part in state))
+    return np.asarray(state)[i]
+
+
+def assert_same_state(got, want) -> None:
+    """Two law states equal bit for bit, part by part."""
+    if isinstance(want, tuple):
+        for g, w in zip(got, want, strict=True):
+            assert_same_state(g, w)
+    else:
+        np.testing.assert_array_equal(got, want)

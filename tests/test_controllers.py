@@ -24,18 +24,11 @@ from controllers import (
     place,
     servo_plant,
 )
+from tests.conftest import assert_poles_match
 
 # Riccati solvers and eigenvalue routines are backward stable: agreement to ~1e-10 relative
 # on these well-conditioned small problems.
 RTOL = 1e-10
-
-
-def _nearest_match(actual, expected, tol):
-    actual = list(np.asarray(actual, dtype=complex))
-    for value in np.asarray(expected, dtype=complex):
-        i = int(np.argmin([abs(a - value) for a in actual]))
-        assert abs(actual[i] - value) <= tol * max(1.0, abs(value)), (actual, expected)
-        actual.pop(i)
 
 
 def test_scalar_continuous_riccati():
@@ -81,7 +74,7 @@ def test_ackermann_on_companion_form():
     desired = np.poly(poles).real[1:]  # s³ + 5s² + 9s + 5
     gain = acker(a, b, poles)
     np.testing.assert_allclose(gain.K, [(desired - coeffs)[::-1]], rtol=RTOL)
-    _nearest_match(gain.poles, poles, 1e-9)
+    assert_poles_match(gain.poles, poles, 1e-9)
 
 
 def test_multi_input_placement_and_observer():
@@ -90,9 +83,9 @@ def test_multi_input_placement_and_observer():
     b = rng.normal(size=(4, 2))
     c = rng.normal(size=(2, 4))
     poles = [-1.0, -2.0, -3.0, -4.0]
-    _nearest_match(place(a, b, poles).poles, poles, 1e-8)
+    assert_poles_match(place(a, b, poles).poles, poles, 1e-8)
     l_gain = luenberger(a, c, [-5.0, -6.0, -7.0, -8.0])
-    _nearest_match(np.linalg.eigvals(a - l_gain @ c), [-5.0, -6.0, -7.0, -8.0], 1e-8)
+    assert_poles_match(np.linalg.eigvals(a - l_gain @ c), [-5.0, -6.0, -7.0, -8.0], 1e-8)
 
 
 def test_servo_plant_is_matlab_lqi_discrete():
@@ -257,7 +250,7 @@ def test_lqg_loop_poles_are_controller_and_estimator_poles():
     k, l_pred = gain.K, est.L_predictor
     loop = np.block([[a, -b @ k], [l_pred @ c, a - b @ k - l_pred @ c]])
     expected = np.concatenate([gain.poles, np.linalg.eigvals(a - l_pred @ c)])
-    _nearest_match(np.linalg.eigvals(loop), expected, 1e-9)
+    assert_poles_match(np.linalg.eigvals(loop), expected, 1e-9)
 
 
 def test_ars_climbs_a_quadratic_with_a_known_optimum():

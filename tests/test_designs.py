@@ -10,6 +10,7 @@ import pytest
 
 from pendsim import systems
 from pendsim.designs import designs_for
+from tests.conftest import assert_same_state, state_row
 
 BATCH = 5
 
@@ -25,18 +26,6 @@ RUNNABLE = [
     for name, design in _designs(system).items()
     if design.law is not None
 ]
-
-
-def _same(got, want) -> None:
-    if isinstance(want, tuple):
-        for g, w in zip(got, want, strict=True):
-            _same(g, w)
-    else:
-        np.testing.assert_array_equal(got, want)
-
-
-def _row(tree, i):
-    return type(tree)(*(_row(t, i) for t in tree)) if isinstance(tree, tuple) else tree[i]
 
 
 @pytest.mark.parametrize(("system", "name"), RUNNABLE)
@@ -58,4 +47,4 @@ def test_a_batch_of_runs_steps_like_its_members_one_by_one(system, name):
             np.testing.assert_array_equal(u[i], u_i)
             np.testing.assert_array_equal(estimate[i], e_i)
     for i in range(BATCH):
-        _same(_row(batch, i), singles[i])
+        assert_same_state(state_row(batch, i), singles[i])

@@ -20,6 +20,7 @@ from controllers.laws import (
     simulate_linear,
 )
 from controllers.swingup import CartPendulumPlant, EnergyPump
+from tests.conftest import assert_poles_match, assert_same_state, state_row
 
 BATCH = 7
 # Eigenvalues of a 6×6 or 9×9 real matrix: backward stable, a few ulps of its norm.
@@ -112,20 +113,6 @@ def _readings(rng: np.random.Generator, n: int) -> np.ndarray:
     return np.column_stack([rng.uniform(-0.05, 0.05, n), rng.uniform(-4.0, 4.0, n)])
 
 
-def _row(tree, i: int):
-    if isinstance(tree, tuple):
-        return type(tree)(*(_row(t, i) for t in tree))
-    return np.asarray(tree)[i]
-
-
-def _assert_same(got, want) -> None:
-    if isinstance(want, tuple):
-        for g, w in zip(got, want, strict=True):
-            _assert_same(g, w)
-    else:
-        np.testing.assert_array_equal(got, want)
-
-
 @pytest.mark.parametrize("name", list(LAWS))
 def test_a_batch_step_is_its_members_single_steps_bit_for_bit(name):
     law = LAWS[name]()
@@ -143,7 +130,7 @@ def test_a_batch_step_is_its_members_single_steps_bit_for_bit(name):
             np.testing.assert_array_equal(u[i], u_i)
             np.testing.assert_array_equal(estimate[i], e_i)
     for i in range(BATCH):
-        _assert_same(_row(batch_state, i), singles[i])
+        assert_same_state(state_row(batch_state, i), singles[i])
 
 
 def test_the_switch_batch_really_mixed_its_modes():
@@ -177,14 +164,6 @@ def test_the_laws_linear_controller_is_its_step_without_saturation(name):
         np.testing.assert_allclose(u, u_linear, rtol=1e-9, atol=1e-12)
 
 
-def _nearest(actual, expected, tol):
-    actual = list(np.asarray(actual, dtype=complex))
-    for value in np.asarray(expected, dtype=complex):
-        i = int(np.argmin([abs(a - value) for a in actual]))
-        assert abs(actual[i] - value) <= tol * max(1.0, abs(value)), (actual, expected)
-        actual.pop(i)
-
-
 @pytest.mark.parametrize("form", ["predictor", "current"])
 def test_loop_poles_are_the_controllers_and_the_observers(form):
     # Separation principle, through the law's own linear model: an independent check of
@@ -195,7 +174,7 @@ def test_loop_poles_are_the_controllers_and_the_observers(form):
     a, b, c = plant.A, plant.B, plant.C
     observer = a - (a @ law.L if form == "current" else law.L) @ c
     expected = np.concatenate([np.linalg.eigvals(a - b @ law.K), np.linalg.eigvals(observer)])
-    _nearest(np.linalg.eigvals(loop), expected, EIG_TOL)
+    assert_poles_match(np.linalg.eigvals(loop), expected, EIG_TOL)
 
 
 def test_simulate_linear_returns_to_the_operating_point():

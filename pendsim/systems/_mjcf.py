@@ -43,6 +43,22 @@ def vec(values: Iterable[float]) -> str:
     return " ".join(num(v) for v in values)
 
 
+def actuator_element(
+    *, name: str, joint: str, limit: float, dcmotor: tuple[float, float] | None, gain: float
+) -> str:
+    """The rig's one actuator on ``joint``, bounded to ±``limit``: a native ``<dcmotor>`` with
+    ``dcmotor = (K, R')`` (one motor constant, a resistance), or a plain ``<motor>`` of
+    ``gear`` ``gain`` where there is no back-EMF."""
+    bounds = vec([-limit, limit])
+    if dcmotor is not None:
+        k, resistance = dcmotor
+        return (
+            f'<dcmotor name="{name}" joint="{joint}" motorconst="{num(k)}"\n'
+            f'             resistance="{num(resistance)}" ctrlrange="{bounds}"/>'
+        )
+    return f'<motor name="{name}" joint="{joint}" gear="{num(gain)}" ctrlrange="{bounds}"/>'
+
+
 def include_lines(indent: str = "  ") -> str:
     """The ``<include>`` elements of the shared files."""
     return "\n".join(f'{indent}<include file="{name}"/>' for name in COMMON_FILES)

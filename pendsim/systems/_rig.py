@@ -100,6 +100,23 @@ class TaskSpec:
     policy: str | None = None
 
 
+def task_pair(
+    name: str,
+    *,
+    goal: tuple[float, ...],
+    start: tuple[float, ...],
+    time_limit: float,
+    tags: tuple[str, ...],
+    policy: str | None = None,
+) -> tuple[TaskSpec, TaskSpec]:
+    """A task and its sparse-reward twin ``<name>_sparse``: same goal, start, limit and tags."""
+    common = {"goal": goal, "start": start, "time_limit": time_limit, "tags": tags}
+    return (
+        TaskSpec(name=name, sparse=False, policy=policy, **common),
+        TaskSpec(name=f"{name}_sparse", sparse=True, policy=policy, **common),
+    )
+
+
 @dataclass(frozen=True, kw_only=True)
 class Rig:
     """A rig's declaration (see the module docstring)."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-from pendsim.systems._rig import Joint, ReportMap, Rig, TaskSpec, lazy_exports
+from pendsim.systems._rig import Joint, ReportMap, Rig, lazy_exports, task_pair
 from pendsim.systems.cartpole.params import Params
 
 UP, DOWN = 0.0, math.pi  # θ from upright
@@ -55,39 +55,19 @@ RIG = Rig(
     default_equilibrium="up",
     tips=("tip",),
     tasks=(
-        TaskSpec(
-            name="balance",
+        *task_pair(
+            "balance",
             goal=(UP,),
             start=(UP,),
-            sparse=False,
             time_limit=10.0,
             tags=("benchmarking",),
             policy="lqg",
         ),
-        TaskSpec(
-            name="balance_sparse",
-            goal=(UP,),
-            start=(UP,),
-            sparse=True,
-            time_limit=10.0,
-            tags=("benchmarking",),
-            policy="lqg",
-        ),
-        # the energy pump needs about 23 s on this rail
-        TaskSpec(
-            name="swingup",
+        # the energy pump needs about 21–25 s on this rail
+        *task_pair(
+            "swingup",
             goal=(UP,),
             start=(DOWN,),
-            sparse=False,
-            time_limit=30.0,
-            tags=("benchmarking",),
-            policy="swingup",
-        ),
-        TaskSpec(
-            name="swingup_sparse",
-            goal=(UP,),
-            start=(DOWN,),
-            sparse=True,
             time_limit=30.0,
             tags=("benchmarking",),
             policy="swingup",

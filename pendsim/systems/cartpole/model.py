@@ -13,6 +13,7 @@ import mujoco
 
 from pendsim.systems._mjcf import (
     POINT_MASS_INERTIA,
+    actuator_element,
     camera_distance,
     include_lines,
     keyframes,
@@ -68,21 +69,19 @@ def encoder_resolutions(p: Params) -> dict[str, float]:
 
 
 def _actuator(p: Params) -> tuple[str, str]:
+    # the element, and one line of the header saying how it carries the drive law
     c_u, c_v = drive_constants(p)
-    limit = vec([-p.u_max, p.u_max])
-    if c_v > 0:
-        k, resistance = dcmotor_constants(p)
-        element = (
-            f'<dcmotor name="motor" joint="slider" motorconst="{num(k)}"\n'
-            f'             resistance="{num(resistance)}" ctrlrange="{limit}"/>'
-        )
-        law = (
-            f"a native dcmotor with K = c_v/c_u = {num(k)} and R' = c_v/c_u² = "
-            f"{num(resistance)},\n    since dcmotor gives F = (K/R')·(V − K·ẋ)."
-        )
-    else:
-        element = f'<motor name="motor" joint="slider" gear="{num(c_u)}" ctrlrange="{limit}"/>'
-        law = f"a plain gain c_u = {num(c_u)} N/V (no friction, no back-EMF)."
+    dcmotor = dcmotor_constants(p) if c_v > 0 else None
+    element = actuator_element(
+        name="motor", joint="slider", limit=p.u_max, dcmotor=dcmotor, gain=c_u
+    )
+    if dcmotor is None:
+        return element, f"a plain gain c_u = {num(c_u)} N/V (no friction, no back-EMF)."
+    k, resistance = dcmotor
+    law = (
+        f"a native dcmotor with K = c_v/c_u = {num(k)} and R' = c_v/c_u² = "
+        f"{num(resistance)},\n    since dcmotor gives F = (K/R')·(V − K·ẋ)."
+    )
     return element, law
 
 

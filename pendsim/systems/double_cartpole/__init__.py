@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 
-from pendsim.systems._rig import Joint, ReportMap, Rig, TaskSpec, lazy_exports
+from pendsim.systems._rig import Joint, ReportMap, Rig, lazy_exports, task_pair
 from pendsim.systems.double_cartpole.params import Params
 
 UP, DOWN = 0.0, math.pi  # absolute angles from upright
@@ -56,40 +56,15 @@ RIG = Rig(
     default_equilibrium="up",
     tips=("elbow", "tip"),
     tasks=(
-        TaskSpec(
-            name="balance",
+        *task_pair(
+            "balance",
             goal=(UP, UP),
             start=(UP, UP),
-            sparse=False,
             time_limit=10.0,
             tags=("benchmarking",),
             policy="lqr",
         ),
-        TaskSpec(
-            name="balance_sparse",
-            goal=(UP, UP),
-            start=(UP, UP),
-            sparse=True,
-            time_limit=10.0,
-            tags=("benchmarking",),
-            policy="lqr",
-        ),
-        TaskSpec(
-            name="swingup",
-            goal=(UP, UP),
-            start=(DOWN, DOWN),
-            sparse=False,
-            time_limit=20.0,
-            tags=("hard",),
-        ),
-        TaskSpec(
-            name="swingup_sparse",
-            goal=(UP, UP),
-            start=(DOWN, DOWN),
-            sparse=True,
-            time_limit=20.0,
-            tags=("hard",),
-        ),
+        *task_pair("swingup", goal=(UP, UP), start=(DOWN, DOWN), time_limit=20.0, tags=("hard",)),
     ),
     demo="balance",
 )

@@ -12,6 +12,7 @@ import mujoco
 
 from pendsim.systems._mjcf import (
     POINT_MASS_INERTIA,
+    actuator_element,
     camera_distance,
     include_lines,
     keyframes,
@@ -58,7 +59,7 @@ def mjcf(p: Params | None = None) -> str:
     track = camera_distance(reach)
     fixed = camera_distance(reach, half_width=half + reach)
     positions = {name: [pose[j] for j in RIG.joint_names] for name, pose in RIG.equilibria.items()}
-    limit = vec([-p.u_max, p.u_max])
+    actuator = actuator_element(name="force", joint="slider", limit=p.u_max, dcmotor=None, gain=1.0)
     return f"""<!--
   pendsim · double_cartpole — {RIG.title}.
   Generated from pendsim.systems.double_cartpole.Params by scripts/generate_models.py; do not
@@ -151,7 +152,7 @@ def mjcf(p: Params | None = None) -> str:
   </worldbody>
 
   <actuator>
-    <motor name="force" joint="slider" gear="1" ctrlrange="{limit}"/>
+    {actuator}
   </actuator>
 
   <sensor>

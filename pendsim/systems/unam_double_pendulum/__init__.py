@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 
-from pendsim.systems._rig import Joint, ReportMap, Rig, TaskSpec, lazy_exports
+from pendsim.systems._rig import Joint, ReportMap, Rig, TaskSpec, lazy_exports, task_pair
 from pendsim.systems.unam_double_pendulum.params import DAMPING_CONVENTIONS, Params
 
 UP, DOWN = math.pi, 0.0  # absolute angles from hanging
@@ -62,40 +62,16 @@ RIG = Rig(
     default_equilibrium="up_up",  # the thesis's operating point
     tips=("elbow", "tip"),
     tasks=(
-        TaskSpec(
-            name="balance",
+        *task_pair(
+            "balance",
             goal=(UP, UP),
             start=(UP, UP),
-            sparse=False,
             time_limit=10.0,
             tags=("benchmarking",),
             policy="pole_placement_digital",
         ),
-        TaskSpec(
-            name="balance_sparse",
-            goal=(UP, UP),
-            start=(UP, UP),
-            sparse=True,
-            time_limit=10.0,
-            tags=("benchmarking",),
-            policy="pole_placement_digital",
-        ),
-        TaskSpec(
-            name="swingup",
-            goal=(UP, UP),
-            start=(DOWN, DOWN),
-            sparse=False,
-            time_limit=20.0,
-            tags=("hard",),
-        ),
-        TaskSpec(
-            name="swingup_sparse",
-            goal=(UP, UP),
-            start=(DOWN, DOWN),
-            sparse=True,
-            time_limit=20.0,
-            tags=("hard",),
-        ),
+        *task_pair("swingup", goal=(UP, UP), start=(DOWN, DOWN), time_limit=20.0, tags=("hard",)),
+        # the two other unstable equilibria: no documented design, so no default policy
         TaskSpec(
             name="balance_down_up",
             goal=(DOWN, UP),

@@ -15,6 +15,7 @@ import mujoco
 
 from pendsim.systems._mjcf import (
     POINT_MASS_INERTIA,
+    actuator_element,
     camera_distance,
     include_lines,
     keyframes,
@@ -54,21 +55,19 @@ def encoder_resolutions(p: Params) -> dict[str, float]:
 
 
 def _actuator(p: Params) -> tuple[str, str]:
-    limit = vec([-p.u_max, p.u_max])
-    if p.kb > 0:
-        k, resistance = dcmotor_constants(p)
-        element = (
-            f'<dcmotor name="motor" joint="shoulder" motorconst="{num(k)}"\n'
-            f'             resistance="{num(resistance)}" ctrlrange="{limit}"/>'
-        )
-        law = (
-            f"a native dcmotor with K = kb = {num(k)} and R' = R·kb/ka = {num(resistance)},\n"
-            "    since dcmotor gives τ = (K/R')·(V − K·θ̇1) with one constant."
-        )
-    else:
-        gain = motor_coefficients(p)[0]
-        element = f'<motor name="motor" joint="shoulder" gear="{num(gain)}" ctrlrange="{limit}"/>'
-        law = f"a plain gain ka/R = {num(gain)} N·m/V (no back-EMF)."
+    # the element, and one line of the header saying how it carries the motor law
+    dcmotor = dcmotor_constants(p) if p.kb > 0 else None
+    gain = motor_coefficients(p)[0]
+    element = actuator_element(
+        name="motor", joint="shoulder", limit=p.u_max, dcmotor=dcmotor, gain=gain
+    )
+    if dcmotor is None:
+        return element, f"a plain gain ka/R = {num(gain)} N·m/V (no back-EMF)."
+    k, resistance = dcmotor
+    law = (
+        f"a native dcmotor with K = kb = {num(k)} and R' = R·kb/ka = {num(resistance)},\n"
+        "    since dcmotor gives τ = (K/R')·(V − K·θ̇1) with one constant."
+    )
     return element, law
 
 
