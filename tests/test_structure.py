@@ -141,6 +141,13 @@ def test_every_rig_is_one_folder_with_the_same_parts():
         if p.is_dir() and not p.name.startswith("_") and (p / "__init__.py").is_file()
     )
     assert folders == sorted(systems.SYSTEMS)
+    # beside the rig folders only shared, private modules: no rig lives outside its folder
+    loose = [
+        p.name
+        for p in (ROOT / "pendsim" / "systems").glob("*.py")
+        if p.name != "__init__.py" and not p.name.startswith("_")
+    ]
+    assert not loose, loose
     for name, module in systems.SYSTEMS.items():
         for part in RIG_MODULES:
             assert (ROOT / "pendsim" / "systems" / name / f"{part}.py").is_file(), (name, part)
