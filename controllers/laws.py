@@ -31,6 +31,7 @@ system (``linear_controller()``) and name the plant model they were designed on.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any, Generic, NamedTuple, Protocol, TypeVar
@@ -174,6 +175,65 @@ def simulate_linear(
     return np.array(rows)
 
 
+def affine_kernel(matrix: np.ndarray, offset: np.ndarray, name: str = "kernel") -> Callable:
+    """``f(v_0, …, v_k) -> (o_0, …)`` with ``o_i = offset_i + Σ_j matrix_ij·v_j``, written out as
+    straight-line arithmetic, evaluated left to right.
+
+    The same function takes Python floats (one run) or numpy arrays of the same shape (a
+    batch, each ``v_j`` one column): it performs the same IEEE operations in the same order
+    on each, so a batch member gets exactly the numbers it would get alone, and a single run
+    pays for a few dozen float operations instead of numpy calls. Exact zeros are left out.
+    """
+    matrix, offset = np.asarray(matrix, dtype=float), np.asarray(offset, dtype=float)
+    args = [f"v{j}" for j in range(matrix.shape[1])]
+    lines = [f"def {name}({', '.join(args)}):"]
+    for i, row in enumerate(matrix):
+        terms = [f"{float(c)!r} * {a}" for c, a in zip(row, args, strict=True) if c != 0.0]
+        lines.append(f"    o{i} = " + " + ".join([repr(float(offset[i])), *terms]))
+    lines.append("    return (" + "".join(f"o{i}, " for i in range(len(matrix))) + ")")
+    namespace: dict = {}
+    exec(compile("\n".join(lines), f"<{name}>", "exec"), namespace)
+    return namespace[name]
+
+
+def _float_step_source(
+    matrix: np.ndarray, offset: np.ndarray, correction: np.ndarray, m: int, nz: int, limit: float
+) -> str:
+    # One run's whole sample as straight-line float code: the affine map, the clip, the
+    # correction of the state for the clip. The same operations, in the same order, as the
+    # batched path applies to its columns (which also adds g·0 where nothing was clipped).
+    args = [f"v{j}" for j in range(matrix.shape[1])]
+    lines = [f"def observer_feedback_floats({', '.join(args)}):"]
+    for i, row in enumerate(matrix):
+        terms = [f"{float(c)!r} * {a}" for c, a in zip(row, args, strict=True) if c != 0.0]
+        lines.append(f"    o{i} = " + " + ".join([repr(float(offset[i])), *terms]))
+    bound = repr(float(limit))
+    for j in range(m):
+        lines += [
+            f"    u{j} = o{j}",
+            f"    if u{j} > {bound}:",
+            f"        u{j} = {bound}",
+            f"    elif u{j} < -{bound}:",
+            f"        u{j} = -{bound}",
+            f"    if u{j} != o{j}:",
+            f"        d = u{j} - o{j}",
+        ]
+        lines += [
+            f"        o{m + i} = o{m + i} + {float(g)!r} * d"
+            for i, g in enumerate(correction[:, j])
+            if g != 0.0
+        ]
+    states = ", ".join(f"o{m + i}" for i in range(nz))
+    inputs = ", ".join(f"u{j}" for j in range(m))
+    estimate = ", ".join(f"o{i}" for i in range(m + nz, len(matrix)))
+    lines.append(f"    return [{states}], [{inputs}], [{estimate}]")
+    return "\n".join(lines)
+
+
+def _rebuild(cls, fields: dict):
+    return cls(**fields)
+
+
 @dataclass(frozen=True, kw_only=True)
 class ObserverFeedback:
     """State feedback on an observer's estimate, with optional integral action.
@@ -202,6 +262,10 @@ class ObserverFeedback:
     u_max: float = np.inf
     form: str = "predictor"
     Ci: np.ndarray | None = None
+    _kernel: Callable = dataclasses.field(init=False, repr=False, compare=False)
+    _correction: list = dataclasses.field(init=False, repr=False, compare=False)
+    _sizes: tuple[int, int] = dataclasses.field(init=False, repr=False, compare=False)
+    _floats: Callable = dataclasses.field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         a, b, c, _ = _validate.state_space(self.A, self.B, self.C)
@@ -220,6 +284,14 @@ class ObserverFeedback:
                 f"signals name {sizes[0]} outputs, {sizes[1]} inputs and {sizes[2]} estimates; "
                 f"C, B and A make it {p}, {m} and {n}"
             )
+        matrix, offset, correction = self._affine()
+        object.__setattr__(self, "_kernel", affine_kernel(matrix, offset, "observer_feedback"))
+        namespace: dict = {}
+        source = _float_step_source(matrix, offset, correction, m, n + n_int, self.u_max)
+        exec(compile(source, "<observer_feedback_floats>", "exec"), namespace)
+        object.__setattr__(self, "_floats", namespace["observer_feedback_floats"])
+        object.__setattr__(self, "_correction", correction.T.tolist())
+        object.__setattr__(self, "_sizes", (m, n + n_int))
 
     @property
     def n_plant(self) -> int:
@@ -249,24 +321,82 @@ class ObserverFeedback:
         state[..., : self.n_plant] = np.where(known, deviation, 0.0)
         return state
 
+    def _affine(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # One sample as an affine map of [z; y; r] (z = [x̂ − x_op; ξ], y and r absolute) onto
+        # [u unclipped; z⁺ if u were not clipped; the estimate fed back (absolute)], and the
+        # column G that corrects z⁺ for the clipping: z⁺ += G·(u − u_unclipped).
+        a, b, c = (np.asarray(v, dtype=float) for v in (self.A, self.B, self.C))
+        l_gain = np.asarray(self.L, dtype=float)
+        k = np.atleast_2d(np.asarray(self.K, dtype=float))
+        n, m, p = self.n_plant, b.shape[1], c.shape[0]
+        ci = np.zeros((0, n)) if self.Ci is None else np.atleast_2d(np.asarray(self.Ci, float))
+        q = ci.shape[0]
+        y_op, x_op = np.asarray(self.y_op, float), np.asarray(self.x_op, float)
+        u_op = np.asarray(self.u_op, float)
+        k_x, k_i = k[:, :n], k[:, n:]
+        # the estimate fed back, x_u = P·x̂ + Q·y + q0
+        if self.form == "current":
+            p_used, q_used, q0 = np.eye(n) - l_gain @ c, l_gain, -l_gain @ y_op
+        else:
+            p_used, q_used, q0 = np.eye(n), np.zeros((n, p)), np.zeros(n)
+        u_z = np.hstack([-k_x @ p_used, -k_i])
+        u_y, u_0 = -k_x @ q_used, u_op - k_x @ q0
+        if self.form == "current":
+            x_z = np.hstack([a @ p_used, np.zeros((n, q))]) + b @ u_z
+            x_y, x_0 = a @ q_used + b @ u_y, a @ q0 + b @ (u_0 - u_op)
+        else:
+            x_z = np.hstack([a - l_gain @ c, np.zeros((n, q))]) + b @ u_z
+            x_y, x_0 = b @ u_y + l_gain, b @ (u_0 - u_op) - l_gain @ y_op
+        i_z = np.hstack([-self.dt * ci @ p_used, np.eye(q)])
+        i_y, i_0 = -self.dt * ci @ q_used, -self.dt * ci @ (x_op + q0)
+        e_z = np.hstack([p_used, np.zeros((n, q))])
+        matrix = np.block(
+            [
+                [u_z, u_y, np.zeros((m, 1))],
+                [x_z, x_y, np.zeros((n, 1))],
+                [i_z, i_y, np.full((q, 1), self.dt)],
+                [e_z, q_used, np.zeros((n, 1))],
+            ]
+        )
+        offset = np.concatenate([u_0, x_0, i_0, q0 + x_op])
+        return matrix, offset, np.vstack([b, np.zeros((q, m))])
+
+    def __reduce__(self):
+        # the generated kernel is rebuilt, not pickled (Dask sends laws to its workers)
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.init}
+        return _rebuild, (type(self), fields)
+
+    def step_floats(
+        self, state: list[float], y: list[float], r: float
+    ) -> tuple[list[float], list[float], list[float]]:
+        """:meth:`step` of one run on Python floats, ``(state⁺, u, x̂)`` as lists: the same
+        numbers, without numpy's per-call cost (what the single-run loop calls)."""
+        return self._floats(*state, *y, r)
+
     def step(self, state: np.ndarray, y: np.ndarray, r: np.ndarray | float = 0.0) -> Step:
         """One sample: ``Step(state⁺, u, x̂)`` with ``x̂`` the absolute estimate fed back."""
-        batch_size(y)
-        n = self.n_plant
-        state = np.asarray(state, dtype=float)
-        x_hat, xi = state[..., :n], state[..., n:]
-        innovation = np.asarray(y, dtype=float) - self.y_op - matvec(self.C, x_hat)
-        if self.form == "current":
-            x_hat = x_hat + matvec(self.L, innovation)
-        feedback = x_hat if self.Ci is None else np.concatenate([x_hat, xi], axis=-1)
-        u = np.clip(self.u_op - matvec(self.K, feedback), -self.u_max, self.u_max)
-        x_next = matvec(self.A, x_hat) + matvec(self.B, u - self.u_op)
-        if self.form == "predictor":
-            x_next = x_next + matvec(self.L, innovation)
-        if self.Ci is not None:
-            reference = np.expand_dims(np.asarray(r, dtype=float), -1) - matvec(self.Ci, self.x_op)
-            xi = xi + self.dt * (reference - matvec(self.Ci, x_hat))
-        return Step(np.concatenate([x_next, xi], axis=-1), u, x_hat + self.x_op)
+        if isinstance(y, list) or np.ndim(y) == 1:  # one run
+            z, u, estimate = self.step_floats(
+                np.asarray(state, dtype=float).tolist(),
+                y if isinstance(y, list) else np.asarray(y, dtype=float).tolist(),
+                float(r),
+            )
+            return Step(np.array(z), np.array(u), np.array(estimate))
+        kernel, correction, (m, nz) = self._kernel, self._correction, self._sizes
+        limit = self.u_max
+        batch = batch_size(y)
+        state, y = np.asarray(state, dtype=float), np.asarray(y, dtype=float)
+        reference = np.broadcast_to(np.asarray(r, dtype=float), (batch,))
+        out = np.broadcast_arrays(*kernel(*state.T, *y.T, reference), np.empty(batch))[:-1]
+        raw = out[:m]
+        u = [np.minimum(np.maximum(v, -limit), limit) for v in raw]
+        z_next = list(out[m : m + nz])
+        for j in range(m):
+            du = u[j] - raw[j]  # zero where not clipped: z + g·0 is z
+            z_next = [z + g * du for z, g in zip(z_next, correction[j], strict=True)]
+        return Step(
+            np.stack(z_next, axis=-1), np.stack(u, axis=-1), np.stack(out[m + nz :], axis=-1)
+        )
 
     def without_feedback(self) -> ObserverFeedback:
         """The same observer with the feedback gain zeroed: the input stays at ``u_op`` while
@@ -475,17 +605,20 @@ def _tree_map(function: Callable, *trees):
     return function(*trees)
 
 
-def _tree_take(tree, rows: np.ndarray):
-    return _tree_map(lambda a: np.asarray(a)[rows], tree)
+def take_runs(state, rows: np.ndarray):
+    """The rows ``rows`` of a batched law state (an array, or a NamedTuple of arrays)."""
+    return _tree_map(lambda a: np.asarray(a)[rows], state)
 
 
-def _tree_put(tree, rows: np.ndarray, part):
+def put_runs(state, rows: np.ndarray, part):
+    """A copy of a batched law state with rows ``rows`` replaced by ``part``."""
+
     def put(whole, piece):
         whole = np.array(whole, copy=True)
         whole[rows] = piece
         return whole
 
-    return _tree_map(put, tree, part)
+    return _tree_map(put, state, part)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -620,12 +753,12 @@ class HysteresisSwitch:
         first, second = state.first, state.second
         entering = np.flatnonzero((mode == 1) & (before == 0))
         if entering.size:
-            handed = self.prediction(_tree_take(state, entering))
-            second = _tree_put(second, entering, self._seed(self.second, handed))
+            handed = self.prediction(take_runs(state, entering))
+            second = put_runs(second, entering, self._seed(self.second, handed))
         leaving = np.flatnonzero((mode == 0) & (before == 1))
         if leaving.size:
-            handed = self.prediction(_tree_take(state, leaving))
-            first = _tree_put(first, leaving, self._seed(self.first, handed))
+            handed = self.prediction(take_runs(state, leaving))
+            first = put_runs(first, leaving, self._seed(self.first, handed))
         # the second law sees the region's angles wrapped about the centre
         y_second = y.copy()
         y_second[:, columns] = np.array(self.region.center) + deviation
@@ -637,9 +770,9 @@ class HysteresisSwitch:
                 continue
             whole = rows.size == batch
             own = first if which == 0 else second
-            part_state = own if whole else _tree_take(own, rows)
+            part_state = own if whole else take_runs(own, rows)
             part = law.step(part_state, readings if whole else readings[rows], r[rows])
-            new_state = part.state if whole else _tree_put(own, rows, part.state)
+            new_state = part.state if whole else put_runs(own, rows, part.state)
             if which == 0:
                 first = new_state
             else:
@@ -664,5 +797,7 @@ __all__ = [
     "batch_size",
     "closed_loop_matrix",
     "matvec",
+    "put_runs",
     "simulate_linear",
+    "take_runs",
 ]

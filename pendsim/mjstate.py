@@ -107,6 +107,16 @@ class StateMap:
         """``y``: every sensor's value, a copy."""
         return data.sensordata[self._sensor].copy()
 
+    def addresses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each joint's ``qpos`` and ``qvel`` address, in joint order."""
+        return self._qpos, self._qvel
+
+    def state_columns(self, model: mujoco.MjModel) -> np.ndarray:
+        """Where ``x = [qpos; qvel]`` sits in ``model``'s full-physics state vector
+        (``mjSTATE_FULLPHYSICS``: time, qpos, qvel, …), as column indices."""
+        start = mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_TIME)
+        return np.concatenate([start + self._qpos, start + model.nq + self._qvel])
+
     def derivative(self, data: mujoco.MjData) -> np.ndarray:
         """``ẋ = [qvel; qacc]`` after ``mj_forward``."""
         return np.concatenate([data.qvel[self._qvel], data.qacc[self._qvel]])

@@ -3,6 +3,8 @@ models, the hysteresis switch and the energy pump. No MuJoCo here."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -83,9 +85,7 @@ def pump_law() -> EnergyPump:
 
 def switch_law() -> HysteresisSwitch:
     balance = observer_law("current", integral=True)
-    balance = ObserverFeedback(
-        **{**balance.__dict__, "dt": 0.001, "x_op": np.zeros(4), "y_op": np.zeros(2)}
-    )
+    balance = replace(balance, dt=0.001, x_op=np.zeros(4), y_op=np.zeros(2))
     region = CatchRegion(outputs=("y1",), center=(0.0,), catch=(0.2,), release=(0.5,), wrap=(True,))
     return HysteresisSwitch(first=pump_law(), second=balance, region=region)
 
@@ -299,9 +299,7 @@ def test_wrap_angle_keeps_shapes_and_lands_in_the_half_open_interval():
     ("make", "error", "message"),
     [
         (
-            lambda: ObserverFeedback(
-                **{**observer_law().__dict__, "signals": Signals(("y",), ("u",))}
-            ),
+            lambda: replace(observer_law(), signals=Signals(("y",), ("u",))),
             DimensionError,
             r"signals name 1 outputs, 1 inputs and 0 estimates; C, B and A make it 2, 1 and 4",
         ),
