@@ -313,6 +313,58 @@ def _cmd_validate(args: argparse.Namespace) -> None:
     print(f"  wrote {plot}")
 
 
+def _cmd_sweep(args: argparse.Namespace) -> None:
+    from pendsim import studies
+    from pendsim.files import prepare_directory
+
+    plan = studies.plan_study(  # every bad name or number fails here, before any work
+        args.system,
+        args.design,
+        args.study,
+        n=args.n,
+        seed=args.seed,
+        duration=args.duration,
+        settle_band=args.band,
+    )
+    plan.chunks(args.chunk)  # a bad --chunk fails here too
+    out = args.out or f"out/{args.system}/sweep-{args.design}-{args.study}"
+    directory = prepare_directory(out, name="--out")
+    client = studies.connect(args.scheduler) if args.scheduler else None
+    try:
+        result = studies.run_study(plan, client=client, chunk_size=args.chunk)
+    finally:
+        if client is not None:
+            client.close()
+    written = studies.write_study(result, directory)
+    summary = written["summary"]
+    print(f"{plan.system} / {plan.design}: {plan.study}, {len(plan.runs)} runs on {result.where}")
+    print(f"  success       {summary['success_fraction']:.1%} ({summary['criterion']['text']})")
+    print(f"  runs          {summary['runs_per_second']:.1f} per second ({result.seconds:.1f} s)")
+    if plan.study == "robustness":
+        print(f"  score         {summary['score']:.3f} (mean success over every factor's values)")
+    if plan.study == "trials":
+        for point in summary["curve"]:
+            low, high = point["ci95"]
+            print(
+                f"  size {point['size']:<8.4g}{point['success_fraction']:>6.1%} "
+                f"(95 % {low:.1%}–{high:.1%}, {point['trials']} trials)"
+            )
+        crossing = summary["size_at_70_percent"]
+        print("  70 % at size  " + ("never crossed" if crossing is None else f"{crossing:.4g}"))
+    for kind in ("csv", "json", "png"):
+        print(f"  wrote         {written[kind]}")
+
+
+def _cmd_bench(args: argparse.Namespace) -> None:
+    from pendsim import bench
+
+    figures = bench.run(quick=args.quick)
+    if args.json:
+        print(json.dumps(figures))
+        return
+    print(bench.report(figures))
+
+
 def _cmd_params(args: argparse.Namespace) -> None:
     module = systems.get(args.system)
     rows = _params(module, args.param).table()
@@ -474,6 +526,60 @@ def build_parser() -> argparse.ArgumentParser:
         "--duration", metavar="S", type=float, default=15.0, help="simulated seconds (default 15)"
     )
     val.set_defaults(handler=_cmd_validate)
+
+    swe = sub.add_parser(
+        "sweep",
+        help="a Monte Carlo study of a design: roa, robustness or trials",
+        description="Run many closed loops of one design, batched (here, or on a Dask "
+        "scheduler): roa maps success over a grid of initial deviations beside the design's "
+        "linear estimate; robustness perturbs the plant one factor at a time, 21 values each, "
+        "and scores the mean success; trials gives success with a 95 %% interval against the "
+        "size of random initial perturbations. Writes DIR/runs.csv, summary.json, study.png.",
+    )
+    _add_system(swe)
+    swe.add_argument("--design", metavar="NAME", required=True, help="a runnable design")
+    swe.add_argument("--study", metavar="STUDY", required=True, help="roa, robustness or trials")
+    swe.add_argument(
+        "--n",
+        type=int,
+        default=None,
+        metavar="N",
+        help="roa: map points (441); robustness: repeats per value (1); trials: runs per "
+        "size (100)",
+    )
+    swe.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    swe.add_argument(
+        "--out",
+        metavar="DIR",
+        default=None,
+        help="output directory (out/SYSTEM/sweep-DESIGN-STUDY)",
+    )
+    swe.add_argument(
+        "--scheduler", metavar="ADDRESS", default=None, help="a Dask scheduler (tcp://host:port)"
+    )
+    swe.add_argument("--duration", type=float, default=None, metavar="S", help="seconds per run")
+    swe.add_argument(
+        "--band",
+        type=float,
+        default=None,
+        metavar="RAD",
+        help="success: every pendulum joint within this of the target over the last second",
+    )
+    swe.add_argument(
+        "--chunk", type=int, default=64, metavar="RUNS", help="runs per chunk of work (64)"
+    )
+    swe.set_defaults(handler=_cmd_sweep)
+
+    ben = sub.add_parser(
+        "bench",
+        help="the speed figures and their targets, as ratios measured in one run",
+        description="Time, in this process and in one run, the single and batched closed "
+        "loops against bare MuJoCo, a roa sweep here and on a 2-worker Dask cluster, "
+        "linearisation, and `pendsim --help` as a whole process; print each with its target.",
+    )
+    ben.add_argument("--json", action="store_true", help="print one JSON object")
+    ben.add_argument("--quick", action="store_true", help="tiny sizes: to see it works")
+    ben.set_defaults(handler=_cmd_bench)
 
     par = sub.add_parser(
         "params",

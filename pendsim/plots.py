@@ -113,3 +113,77 @@ def plot_free_response(
         axis.legend(loc="upper right")
     axes[-1].set_xlabel("time (s)")
     return _save(fig, target, title)
+
+
+def plot_study(summary: dict, target: str | os.PathLike, *, estimate=None) -> Path:
+    """One PNG a person can read at a glance: the region-of-attraction map (with the
+    design's linear estimate drawn over it), the robustness curves per factor, or the
+    success-against-size curve of the trials with its 95 % band."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    study = summary["study"]
+    head = f"{summary['system']} / {summary['design']}: {study}"
+    if study == "roa":
+        fig, axis = plt.subplots(figsize=(7.0, 6.0), dpi=DPI)
+        names = list(summary["map"]["axes"])
+        a, b = (np.array(summary["map"]["axes"][n]) for n in names)
+        success = np.array(summary["map"]["success"])
+        da, db = (a[1] - a[0]) / 2, (b[1] - b[0]) / 2
+        axis.imshow(
+            success,
+            origin="lower",
+            extent=(a[0] - da, a[-1] + da, b[0] - db, b[-1] + db),
+            aspect="auto",
+            cmap=matplotlib.colors.ListedColormap(["#d9534f", "#5cb85c"]),
+            vmin=0,
+            vmax=1,
+        )
+        if estimate is not None:
+            fa, fb = np.meshgrid(np.linspace(a[0], a[-1], 301), np.linspace(b[0], b[-1], 301))
+            axis.contour(fa, fb, estimate(fa, fb), levels=[1.0], colors="k", linewidths=1.5)
+            axis.plot([], [], "k-", label="linear estimate (no saturation)")
+            axis.legend(loc="upper right", fontsize=8)
+        axis.set_xlabel(f"{names[0]} − target")
+        axis.set_ylabel(f"{names[1]} − target")
+        title = f"{head}: {summary['success_fraction']:.0%} of the map caught (green)"
+    elif study == "robustness":
+        factors = summary["factors"]
+        columns = 4
+        rows = -(-len(factors) // columns)
+        fig, axes = plt.subplots(rows, columns, figsize=(12.0, 2.4 * rows), dpi=DPI, squeeze=False)
+        for axis, (name, data) in zip(axes.flat, factors.items(), strict=False):
+            axis.plot(data["values"], data["success_fraction"], "o-", ms=3)
+            axis.set_ylim(-0.05, 1.05)
+            axis.set_title(name, fontsize=9)
+            axis.grid(True, alpha=0.3)
+        for axis in list(axes.flat)[len(factors) :]:
+            axis.set_visible(False)
+        title = f"{head}: score {summary['score']:.3f} (mean success over every factor's values)"
+    else:
+        fig, axis = plt.subplots(figsize=(7.0, 4.5), dpi=DPI)
+        curve = summary["curve"]
+        size = [c["size"] for c in curve]
+        fraction = [c["success_fraction"] for c in curve]
+        axis.fill_between(
+            size,
+            [c["ci95"][0] for c in curve],
+            [c["ci95"][1] for c in curve],
+            alpha=0.25,
+            label="95 % interval",
+        )
+        axis.plot(size, fraction, "o-", label="success fraction")
+        axis.axhline(0.7, color="k", ls=":", lw=1, label="70 %")
+        if summary["size_at_70_percent"] is not None:
+            axis.axvline(summary["size_at_70_percent"], color="k", ls="--", lw=1)
+        axis.set_xlabel(
+            "perturbation size (uniform in ± size on " + ", ".join(summary["curve_states"]) + ")"
+        )
+        axis.set_ylabel("success fraction")
+        axis.set_ylim(-0.05, 1.05)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="lower left", fontsize=8)
+        title = head + ": success against perturbation size"
+    return _save(fig, target, title)

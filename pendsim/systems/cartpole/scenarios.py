@@ -6,8 +6,22 @@ import math
 
 from pendsim.scenarios import Scenario
 from pendsim.simulate import Disturbance, Sensing
+from pendsim.studies import StudySetup
 
 START = (0.05, 0.0, 0.05, 0.0)  # the report's start for the disturbance and input tests
+
+# The Monte Carlo studies (pendsim sweep): the region of attraction in the pole's (θ, θ̇)
+# plane about upright, trials perturbing x and θ, robustness over the report's masses,
+# length, motor constants and friction; kicks up to 1 N·m for 10 ms.
+STUDY = StudySetup(
+    plane=("theta", "theta_dot"),
+    span=(0.3, 2.0),
+    perturbed=("x", "theta"),
+    sizes=(0.01, 0.3),
+    model_factors=("M", "m", "l", "Kp", "Kb", "R", "r", "J", "B"),
+    encoder_factors=("pivot_encoder_ppr", "cart_encoder_pulses"),
+    impulse=1.0,
+)
 
 SCENARIOS = (
     Scenario(

@@ -5,7 +5,21 @@ from __future__ import annotations
 
 from controllers.laws import OpenLoop
 from pendsim.scenarios import Scenario
+from pendsim.studies import StudySetup
 from pendsim.systems.double_cartpole import RIG
+
+# The Monte Carlo studies (pendsim sweep): the region of attraction in the (θ1, θ2) plane about
+# upright, trials perturbing both angles (the report's "about 70 % of trials from small
+# perturbations"), robustness over the masses and lengths; kicks up to 1 N·m for 10 ms.
+STUDY = StudySetup(
+    plane=("theta1", "theta2"),
+    span=(0.3, 0.3),
+    perturbed=("theta1", "theta2"),
+    sizes=(0.01, 0.3),
+    model_factors=("m0", "m1", "m2", "L1", "L2"),
+    encoder_factors=("encoder_ppr", "cart_encoder_resolution"),
+    impulse=1.0,
+)
 
 SCENARIOS = (
     Scenario(

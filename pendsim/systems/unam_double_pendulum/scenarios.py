@@ -7,10 +7,24 @@ import math
 from controllers.laws import OpenLoop
 from pendsim.scenarios import Scenario
 from pendsim.simulate import Sensing
+from pendsim.studies import StudySetup
 from pendsim.systems.unam_double_pendulum import RIG
 
 UP_MINUS_5 = (math.pi - math.radians(5.0), 0.0, math.pi, 0.0)  # θ1 − π = −5°
 RELEASE = (math.radians(30.0), 0.0, 0.0, 0.0)  # θ1 = 30°, θ2 = 0, at rest
+
+# The Monte Carlo studies (pendsim sweep): the region of attraction in the (θ1, θ2) plane about
+# up-up, trials perturbing both angles, robustness over the thesis's masses, lengths, friction
+# and motor constants; kicks up to 0.2 N·m for 10 ms.
+STUDY = StudySetup(
+    plane=("theta1", "theta2"),
+    span=(0.6, 0.6),
+    perturbed=("theta1", "theta2"),
+    sizes=(0.02, 0.4),
+    model_factors=("m1", "l1", "lc1", "m2", "l2", "b1", "b2", "ka", "kb", "R"),
+    encoder_factors=("encoder_cpr",),
+    impulse=0.2,
+)
 
 SCENARIOS = (
     Scenario(

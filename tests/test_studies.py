@@ -1,0 +1,246 @@
+"""Monte Carlo studies: their runs, their figures, Dask giving the local outcomes (a lost
+worker included), ``pendsim sweep`` and ``pendsim bench``."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+
+import numpy as np
+import pytest
+
+from pendsim import studies, systems
+from pendsim.cli import main
+from tests.conftest import cli_error
+
+UNAM, DESIGN = "unam_double_pendulum", "pole_placement_digital"
+
+
+def _same(a, b) -> None:
+    # outcomes hold NaN (no stop time): compare them as their exact text
+    assert json.dumps(list(a)) == json.dumps(list(b))
+
+
+def test_roa_grid_is_an_odd_square_centred_on_the_target():
+    for n, side in ((9, 3), (10, 5), (441, 21)):
+        plan = studies.plan_study(UNAM, DESIGN, "roa", n=n)
+        assert len(plan.runs) == side * side
+        axes = list(plan.axes.values())
+        assert [len(a) for a in axes] == [side, side]
+        np.testing.assert_allclose(axes[0], -np.array(axes[0])[::-1], atol=1e-15)  # symmetric
+    centre = plan.runs[len(plan.runs) // 2].start
+    target = systems.unam_double_pendulum.to_report(
+        systems.equilibrium_state(systems.unam_double_pendulum)
+    )
+    np.testing.assert_allclose(centre, target, atol=1e-15)
+
+
+@pytest.mark.slow
+def test_unam_roa_map_is_as_symmetric_as_the_rig():
+    # The rig is mirror-symmetric about the upright: a start (δ1, δ2) and its mirror
+    # (−δ1, −δ2) are one motion, mirrored; the encoders round symmetrically (half to even) and
+    # the observer starts at the operating point, so the map is symmetric under the half turn.
+    result = studies.run_study(studies.plan_study(UNAM, DESIGN, "roa", n=81), progress=False)
+    success = np.array(studies.summarize(result)["map"]["success"])
+    assert success.any(), "the design catches something"
+    assert not success.all(), "and fails somewhere: the map has an edge"
+    np.testing.assert_array_equal(success, success[::-1, ::-1])
+
+
+def test_the_linear_estimate_is_inside_what_the_design_catches():
+    # The largest unsaturated level set of the linear loop is an under-estimate: every start
+    # inside it must be caught. A 31 × 31 map over ±0.05 rad puts several points inside.
+    plan = studies.plan_study(UNAM, DESIGN, "roa", n=961, span=(0.05, 0.05))
+    estimate = studies.linear_estimate(plan)
+    names = list(plan.axes)
+    a, b = np.meshgrid(plan.axes[names[0]], plan.axes[names[1]])
+    inside = np.flatnonzero(estimate(a, b) <= 1)
+    assert 1 < inside.size < len(plan.runs)
+    caught = studies.run_study(
+        dataclasses.replace(plan, runs=tuple(plan.runs[i] for i in inside)), progress=False
+    )
+    assert caught.success.all()
+
+
+def test_robustness_varies_one_factor_at_a_time_over_21_values():
+    module = systems.unam_double_pendulum
+    plan = studies.plan_study(UNAM, DESIGN, "robustness")
+    setup = studies.setup(UNAM)
+    factors = studies.robustness_factors(module, setup)
+    assert set(plan.axes) == {*setup.model_factors} | {
+        "measurement_noise",
+        "input_noise",
+        "input_delay",
+        "encoder_resolution",
+        "impulses",
+    }
+    assert all(len(v) == 21 for v in plan.axes.values())
+    assert len(plan.runs) == 21 * len(factors)
+    nominal = module.Params()
+    for run in plan.runs:
+        label = dict(run.label)
+        if label["factor"] in setup.model_factors:
+            ((name, value),) = run.params  # only that parameter changes
+            assert name == label["factor"]
+            assert value == pytest.approx(getattr(nominal, name) * label["value"], rel=1e-15)
+        elif label["factor"] == "encoder_resolution":
+            ((name, counts),) = run.params
+            assert counts == max(1, round(nominal.encoder_cpr / label["value"]))
+        else:
+            assert run.params == ()
+
+
+@pytest.mark.slow
+def test_robustness_at_the_nominal_value_of_every_factor_succeeds():
+    plan = studies.plan_study(UNAM, DESIGN, "robustness")
+    nominal_value = {
+        "measurement_noise": 0.0,
+        "input_noise": 0.0,
+        "input_delay": 0,
+        "encoder_resolution": 1.0,
+        "impulses": 0.0,
+    }
+    keep = [
+        i
+        for i, run in enumerate(plan.runs)
+        if dict(run.label)["value"] == nominal_value.get(dict(run.label)["factor"], 1.0)
+    ]
+    assert len(keep) == len(plan.axes)  # one nominal run per factor
+    subset = dataclasses.replace(plan, runs=tuple(plan.runs[i] for i in keep))
+    result = studies.run_study(subset, progress=False)
+    assert result.success.all()
+    starts = {run.start for run in subset.runs}
+    assert len(starts) == 1  # all from the design's documented start
+
+
+def test_wilson_interval_closed_form_and_edges():
+    # 7 of 10 at 95 %: the textbook Wilson interval is [0.3968, 0.8922] (4 decimals)
+    low, high = studies.wilson_interval(7, 10)
+    assert low == pytest.approx(0.3968, abs=5e-5)
+    assert high == pytest.approx(0.8922, abs=5e-5)
+    assert studies.wilson_interval(0, 20)[0] == 0.0
+    assert studies.wilson_interval(20, 20)[1] == 1.0
+    assert studies.wilson_interval(20, 20)[0] == pytest.approx(20 / (20 + studies.Z95**2))
+
+
+def test_crossing_interpolates_where_the_curve_falls_through_the_level():
+    curve = [
+        {"size": 0.1, "success_fraction": 1.0},
+        {"size": 0.2, "success_fraction": 0.8},
+        {"size": 0.3, "success_fraction": 0.4},
+    ]
+    assert studies.crossing(curve, 0.7) == pytest.approx(0.225)
+    assert studies.crossing(curve, 0.2) is None
+
+
+def test_trials_draw_every_size_from_the_seed():
+    a = studies.plan_study("double_cartpole", "lqr", "trials", n=5, seed=1)
+    b = studies.plan_study("double_cartpole", "lqr", "trials", n=5, seed=1)
+    c = studies.plan_study("double_cartpole", "lqr", "trials", n=5, seed=2)
+    assert a.runs == b.runs
+    assert a.runs != c.runs
+    assert len(a.runs) == 5 * studies.TRIAL_SIZES
+    target = np.array(
+        systems.double_cartpole.to_report(systems.equilibrium_state(systems.double_cartpole))
+    )
+    for run in a.runs:
+        size = dict(run.label)["size"]
+        offset = np.abs(np.array(run.start) - target)
+        assert np.all(offset[[1, 2]] <= size)  # θ1 and θ2 within ±size
+        assert np.all(offset[[0, 3, 4, 5]] == 0.0)  # the rest at the target
+
+
+def test_a_chunk_is_a_pure_function_of_its_inputs():
+    plan = studies.plan_study(UNAM, DESIGN, "trials", n=2, seed=3)
+    chunk = plan.chunks(7)[1]
+    _same(studies.run_chunk(chunk), studies.run_chunk(chunk))
+    # and cutting the runs differently changes nothing
+    whole = [o for c in plan.chunks(len(plan.runs)) for o in studies.run_chunk(c)]
+    pieces = [o for c in plan.chunks(5) for o in studies.run_chunk(c)]
+    _same(whole, pieces)
+
+
+@pytest.mark.slow
+def test_dask_gives_the_local_outcomes_even_when_a_worker_is_lost():
+    from distributed import Client, LocalCluster, as_completed
+
+    plan = studies.plan_study(UNAM, DESIGN, "trials", n=4, seed=5)
+    local = studies.run_study(plan, progress=False)
+    with (
+        LocalCluster(n_workers=2, threads_per_worker=1, processes=True) as cluster,
+        Client(cluster) as client,
+    ):
+        distributed = studies.run_study(plan, client=client, progress=False, chunk_size=4)
+        _same(distributed.outcomes, local.outcomes)
+        # kill one worker while its chunks are running: the scheduler computes them again
+        chunks = plan.chunks(2)
+        futures = client.map(studies.run_chunk, chunks, pure=False)
+        done = iter(as_completed(futures))
+        next(done)
+        victim = next(iter(cluster.workers.values()))
+        victim.process.process.kill()
+        results = client.gather(futures)
+    _same([o for r in results for o in r], local.outcomes)
+
+
+def test_sweep_writes_its_table_summary_and_picture(tmp_path, capsys):
+    out = tmp_path / "roa"
+    argv = ["sweep", UNAM, "--design", DESIGN, "--study", "roa", "--n", "9", "--out", str(out)]
+    assert main([*argv, "--duration", "2"]) == 0
+    printed = capsys.readouterr().out
+    assert "success" in printed
+    assert "runs.csv" in printed
+    rows = (out / "runs.csv").read_text().splitlines()
+    assert rows[0].split(",")[:3] == ["run", "theta1", "theta2"]
+    assert len(rows) == 1 + 9
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["runs"] == 9
+    assert summary["criterion"]["duration"] == 2.0
+    assert np.array(summary["map"]["success"]).shape == (3, 3)
+    assert (out / "study.png").stat().st_size > 1000
+    assert sorted(p.name for p in out.iterdir()) == ["runs.csv", "study.png", "summary.json"]
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--study", "walk"], r"unknown study 'walk'; expected one of: roa, robustness, trials"),
+        (["--study", "roa", "--n", "0"], r"n must be a whole number of runs >= 1; got 0"),
+        (["--study", "roa", "--chunk", "0"], r"chunk size must be a whole number of runs >= 1"),
+        (["--study", "roa", "--duration", "0.5"], r"duration must be longer than the 1 s hold"),
+        (["--study", "roa", "--band", "-1"], r"settle_band must be > 0"),
+    ],
+)
+def test_sweep_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, extra, message):
+    out = tmp_path / "out"
+    line = cli_error(capsys, ["sweep", UNAM, "--design", DESIGN, *extra, "--out", str(out)])
+    assert re.search(message, line), line
+    assert not out.exists()
+
+
+def test_sweep_unknown_design_names_the_runnable_ones(capsys):
+    line = cli_error(capsys, ["sweep", UNAM, "--design", "mpc", "--study", "roa"])
+    assert "unknown design 'mpc' for unam_double_pendulum; expected one of: " in line
+
+
+@pytest.mark.slow
+def test_sweep_unreachable_scheduler_is_one_line(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["sweep", UNAM, "--design", DESIGN, "--study", "roa", "--n", "9", "--out", str(out)]
+    line = cli_error(capsys, [*argv, "--scheduler", "tcp://127.0.0.1:9"])
+    assert "scheduler 'tcp://127.0.0.1:9' cannot be reached" in line
+    assert not any(out.iterdir())  # no partial output
+
+
+@pytest.mark.slow
+def test_bench_runs_and_says_its_targets(capsys):
+    # A tiny bench, to see it works: it prints every figure with its target. No time is
+    # asserted (the machine is shared; the figures are for people to read).
+    assert main(["bench", "--quick", "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    for name in ("single_closed_loop", "batch_closed_loop", "linearize", "cli"):
+        assert figures[name]["target"]
+        assert isinstance(figures[name]["meets_target"], bool)
+    assert figures["sweep"]["same_outcomes"] is True
+    assert figures["sweep"]["dask_workers"] == 2
