@@ -21,10 +21,13 @@ OVERLAYS = (("_hat", "--", 1.0, "estimate"), ("_linear", ":", 1.5, "linear model
 
 def _save(fig, target: str | os.PathLike, title: str) -> Path:
     # Title, layout, then the PNG written atomically; the figure is closed either way.
+    import textwrap
+
     import matplotlib.pyplot as plt
 
     try:
-        fig.suptitle(title)
+        width = int(fig.get_figwidth() * 11)  # characters of the title font per line
+        fig.suptitle("\n".join(textwrap.wrap(title, width)))
         fig.tight_layout()
         with atomic_path(target) as temporary:
             fig.savefig(temporary, format="png")
@@ -115,7 +118,7 @@ def plot_free_response(
     return _save(fig, target, title)
 
 
-def plot_study(summary: dict, target: str | os.PathLike, *, estimate=None) -> Path:
+def plot_study(summary: dict, target: str | os.PathLike, *, estimates=None) -> Path:
     """One PNG a person can read at a glance: the region-of-attraction map (with the
     design's linear estimate drawn over it), the robustness curves per factor, or the
     success-against-size curve of the trials with its 95 % band."""
@@ -141,14 +144,24 @@ def plot_study(summary: dict, target: str | os.PathLike, *, estimate=None) -> Pa
             vmin=0,
             vmax=1,
         )
-        if estimate is not None:
-            fa, fb = np.meshgrid(np.linspace(a[0], a[-1], 301), np.linspace(b[0], b[-1], 301))
-            axis.contour(fa, fb, estimate(fa, fb), levels=[1.0], colors="k", linewidths=1.5)
-            axis.plot([], [], "k-", label="linear estimate (no saturation)")
+        fa, fb = np.meshgrid(np.linspace(a[0], a[-1], 401), np.linspace(b[0], b[-1], 401))
+        for (label, estimate), style in zip((estimates or {}).items(), ("-", "--"), strict=False):
+            if estimate is not None:
+                axis.contour(
+                    fa,
+                    fb,
+                    estimate(fa, fb),
+                    levels=[1.0],
+                    colors="k",
+                    linestyles=style,
+                    linewidths=1.5,
+                )
+                axis.plot([], [], "k", ls=style, label=label)
+        if any(e is not None for e in (estimates or {}).values()):
             axis.legend(loc="upper right", fontsize=8)
-        axis.set_xlabel(f"{names[0]} − target")
-        axis.set_ylabel(f"{names[1]} − target")
-        title = f"{head}: {summary['success_fraction']:.0%} of the map caught (green)"
+        axis.set_xlabel(f"{names[0]} − target (rad{'/s' if names[0].endswith('_dot') else ''})")
+        axis.set_ylabel(f"{names[1]} − target (rad{'/s' if names[1].endswith('_dot') else ''})")
+        title = f"{head}: {summary['success_fraction']:.0%} of the starts caught (green)"
     elif study == "robustness":
         factors = summary["factors"]
         columns = 4
@@ -158,10 +171,11 @@ def plot_study(summary: dict, target: str | os.PathLike, *, estimate=None) -> Pa
             axis.plot(data["values"], data["success_fraction"], "o-", ms=3)
             axis.set_ylim(-0.05, 1.05)
             axis.set_title(name, fontsize=9)
+            axis.set_xlabel(data["unit"], fontsize=8)
             axis.grid(True, alpha=0.3)
         for axis in list(axes.flat)[len(factors) :]:
             axis.set_visible(False)
-        title = f"{head}: score {summary['score']:.3f} (mean success over every factor's values)"
+        title = f"{head}: score {summary['score']:.3f} (the mean success)"
     else:
         fig, axis = plt.subplots(figsize=(7.0, 4.5), dpi=DPI)
         curve = summary["curve"]

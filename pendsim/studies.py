@@ -37,6 +37,13 @@ KICK_DURATION = 0.01  # s, every random impulse of the robustness study
 KICKS_PER_RUN = 3
 TRIAL_SIZES = 11  # perturbation sizes the trials study tries
 Z95 = 1.959963984540054  # the standard normal's 97.5 % point
+FACTOR_UNITS = {  # what the robustness factors' values count (model factors: × documented)
+    "measurement_noise": "σ, encoder counts",
+    "input_noise": "σ, × input limit",
+    "input_delay": "samples",
+    "encoder_resolution": "counts ÷",
+    "impulses": "N·m (or N) for 10 ms, 3 kicks",
+}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -476,27 +483,51 @@ def wilson_interval(successes: int, trials: int) -> tuple[float, float]:
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
-def linear_estimate(plan: StudyPlan) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+def linear_estimate(
+    plan: StudyPlan, *, observer: bool = True
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
     """The design's linear estimate of its region of attraction in the map's plane, as
     ``V(a, b) / c`` (inside where ≤ 1): the largest level set ``xᵀPx ≤ c`` of the linear loop
-    (the law's own linear model around the plant model it was designed on, P from
-    ``AᵀPA − P = −I``) inside which the input stays unsaturated, the observer starting at the
-    operating point. None for a law with no linear model (a swing-up switch)."""
+    (on the plant model the law was designed on, P from ``AᵀPA − P = −I``) inside which the
+    input stays unsaturated.
+
+    ``observer=True``: the law as it runs, its observer starting at the operating point
+    (what the map simulates; a guaranteed under-estimate for the linear model).
+    ``observer=False``: the textbook estimate of the state feedback alone, ``u = −K·x`` on
+    the true state. None for a law with no linear model (a swing-up switch), or no state
+    feedback (a PID) when ``observer=False``.
+    """
     import scipy.linalg
 
-    from controllers.laws import closed_loop_matrix
+    from controllers.laws import ObserverFeedback, closed_loop_matrix
 
     module = systems.get(plan.system)
     law = _law(plan.system, plan.design)
     if not hasattr(law, "linear_controller") or not hasattr(law, "design_model"):
         return None
-    plant, ctrl = law.design_model(), law.linear_controller()
-    loop = closed_loop_matrix(plant, ctrl)
+    plant = law.design_model()
+    n, p = plant.A.shape[0], plant.C.shape[0]
+    if observer:
+        ctrl = law.linear_controller()
+        loop = closed_loop_matrix(plant, ctrl)
+        gain = np.hstack([ctrl.D[:, :p] @ plant.C, ctrl.C])[0]  # u − u_op on [x − x_op; z]
+    elif isinstance(law, ObserverFeedback):
+        k = np.atleast_2d(np.asarray(law.K, dtype=float))
+        if law.Ci is None:
+            loop = plant.A - plant.B @ k
+        else:
+            ci = np.atleast_2d(np.asarray(law.Ci, dtype=float))
+            augmented_a = np.block(
+                [[plant.A, np.zeros((n, len(ci)))], [-law.dt * ci, np.eye(len(ci))]]
+            )
+            augmented_b = np.vstack([plant.B, np.zeros((len(ci), plant.B.shape[1]))])
+            loop = augmented_a - augmented_b @ k
+        gain = -k[0]
+    else:
+        return None
     if np.max(np.abs(np.linalg.eigvals(loop))) >= 1:
         return None
     p_matrix = scipy.linalg.solve_discrete_lyapunov(loop.T, np.eye(len(loop)))
-    n, p = plant.A.shape[0], plant.C.shape[0]
-    gain = np.hstack([ctrl.D[:, :p] @ plant.C, ctrl.C])[0]  # u − u_op on [x − x_op; z]
     limit = float(module.Params().u_max) - float(plant.u_op[0])
     level = limit**2 / float(gain @ np.linalg.solve(p_matrix, gain))
     inverse = np.linalg.inv(module.RIG.report_map.matrix)
@@ -569,7 +600,11 @@ def summarize(result: StudyResult) -> dict:
                     if label["factor"] == factor and label["value"] == float(value)
                 ]
                 fractions.append(float(np.mean(mine)))
-            per_factor[factor] = {"values": values, "success_fraction": fractions}
+            per_factor[factor] = {
+                "values": values,
+                "unit": FACTOR_UNITS.get(factor, "× documented value"),
+                "success_fraction": fractions,
+            }
         summary["factors"] = per_factor
         summary["score"] = float(
             np.mean([f for v in per_factor.values() for f in v["success_fraction"]])
@@ -642,6 +677,11 @@ def write_study(result: StudyResult, directory) -> dict[str, object]:
         "csv": write_text(directory / "runs.csv", table.getvalue()),
         "json": write_text(directory / "summary.json", json.dumps(summary, indent=1) + "\n"),
     }
-    estimate = linear_estimate(result.plan) if result.plan.study == "roa" else None
-    paths["png"] = plots.plot_study(summary, directory / "study.png", estimate=estimate)
+    estimates = {}
+    if result.plan.study == "roa":
+        estimates = {
+            "linear estimate, the law as it runs": linear_estimate(result.plan),
+            "linear estimate, state feedback alone": linear_estimate(result.plan, observer=False),
+        }
+    paths["png"] = plots.plot_study(summary, directory / "study.png", estimates=estimates)
     return {"summary": summary, **paths}
