@@ -120,7 +120,9 @@ def sweep(*, n: int, workers: int = 2) -> dict:
     plan = plan_study("unam_double_pendulum", "pole_placement_digital", "roa", n=n)
     local = run_study(plan, progress=False)
     with (
-        LocalCluster(n_workers=workers, threads_per_worker=1, processes=True) as cluster,
+        LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
         Client(cluster) as client,
     ):
         run_study(plan, client=client, progress=False, chunk_size=max(1, len(plan.runs) // 8))

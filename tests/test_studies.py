@@ -168,7 +168,9 @@ def test_dask_gives_the_local_outcomes_even_when_a_worker_is_lost():
     plan = studies.plan_study(UNAM, DESIGN, "trials", n=4, seed=5)
     local = studies.run_study(plan, progress=False)
     with (
-        LocalCluster(n_workers=2, threads_per_worker=1, processes=True) as cluster,
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
         Client(cluster) as client,
     ):
         distributed = studies.run_study(plan, client=client, progress=False, chunk_size=4)
