@@ -464,6 +464,20 @@ class _Judge:
         self.settled, self.error = self.settled[rows], self.error[rows]
 
 
+def _can_constrain(model: mujoco.MjModel) -> bool:
+    # Whether MuJoCo's constraint solver (the only user of the warm start) can ever run: a
+    # limited joint or tendon, contacts, equality constraints or dry friction.
+    contact_off = bool(model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    return bool(
+        model.jnt_limited.any()
+        or (model.ntendon and model.tendon_limited.any())
+        or not contact_off
+        or model.neq
+        or model.dof_frictionloss.any()
+        or (model.ntendon and model.tendon_frictionloss.any())
+    )
+
+
 def _run_one(
     runs: Runs,
     law: Law,
@@ -509,6 +523,7 @@ def _run_one(
         state = np.asarray(state, dtype=float).tolist()
     rows, peak, saturated = [], 0.0, 0
     in_order = q_at == list(range(model.nq)) and v_at == list(range(model.nv))
+    constrained = _can_constrain(model)
     step = mujoco.mj_step
     at_limit = high * (1 - 1e-12)  # asked for the whole authority (to rounding)
     quantize, timed = runs.quantize, reference is not None or input_offset is not None
@@ -542,7 +557,8 @@ def _run_one(
         if k == n_samples:
             break
         ctrl[0] = u
-        warm.fill(0.0)  # as every rollout period starts (module docstring)
+        if constrained:
+            warm.fill(0.0)  # as every rollout period starts (module docstring)
         if pushes:
             for j in range(n_steps):
                 now = t + j * h
