@@ -564,7 +564,9 @@ class CatchRegion:
     ``catch`` of ``center``; it gives the run back once any is farther than ``release``. Those
     marked in ``wrap`` are angles, compared modulo 2π about the centre and passed on to the
     second law wrapped into ``center ± π`` (an incremental encoder may have counted whole
-    turns while swinging).
+    turns while swinging). ``states`` names the estimated state each output reads (or is
+    empty): at a hand-over those estimates move by the same whole turns as the readings, so
+    the incoming law's estimate is in its own frame.
     """
 
     outputs: tuple[str, ...]
@@ -572,8 +574,14 @@ class CatchRegion:
     catch: tuple[float, ...]
     release: tuple[float, ...]
     wrap: tuple[bool, ...]
+    states: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
+        if self.states and len(self.states) != len(self.outputs):
+            raise DimensionError(
+                f"states needs one entry per output ({len(self.outputs)}) or none; "
+                f"got {len(self.states)}"
+            )
         sizes = {len(v) for v in (self.center, self.catch, self.release, self.wrap)}
         if sizes != {len(self.outputs)}:
             raise DimensionError(
@@ -589,11 +597,12 @@ class CatchRegion:
 
 class SwitchState(NamedTuple):
     """A :class:`HysteresisSwitch`'s state: ``mode`` 0 (first law) or 1 (second), per run,
-    and each law's own state (the inactive one's is left as it was)."""
+    each law's own state (the inactive one's is left as it was), and the samples stepped."""
 
     mode: np.ndarray
     first: Any
     second: Any
+    samples: np.ndarray
 
 
 def _tree_map(function: Callable, *trees):
@@ -631,14 +640,22 @@ class HysteresisSwitch:
     hand-over the incoming law starts from the outgoing law's prediction (by state name, so
     both must estimate the same states, or the incoming one nothing) and then takes this
     sample's reading itself, so the estimate does not jump. The switch's estimate is the
-    active law's, in ``first``'s order.
+    active law's, in ``first``'s order and in the encoders' frame (see
+    :attr:`CatchRegion.states`). No run is caught before ``catch_after`` seconds.
     """
 
     first: Law
     second: Law
     region: CatchRegion
+    # no catch before this many seconds (a swing-up whose path passes the catch zone fast on
+    # its way)
+    catch_after: float = 0.0
 
     def __post_init__(self) -> None:
+        if not (np.isfinite(self.catch_after) and self.catch_after >= 0):
+            raise InputError(
+                f"catch_after must be a finite number of seconds ≥ 0; got {self.catch_after}"
+            )
         one, two = self.first.signals, self.second.signals
         if (one.outputs, one.inputs) != (two.outputs, two.inputs):
             raise InputError(
@@ -656,6 +673,11 @@ class HysteresisSwitch:
         unknown = [o for o in self.region.outputs if o not in one.outputs]
         if unknown:
             raise InputError(f"region outputs {unknown} are not read; outputs: {one.outputs}")
+        unknown = [n for n in self.region.states if n not in self.signals.estimates]
+        if unknown:
+            raise InputError(
+                f"region states {unknown} are not estimated; estimates: {self.signals.estimates}"
+            )
 
     @property
     def dt(self) -> float:
@@ -683,11 +705,17 @@ class HysteresisSwitch:
 
     def initial_state(self, batch: int | None = None) -> SwitchState:
         """Every run starts with the first law."""
-        mode = np.zeros((), dtype=np.int8) if batch is None else np.zeros(batch, dtype=np.int8)
-        return SwitchState(mode, self.first.initial_state(batch), self.second.initial_state(batch))
+        shape = () if batch is None else (batch,)
+        return SwitchState(
+            np.zeros(shape, dtype=np.int8),
+            self.first.initial_state(batch),
+            self.second.initial_state(batch),
+            np.zeros(shape, dtype=np.int64),
+        )
 
     def prediction(self, state: SwitchState) -> np.ndarray:
-        """The active law's prediction, in the switch's estimate order."""
+        """The active law's prediction, in the switch's estimate order (the second law's in
+        its own frame: the region's angles about the centre)."""
         first = self._in_switch_order(self.first, self.first.prediction(state.first))
         second = self._in_switch_order(self.second, self.second.prediction(state.second))
         return np.where(np.expand_dims(state.mode == 1, -1), second, first)
@@ -704,34 +732,48 @@ class HysteresisSwitch:
             return law.seeded_state(estimate[..., :0])
         return law.seeded_state(estimate[..., self._order(law)])
 
-    def _next_mode(self, before: np.ndarray, deviation: np.ndarray) -> np.ndarray:
+    def _next_mode(
+        self, before: np.ndarray, deviation: np.ndarray, samples: np.ndarray
+    ) -> np.ndarray:
         inside = np.all(np.abs(deviation) < np.array(self.region.catch), axis=-1)
+        inside &= samples * self.dt >= self.catch_after - 1e-9 * self.dt
         outside = np.any(np.abs(deviation) > np.array(self.region.release), axis=-1)
         mode = np.where((before == 0) & inside, 1, np.where((before == 1) & outside, 0, before))
         return mode.astype(np.int8)
 
+    def _turned(self, estimate: np.ndarray, shift: np.ndarray, sign: float) -> np.ndarray:
+        # the estimates the region's outputs read, moved by the readings' whole turns
+        if not self.region.states:
+            return estimate
+        rows = [self.signals.estimates.index(n) for n in self.region.states]
+        moved = np.array(estimate, dtype=float, copy=True)
+        moved[..., rows] += sign * shift
+        return moved
+
     def _step_one(self, state: SwitchState, y: np.ndarray, r) -> Step:
         # one run: the same decisions as the batch path, without gathering and scattering
         deviation, columns = self._deviation(y[None])
+        shift = np.array(self.region.center) + deviation[0] - y[columns]
         before = np.asarray(state.mode)
-        mode = self._next_mode(before, deviation[0])
+        mode = self._next_mode(before, deviation[0], np.asarray(state.samples))
         first, second = state.first, state.second
         if mode != before:
-            handed = self.prediction(state)
+            handed = self.prediction(state)  # in the outgoing law's frame
             if mode == 1:
-                second = self._seed(self.second, handed)
+                second = self._seed(self.second, self._turned(handed, shift, 1.0))
             else:
-                first = self._seed(self.first, handed)
+                first = self._seed(self.first, self._turned(handed, shift, -1.0))
         if mode == 1:
             readings = y.copy()
             readings[columns] = np.array(self.region.center) + deviation[0]
             part = self.second.step(second, readings, r)
             second, law = part.state, self.second
+            estimate = self._turned(self._in_switch_order(law, part.estimate), shift, -1.0)
         else:
             part = self.first.step(first, y, r)
             first, law = part.state, self.first
-        estimate = self._in_switch_order(law, part.estimate)
-        return Step(SwitchState(mode, first, second), part.u, estimate)
+            estimate = self._in_switch_order(law, part.estimate)
+        return Step(SwitchState(mode, first, second, state.samples + 1), part.u, estimate)
 
     def _deviation(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         columns = [self.signals.outputs.index(o) for o in self.region.outputs]
@@ -748,16 +790,17 @@ class HysteresisSwitch:
         y = np.asarray(y, dtype=float)
         r = np.broadcast_to(np.asarray(r, dtype=float), (batch,))
         deviation, columns = self._deviation(y)
+        shift = np.array(self.region.center) + deviation - y[:, columns]
         before = np.asarray(state.mode)
-        mode = self._next_mode(before, deviation)
+        mode = self._next_mode(before, deviation, np.asarray(state.samples))
         first, second = state.first, state.second
         entering = np.flatnonzero((mode == 1) & (before == 0))
         if entering.size:
-            handed = self.prediction(take_runs(state, entering))
+            handed = self._turned(self.prediction(take_runs(state, entering)), shift[entering], 1)
             second = put_runs(second, entering, self._seed(self.second, handed))
         leaving = np.flatnonzero((mode == 0) & (before == 1))
         if leaving.size:
-            handed = self.prediction(take_runs(state, leaving))
+            handed = self._turned(self.prediction(take_runs(state, leaving)), shift[leaving], -1)
             first = put_runs(first, leaving, self._seed(self.first, handed))
         # the second law sees the region's angles wrapped about the centre
         y_second = y.copy()
@@ -779,7 +822,9 @@ class HysteresisSwitch:
                 second = new_state
             u[rows] = part.u
             estimate[rows] = self._in_switch_order(law, part.estimate)
-        return Step(SwitchState(mode, first, second), u, estimate)
+            if which == 1:
+                estimate[rows] = self._turned(estimate[rows], shift[rows], -1.0)
+        return Step(SwitchState(mode, first, second, state.samples + 1), u, estimate)
 
 
 __all__ = [

@@ -154,6 +154,40 @@ def linearize(
     )
 
 
+def linearize_along(
+    model: mujoco.MjModel, states: np.ndarray, inputs: np.ndarray, *, dt: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sampled linear models ``(A (K, n, n), B (K, n, m))`` of ``model`` about each
+    ``(states[k], inputs[k])`` of a trajectory (points that are not equilibria: the drift is
+    the trajectory itself), the input held over ``dt``; central differences as in
+    :func:`linearize`."""
+    names = StateMap.of(model)
+    n, m = len(names.state_names), model.nu
+    states = np.asarray(states, dtype=float).reshape(-1, n)
+    inputs = np.asarray(inputs, dtype=float).reshape(len(states), m)
+    n_steps = steps_per_sample(model, dt)
+    data = mujoco.MjData(model)
+
+    def advance(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        mujoco.mj_resetData(model, data)
+        names.set(data, x, u)
+        mujoco.mj_step(model, data, n_steps)
+        return names.get(data)
+
+    a = np.empty((len(states), n, n))
+    b = np.empty((len(states), n, m))
+    for k, (x, u) in enumerate(zip(states, inputs, strict=True)):
+        for i in range(n):
+            step = np.zeros(n)
+            step[i] = EPS
+            a[k, :, i] = (advance(x + step, u) - advance(x - step, u)) / (2 * EPS)
+        for j in range(m):
+            step = np.zeros(m)
+            step[j] = EPS
+            b[k, :, j] = (advance(x, u + step) - advance(x, u - step)) / (2 * EPS)
+    return a, b
+
+
 def linearize_system(
     system: str | ModuleType,
     *,

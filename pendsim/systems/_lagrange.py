@@ -10,7 +10,7 @@ dissipation function and its generalised input forces; :func:`derive` forms
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
@@ -32,6 +32,8 @@ class LagrangianModel:
     _forcing: Callable
     _residual_jacobian: Callable  # d(F − M·q̈)/d[q; q̇] at fixed q̈, shape (n, 2n)
     _input_jacobian: Callable  # dF/du, shape (n, 1)
+    # (q, q̇, u, parameters, M, F) as sympy symbols and matrices, for other back ends
+    symbolic: tuple = field(default=(), repr=False, compare=False)
 
     def qacc(self, q: np.ndarray, qd: np.ndarray, u: float, p: Sequence[float]) -> np.ndarray:
         """Generalised accelerations ``q̈``, shape ``(n,)``."""
@@ -103,6 +105,7 @@ def derive(
         _forcing=fn((q_s, qd_s, u, p_s), forcing),
         _residual_jacobian=fn((q_s, qd_s, qdd_s, u, p_s), residual.jacobian(x_s)),
         _input_jacobian=fn((q_s, qd_s, u, p_s), forcing.jacobian([u])),
+        symbolic=(q_s, qd_s, u, p_s, mass, forcing),
     )
 
 

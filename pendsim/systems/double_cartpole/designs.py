@@ -8,6 +8,7 @@ import numpy as np
 import controllers as ctl
 from pendsim.designs import Design, observer_feedback, observer_poles, report_weights
 from pendsim.linearization import linearize_system
+from pendsim.planning import PlanSpec
 from pendsim.systems import double_cartpole
 from pendsim.systems.double_cartpole.params import Params
 
@@ -19,6 +20,11 @@ LQR_R = 0.1
 # Observer poles: 4–6× faster than the slowest closed-loop modes, slow enough that 0.1 mm and
 # 0.09° quantisation does not turn into large rate estimates.
 OBSERVER_POLES = (-20.0, -22.0, -24.0, -26.0, -28.0, -30.0)
+
+
+# The swing-up from hanging (shipped in plans/, solved by scripts/generate_plans.py): 1.5 s,
+# the force held over 10 ms, the cart inside ±0.8 m of its ±1 m rail.
+PLANS = (PlanSpec(start="down", goal="up", horizon=1.5, interval=0.01, x_max=0.8),)
 
 
 def designs(params: Params | None = None) -> dict[str, Design]:

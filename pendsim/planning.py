@@ -1,0 +1,406 @@
+"""Plans: minimum-effort trajectories from one named equilibrium to another, by direct
+collocation on the analytic twin (casadi, IPOPT), sampled at the rig's control period.
+
+The input is held over each collocation interval (a whole number of control periods), so the
+plan is exactly what the digital controller can apply. The states are Radau IIA polynomials of
+degree 5 on each interval: L-stable and stiffly accurate, so a fast mode such as the
+cart-pole's belt drive (a pole near −536 /s) cannot be left unresolved by the plan while the
+physics does something else. Bounds: the rig's input limit (with its drive law, back-EMF
+included, as the twin models it) and, on a cart rig, the rail less a margin.
+
+A plan is checked twice: each interval re-integrated from its start with the input held by a
+stiff solver (scipy's Radau) must land on the next knot (``Plan.defect``); and the MuJoCo
+closed loop of the plan with tracking feedback must reach the target (the swing-up
+scenarios). Plans the scenarios use ship with each rig (``pendsim/systems/<rig>/plans/``),
+written by ``scripts/generate_plans.py``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pendsim import systems
+from pendsim.errors import InputError
+
+DEGREE = 5  # Radau collocation points per interval
+TOLERANCE = 1e-9  # IPOPT's tolerance
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlanSpec:
+    """A transition a rig plans (each rig's ``designs.PLANS``): from and to equilibria, the
+    horizon (s), the collocation interval (s, a whole number of control periods) and, on a
+    cart rig, the largest cart excursion allowed (m)."""
+
+    start: str
+    goal: str
+    horizon: float
+    interval: float
+    x_max: float | None = None
+    # easier problems solved first, each one's solution the next one's starting guess:
+    # (horizon, x_max) pairs, the last one this spec's own
+    stages: tuple[tuple[float, float | None], ...] = ()
+
+    @property
+    def name(self) -> str:
+        """``<start>-<goal>``, the plan's file name."""
+        return f"{self.start}-{self.goal}"
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned trajectory at the control period: ``time (K+1,)``, MuJoCo states
+    ``states (K+1, n)`` and the input ``inputs (K+1,)`` to hold from each sample (the last
+    one is the goal's, zero); ``stats``: the solve's figures."""
+
+    system: str
+    spec: PlanSpec
+    time: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    stats: dict
+
+    @property
+    def dt(self) -> float:
+        """The sample period, s."""
+        return float(self.time[1] - self.time[0])
+
+
+def _casadi_dynamics(module, params=None):
+    # ẋ = f(x, u) of the analytic twin in the report's coordinates, as a casadi Function
+    import casadi as ca
+    import sympy as sp
+
+    model = module.analytic_model(params)
+    q_s, qd_s, u_s, p_s, mass, forcing = model.lagrangian.symbolic
+
+    def matrix(rows):
+        return ca.vertcat(*[ca.horzcat(*row) for row in rows])
+
+    names = {"ImmutableDenseMatrix": matrix, "MutableDenseMatrix": matrix}
+    names |= {"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt}
+    mass_of = sp.lambdify((q_s, p_s), mass, modules=[names])
+    force_of = sp.lambdify((q_s, qd_s, u_s, p_s), forcing, modules=[names])
+    n = len(q_s)
+    order = list(model.order)
+    x, u = ca.SX.sym("x", 2 * n), ca.SX.sym("u")
+    generalised = [None] * (2 * n)
+    for i, o in enumerate(order):
+        generalised[o] = x[i]
+    q, qd = generalised[:n], generalised[n:]
+    values = [float(v) for v in model.parameter_values]
+    qdd = ca.solve(mass_of(q, values), force_of(q, qd, u, values))
+    rate = ca.vertcat(*qd, qdd)
+    return ca.Function("f", [x, u], [ca.vertcat(*[rate[o] for o in order])]), model
+
+
+def _radau_matrices(degree: int):
+    import casadi as ca
+
+    roots = [0.0, *ca.collocation_points(degree, "radau")]
+    derivative = np.zeros((degree + 1, degree + 1))
+    end = np.zeros(degree + 1)
+    polynomials = []
+    for j in range(degree + 1):
+        basis = np.poly1d([1.0])
+        for r in range(degree + 1):
+            if r != j:
+                basis *= np.poly1d([1.0, -roots[r]]) / (roots[j] - roots[r])
+        polynomials.append(basis)
+        end[j] = basis(1.0)
+        slope = np.polyder(basis)
+        for r in range(degree + 1):
+            derivative[j, r] = slope(roots[r])
+    return roots, derivative, end, polynomials
+
+
+def plan(
+    system: str,
+    start: str,
+    goal: str,
+    *,
+    horizon: float | None = None,
+    interval: float | None = None,
+    x_max: float | None = None,
+    params=None,
+) -> Plan:
+    """The minimum-effort plan (∫u² dt) from equilibrium ``start`` to ``goal``.
+
+    Defaults come from the rig's ``designs.PLANS`` entry for this transition where there is
+    one. Every angle of the goal may be reached modulo a whole turn: each combination is
+    tried and the cheapest solution kept.
+
+    Raises:
+        InputError: an unknown equilibrium, a bad horizon or interval, or no plan found (the
+            solver's status is in the message).
+    """
+    module = systems.get(system)
+    rig = module.RIG
+    for name in (start, goal):
+        if name not in rig.equilibria:
+            raise InputError(
+                f"unknown equilibrium {name!r} for {system}; expected one of: "
+                f"{', '.join(rig.equilibria)}"
+            )
+    known = {p.name: p for p in _plans_of(system)}.get(f"{start}-{goal}")
+    dt = rig.control_period
+    horizon = horizon if horizon is not None else (known.horizon if known else 3.0)
+    interval = interval if interval is not None else (known.interval if known else 5 * dt)
+    x_max = x_max if x_max is not None else (known.x_max if known else None)
+    if not np.isfinite(horizon) or horizon <= 0:
+        raise InputError(f"horizon must be a positive number of seconds; got {horizon}")
+    per_interval = round(interval / dt)
+    if per_interval < 1 or abs(per_interval * dt - interval) > 1e-9:
+        raise InputError(f"interval must be a whole number of {dt:g} s periods; got {interval}")
+    count = round(horizon / interval)
+    if count < 2 or abs(count * interval - horizon) > 1e-9:
+        raise InputError(
+            f"horizon must be a whole number (≥ 2) of {interval:g} s intervals; got {horizon}"
+        )
+    stages = tuple(tuple(stage) for stage in known.stages) if known else ()
+    spec = PlanSpec(
+        start=start, goal=goal, horizon=horizon, interval=interval, x_max=x_max, stages=stages
+    )
+    params = module.Params() if params is None else params
+    dynamics, twin = _casadi_dynamics(module, params)
+    report = rig.report_map
+    x0 = module.to_report(systems.equilibrium_state(module, start))
+    xg = module.to_report(systems.equilibrium_state(module, goal))
+    cart = report.state_names.index("x") if rig.cart is not None else None
+    angles = [report.order.index(i) for i, joint in enumerate(rig.joints) if joint.kind == "hinge"]
+    steps = (*stages, (horizon, x_max))
+    best, tried, began = None, [], time.perf_counter()
+    first_horizon, first_rail = steps[0]
+    for turns in np.ndindex(*(3,) * len(angles)):
+        target = xg.copy()
+        for index, turn in zip(angles, turns, strict=True):
+            target[index] += 2 * math.pi * (turn - 1)
+        if np.max(np.abs(target - x0)[angles]) > math.pi + 1e-9:
+            continue  # more than half a turn further than needed: never the cheapest
+        solved = _solve(
+            dynamics,
+            x0,
+            target,
+            round(first_horizon / interval),
+            interval,
+            params.u_max,
+            cart,
+            first_rail,
+        )
+        tried.append(solved["status"])
+        if solved["ok"] and (best is None or solved["objective"] < best["objective"]):
+            best = solved
+    for stage_horizon, stage_rail in steps[1:]:  # continuation from the easier problem
+        if best is None:
+            break
+        best = _solve(
+            dynamics,
+            x0,
+            best["goal"],
+            round(stage_horizon / interval),
+            interval,
+            params.u_max,
+            cart,
+            stage_rail,
+            guess=best,
+        )
+        tried.append(best["status"])
+        best = best if best["ok"] else None
+    seconds = time.perf_counter() - began
+    if best is None:
+        raise InputError(
+            f"no plan from {start} to {goal} in {horizon:g} s within ±{params.u_max:g} "
+            f"{rig.input_unit}: IPOPT {', '.join(sorted(set(tried)))}"
+        )
+    times, states, inputs = _sample(best, module, twin, per_interval, dt)
+    stats = {
+        "status": best["status"],
+        "iterations": best["iterations"],
+        "objective": best["objective"],
+        "constraint_violation": best["violation"],
+        "solve_seconds": seconds,
+        "tried": len(tried),
+        "peak_input": float(np.max(np.abs(inputs))),
+        "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
+        "defect": float(defect(module, twin, best, interval)),
+    }
+    return Plan(system=system, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
+
+
+def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) -> dict:
+    import casadi as ca
+
+    n = len(x0)
+    _, derivative, end, _ = _radau_matrices(DEGREE)
+    opti = ca.Opti()
+    knots = opti.variable(n, count + 1)
+    inner = opti.variable(n, count * DEGREE)
+    u = opti.variable(1, count)
+    cost = 0
+    for k in range(count):
+        xk = knots[:, k]
+        last = end[0] * xk
+        for j in range(1, DEGREE + 1):
+            slope = derivative[0, j] * xk
+            for r in range(DEGREE):
+                slope = slope + derivative[r + 1, j] * inner[:, k * DEGREE + r]
+            opti.subject_to(interval * dynamics(inner[:, k * DEGREE + j - 1], u[0, k]) == slope)
+            last = last + end[j] * inner[:, k * DEGREE + j - 1]
+        opti.subject_to(knots[:, k + 1] == last)
+        cost = cost + interval * u[0, k] ** 2
+    opti.minimize(cost)
+    opti.subject_to(opti.bounded(-u_max, u, u_max))
+    if cart is not None and x_max is not None:
+        opti.subject_to(opti.bounded(-x_max, knots[cart, :], x_max))
+        opti.subject_to(opti.bounded(-x_max, inner[cart, :], x_max))
+    opti.subject_to(knots[:, 0] == x0)
+    opti.subject_to(knots[:, count] == xg)
+    share = np.linspace(0.0, 1.0, count + 1)
+    if guess is None:  # a straight line from start to goal
+        start_guess = np.asarray(x0)[:, None] * (1 - share) + np.asarray(xg)[:, None] * share
+        opti.set_initial(knots, start_guess)
+        opti.set_initial(inner, np.repeat(start_guess[:, :-1], DEGREE, axis=1))
+    else:  # an earlier solution, stretched onto this horizon
+        old = guess["knots"]
+        old_share = np.linspace(0.0, 1.0, old.shape[1])
+        stretched = np.array([np.interp(share, old_share, row) for row in old])
+        opti.set_initial(knots, stretched)
+        old_inner = np.linspace(0.0, 1.0, guess["inner"].shape[1])
+        new_inner = np.linspace(0.0, 1.0, count * DEGREE)
+        opti.set_initial(
+            inner, np.array([np.interp(new_inner, old_inner, r) for r in guess["inner"]])
+        )
+        old_u = np.linspace(0.0, 1.0, len(guess["u"]))
+        opti.set_initial(u, np.interp(np.linspace(0.0, 1.0, count), old_u, guess["u"]))
+    opti.solver(
+        "ipopt",
+        {"print_time": False, "ipopt.sb": "yes"},
+        {"print_level": 0, "max_iter": 3000, "tol": TOLERANCE},
+    )
+    try:
+        solution = opti.solve()
+        ok = True
+    except RuntimeError:
+        solution, ok = opti.debug, False
+    stats = opti.stats()
+    g_values = np.asarray(solution.value(opti.g)).ravel()
+    lower = np.asarray(solution.value(opti.lbg)).ravel()
+    upper = np.asarray(solution.value(opti.ubg)).ravel()
+    violation = float(np.max(np.maximum(lower - g_values, g_values - upper), initial=0.0))
+    return {
+        "ok": ok,
+        "status": str(stats["return_status"]),
+        "iterations": int(stats["iter_count"]),
+        "objective": float(solution.value(cost)),
+        "violation": max(violation, 0.0),
+        "knots": np.asarray(solution.value(knots)).reshape(n, count + 1),
+        "inner": np.asarray(solution.value(inner)).reshape(n, count * DEGREE),
+        "u": np.asarray(solution.value(u)).ravel(),
+        "goal": np.asarray(xg, dtype=float),
+    }
+
+
+def _sample(solved: dict, module, twin, per_interval: int, dt: float):
+    # states at every control sample from each interval's collocation polynomial; the input
+    # held over the interval
+    _, _, _, polynomials = _radau_matrices(DEGREE)
+    knots, inner, u = solved["knots"], solved["inner"], solved["u"]
+    count = len(u)
+    report_states, inputs = [], []
+    for k in range(count):
+        points = np.column_stack([knots[:, k], inner[:, k * DEGREE : (k + 1) * DEGREE]])
+        for s in range(per_interval):
+            tau = s / per_interval
+            weights = np.array([p(tau) for p in polynomials])
+            report_states.append(points @ weights)
+            inputs.append(u[k])
+    report_states.append(knots[:, -1])
+    inputs.append(0.0)
+    states = np.array([module.from_report(x) for x in report_states])
+    times = np.arange(len(states)) * dt
+    return times, states, np.array(inputs)
+
+
+def defect(module, twin, solved: dict, interval: float) -> float:
+    """The largest gap, over the intervals, between the next knot and the twin integrated
+    from this knot with the input held (scipy's Radau, 1e-11): how well the collocation
+    resolves the dynamics (report units)."""
+    from scipy.integrate import solve_ivp
+
+    knots, u = solved["knots"], solved["u"]
+    worst = 0.0
+    for k in range(len(u)):
+        run = solve_ivp(
+            lambda _t, x, v=u[k]: twin.f(x, v),
+            (0.0, interval),
+            knots[:, k],
+            method="Radau",
+            rtol=1e-11,
+            atol=1e-11,
+        )
+        worst = max(worst, float(np.max(np.abs(run.y[:, -1] - knots[:, k + 1]))))
+    return worst
+
+
+def _plans_of(system: str) -> tuple[PlanSpec, ...]:
+    import importlib
+
+    module = systems.get(system)
+    try:
+        designs = importlib.import_module(f"{module.__name__}.designs")
+    except ImportError:
+        return ()
+    return tuple(getattr(designs, "PLANS", ()))
+
+
+def plans_dir(system: str) -> Path:
+    """Where a rig's shipped plans live: ``pendsim/systems/<rig>/plans/``."""
+    return Path(systems.get(system).__file__).parent / "plans"
+
+
+PLAN_HEADER = "time"
+
+
+def write_plan(plan: Plan, directory: str | Path) -> Path:
+    """``directory/<start>-<goal>.csv``: time, the MuJoCo states by name, u; then, as a
+    comment line, the spec and the solve's statistics (JSON). Written atomically."""
+    import json
+
+    from pendsim.files import write_text
+    from pendsim.mjstate import state_names
+
+    names = state_names(systems.get(plan.system).build_model())
+    lines = ["# " + json.dumps({"spec": plan.spec.__dict__, "stats": plan.stats})]
+    lines.append(",".join(["time", *names, "u"]))
+    for t, x, u in zip(plan.time, plan.states, plan.inputs, strict=True):
+        lines.append(",".join(f"{v:.17g}" for v in (t, *x, u)))
+    Path(directory).mkdir(parents=True, exist_ok=True)
+    return write_text(Path(directory) / f"{plan.spec.name}.csv", "\n".join(lines) + "\n")
+
+
+def read_plan(system: str, name: str, directory: str | Path | None = None) -> Plan:
+    """A plan written by :func:`write_plan` (default: the rig's shipped one)."""
+    import json
+
+    path = Path(directory or plans_dir(system)) / f"{name}.csv"
+    if not path.is_file():
+        known = sorted(p.stem for p in path.parent.glob("*.csv"))
+        raise InputError(f"no plan {name!r} for {system}; shipped: {', '.join(known) or 'none'}")
+    with open(path, encoding="utf-8") as handle:
+        meta = json.loads(handle.readline().removeprefix("# "))
+        header = handle.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", comments="#", skiprows=2, ndmin=2)
+    spec = PlanSpec(**meta["spec"])
+    return Plan(
+        system=system,
+        spec=spec,
+        time=data[:, 0],
+        states=data[:, 1 : len(header) - 1],
+        inputs=data[:, -1],
+        stats=meta["stats"],
+    )

@@ -1,0 +1,61 @@
+"""Solve every rig's shipped plans again (``designs.PLANS``) and write them into
+``pendsim/systems/<rig>/plans/`` (each file atomically). Takes minutes: the scenarios and the
+demo use the shipped files and never wait for a solver.
+
+``--check`` writes nothing and exits 1 if a solved plan differs from the shipped one by more
+than ``PLAN_TOLERANCE`` (states in rad, m, rad/s, m/s; the input in its unit).
+
+python scripts/generate_plans.py [--system cartpole] [--check]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from pendsim import systems
+from pendsim.planning import plan, plans_dir, read_plan, write_plan
+
+# IPOPT stops at a tolerance of 1e-9 on the collocation equations; on this machine the same
+# problem solves to the same numbers, elsewhere a different BLAS may move the last digits.
+PLAN_TOLERANCE = 1e-6
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--system", choices=list(systems.SYSTEMS), default=None)
+    parser.add_argument("--check", action="store_true", help="compare only; exit 1 on a change")
+    args = parser.parse_args(argv)
+    from pendsim.planning import _plans_of
+
+    stale = 0
+    for name in [args.system] if args.system else list(systems.SYSTEMS):
+        for spec in _plans_of(name):
+            solved = plan(name, spec.start, spec.goal)
+            figures = ", ".join(
+                f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                for k, v in solved.stats.items()
+            )
+            if args.check:
+                shipped = read_plan(name, spec.name)
+                gap = max(
+                    float(np.max(np.abs(solved.states - shipped.states))),
+                    float(np.max(np.abs(solved.inputs - shipped.inputs))),
+                )
+                verdict = "matches" if gap <= PLAN_TOLERANCE else "DIFFERS"
+                stale += gap > PLAN_TOLERANCE
+                print(
+                    f"{name} {spec.name}: {verdict} the shipped plan "
+                    f"(largest gap {gap:.2g}); {figures}"
+                )
+            else:
+                path = write_plan(solved, plans_dir(name))
+                print(f"{path}: {figures}")
+    return 1 if stale else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
