@@ -17,10 +17,10 @@ from types import ModuleType
 
 import numpy as np
 
-from controllers.laws import CatchRegion, HysteresisSwitch, Law, ObserverFeedback, Signals
+from controllers.laws import Law, ObserverFeedback, Signals
 from pendsim import systems
 from pendsim.errors import InputError
-from pendsim.linearization import Linearization, linearize
+from pendsim.linearization import Linearization
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -144,109 +144,3 @@ def report_weights(module: ModuleType, q_report: np.ndarray) -> np.ndarray:
 def observer_poles(a: np.ndarray, l_gain: np.ndarray, c: np.ndarray) -> np.ndarray:
     """The eigenvalues of ``A − L·C``."""
     return np.linalg.eigvals(a - l_gain @ c)
-
-
-def planned_swingup(
-    module: ModuleType,
-    *,
-    name: str,
-    plan: str,
-    balance: ObserverFeedback,
-    params: object,
-    q_report: np.ndarray,
-    r_weight: float,
-    catch: float,
-    release: float,
-    input_noise: float,
-    catch_lead: float = 0.2,
-) -> tuple[HysteresisSwitch, Design]:
-    """A swing-up along a shipped plan, caught by ``balance``.
-
-    The tracker is time-varying LQR (weights ``q_report`` on the report's state, ``r_weight``
-    on the input) on a time-varying Kalman filter (input noise of standard deviation
-    ``input_noise`` in the input's unit, the encoders' rounding as measurement noise), both
-    from MuJoCo's own sampled linearisation at every sample of the plan. It hands over to
-    ``balance`` once every pendulum encoder reads within ``catch`` (rad) of the goal, and takes
-    the run back beyond ``release`` (the tracker then holds the goal on its last gains). The
-    catch is armed ``catch_lead`` seconds before the plan itself enters the catch zone for
-    good, so a fast pass through the zone on the way up is not caught.
-    """
-    from controllers.tracking import TrajectoryTracker, tv_kalman, tvlqr
-    from pendsim.linearization import linearize_along
-    from pendsim.planning import read_plan
-
-    rig = module.RIG
-    route = read_plan(rig.name, plan)
-    model = module.build_model(params)
-    dt = rig.control_period
-    if abs(route.dt - dt) > 1e-12:
-        raise InputError(f"plan {plan!r} is sampled at {route.dt} s; the rig runs at {dt} s")
-    a, b = linearize_along(model, route.states, route.inputs[:, None], dt=dt)
-    q = report_weights(module, q_report)
-    gains, _ = tvlqr(a, b, q, [[r_weight]])
-    goal = systems.equilibrium_state(module, route.spec.goal, model=model)
-    lin = linearize(model, goal, np.zeros(1))
-    steps = module.encoder_resolutions(params)
-    rounding = np.diag([steps[s] ** 2 / 12 for s in lin.output_names])
-    n = a.shape[1]
-    positions = np.diag([steps[s] ** 2 for s in lin.output_names] + [0.0] * (n - len(steps)))
-    filters = tv_kalman(
-        a,
-        b,
-        lin.C,
-        input_noise**2,
-        1e-10 * np.eye(n),
-        rounding,
-        positions + np.diag([0.0] * (n // 2) + [1e-4] * (n // 2)),
-    )
-    tracker = TrajectoryTracker(
-        dt=dt,
-        signals=law_signals(lin),
-        states=route.states,
-        inputs=route.inputs[:, None],
-        A=a,
-        B=b,
-        C=lin.C,
-        gains=gains,
-        filters=filters,
-        u_max=float(params.u_max),
-    )
-    sensors = tuple(j.sensor for j in rig.pendulum_joints)
-    columns = [rig.joint_names.index(j.name) for j in rig.pendulum_joints]
-    centre = tuple(float(goal[c]) for c in columns)
-    from controllers.angles import wrap_angle
-
-    outside = np.any(np.abs(wrap_angle(route.states[:, columns] - centre)) >= catch, axis=1)
-    entered = float(route.time[np.flatnonzero(outside)[-1] + 1]) if outside.any() else 0.0
-    switch = HysteresisSwitch(
-        catch_after=max(entered - catch_lead, 0.0),
-        first=tracker,
-        second=balance,
-        region=CatchRegion(
-            outputs=sensors,
-            center=centre,
-            catch=(catch,) * len(sensors),
-            release=(release,) * len(sensors),
-            wrap=(True,) * len(sensors),
-            states=tuple(j.name for j in rig.pendulum_joints),
-        ),
-    )
-    design = Design(
-        name=name,
-        kind="planned_swingup",
-        state_names=lin.state_names,
-        dt=dt,
-        discretization="zoh",
-        closed_loop_poles=np.linalg.eigvals(a[-1] - b[-1] @ gains[-1]),
-        K=gains[0],
-        law=switch,
-        gains={
-            "horizon": float(route.spec.horizon),
-            "samples": len(route.time),
-            "catch_angle": catch,
-            "catch_after": switch.catch_after,
-            "release_angle": release,
-            "peak_planned_input": float(np.max(np.abs(route.inputs))),
-        },
-    )
-    return switch, design

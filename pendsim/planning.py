@@ -119,6 +119,63 @@ def _radau_matrices(degree: int):
     return roots, derivative, end, polynomials
 
 
+def plan_spec(
+    system: str,
+    start: str,
+    goal: str,
+    *,
+    horizon: float | None = None,
+    interval: float | None = None,
+    x_max: float | None = None,
+) -> PlanSpec:
+    """The transition :func:`plan` would solve, checked: the rig's ``designs.PLANS`` entry
+    for it where there is one, with any of ``horizon``, ``interval``, ``x_max`` replaced.
+
+    Raises:
+        InputError: an unknown equilibrium, or a horizon or interval that is not a whole
+            number of control periods and intervals.
+    """
+    module = systems.get(system)
+    rig = module.RIG
+    for name in (start, goal):
+        if name not in rig.equilibria:
+            raise InputError(
+                f"unknown equilibrium {name!r} for {system}; expected one of: "
+                f"{', '.join(rig.equilibria)}"
+            )
+    if start == goal:
+        raise InputError(f"start and goal are both {start!r}; a plan needs two equilibria")
+    known = {p.name: p for p in _plans_of(system)}.get(f"{start}-{goal}")
+    dt = rig.control_period
+    horizon = horizon if horizon is not None else (known.horizon if known else 3.0)
+    interval = interval if interval is not None else (known.interval if known else 5 * dt)
+    if x_max is None and known is not None:
+        x_max = known.x_max
+    if not np.isfinite(horizon) or horizon <= 0:
+        raise InputError(f"horizon must be a positive number of seconds; got {horizon}")
+    per_interval = round(interval / dt)
+    if per_interval < 1 or abs(per_interval * dt - interval) > 1e-9:
+        raise InputError(f"interval must be a whole number of {dt:g} s periods; got {interval}")
+    count = round(horizon / interval)
+    if count < 2 or abs(count * interval - horizon) > 1e-9:
+        raise InputError(
+            f"horizon must be a whole number (≥ 2) of {interval:g} s intervals; got {horizon}"
+        )
+    if x_max is not None:
+        if rig.cart is None:
+            raise InputError(f"x_max applies to a cart rig; {system} has no cart")
+        half = float(module.Params().travel) / 2
+        if not np.isfinite(x_max) or x_max <= 0 or x_max >= half:
+            raise InputError(
+                f"x_max must be a positive distance inside the rail's ±{half:g} m; got {x_max}"
+            )
+    # the shipped plan's easier problems lead up to any horizon asked for
+    stages = tuple(tuple(stage) for stage in known.stages) if known else ()
+    return PlanSpec(
+        start=start, goal=goal, horizon=horizon, interval=interval, x_max=x_max, stages=stages
+    )
+
+
 def plan(
     system: str,
     start: str,
@@ -132,40 +189,19 @@ def plan(
     """The minimum-effort plan (∫u² dt) from equilibrium ``start`` to ``goal``.
 
     Defaults come from the rig's ``designs.PLANS`` entry for this transition where there is
-    one. Every angle of the goal may be reached modulo a whole turn: each combination is
-    tried and the cheapest solution kept.
+    one (:func:`plan_spec`). Every angle of the goal may be reached modulo a whole turn: each
+    combination within half a turn of the start is tried and the cheapest solution kept.
 
     Raises:
         InputError: an unknown equilibrium, a bad horizon or interval, or no plan found (the
             solver's status is in the message).
     """
+    spec = plan_spec(system, start, goal, horizon=horizon, interval=interval, x_max=x_max)
     module = systems.get(system)
     rig = module.RIG
-    for name in (start, goal):
-        if name not in rig.equilibria:
-            raise InputError(
-                f"unknown equilibrium {name!r} for {system}; expected one of: "
-                f"{', '.join(rig.equilibria)}"
-            )
-    known = {p.name: p for p in _plans_of(system)}.get(f"{start}-{goal}")
     dt = rig.control_period
-    horizon = horizon if horizon is not None else (known.horizon if known else 3.0)
-    interval = interval if interval is not None else (known.interval if known else 5 * dt)
-    x_max = x_max if x_max is not None else (known.x_max if known else None)
-    if not np.isfinite(horizon) or horizon <= 0:
-        raise InputError(f"horizon must be a positive number of seconds; got {horizon}")
+    horizon, interval, x_max, stages = spec.horizon, spec.interval, spec.x_max, spec.stages
     per_interval = round(interval / dt)
-    if per_interval < 1 or abs(per_interval * dt - interval) > 1e-9:
-        raise InputError(f"interval must be a whole number of {dt:g} s periods; got {interval}")
-    count = round(horizon / interval)
-    if count < 2 or abs(count * interval - horizon) > 1e-9:
-        raise InputError(
-            f"horizon must be a whole number (≥ 2) of {interval:g} s intervals; got {horizon}"
-        )
-    stages = tuple(tuple(stage) for stage in known.stages) if known else ()
-    spec = PlanSpec(
-        start=start, goal=goal, horizon=horizon, interval=interval, x_max=x_max, stages=stages
-    )
     params = module.Params() if params is None else params
     dynamics, twin = _casadi_dynamics(module, params)
     report = rig.report_map
@@ -395,7 +431,7 @@ def read_plan(system: str, name: str, directory: str | Path | None = None) -> Pl
         meta = json.loads(handle.readline().removeprefix("# "))
         header = handle.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", comments="#", skiprows=2, ndmin=2)
-    spec = PlanSpec(**meta["spec"])
+    spec = PlanSpec(**(meta["spec"] | {"stages": tuple(map(tuple, meta["spec"]["stages"]))}))
     return Plan(
         system=system,
         spec=spec,

@@ -201,3 +201,45 @@ def plot_study(summary: dict, target: str | os.PathLike, *, estimates=None) -> P
         axis.legend(loc="lower left", fontsize=8)
         title = head + ": success against perturbation size"
     return _save(fig, target, title)
+
+
+def plan_figure(
+    plan,
+    target: str | os.PathLike,
+    *,
+    title: str,
+    units: Mapping[str, str],
+    input_unit: str,
+    input_limit: float,
+) -> Path:
+    """A plan's positions, velocities and input, with the input limit and (on a cart rig) the
+    rail allowance drawn, to ``target`` (PNG). ``units`` gives each joint's position unit."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = plan.time
+    n = plan.states.shape[1] // 2
+    joints = list(units)
+    fig, axes = plt.subplots(3, 1, figsize=FIGURE_SIZE, dpi=DPI, sharex=True)
+    for i, joint in enumerate(joints):
+        unit = units[joint]
+        axes[0].plot(t, plan.states[:, i], label=f"{joint} ({unit})")
+        axes[1].plot(t, plan.states[:, n + i], label=f"{joint}_dot ({unit}/s)")
+    if plan.spec.x_max is not None:
+        for level in (-plan.spec.x_max, plan.spec.x_max):
+            axes[0].axhline(level, color="r", lw=0.8, ls=":")
+        axes[0].plot([], [], "r:", lw=0.8, label=f"cart allowance ±{plan.spec.x_max:g} m")
+    axes[2].step(t, plan.inputs, where="post", label="planned input")
+    for level in (-input_limit, input_limit):
+        axes[2].axhline(level, color="r", lw=0.8, ls=":")
+    axes[2].plot([], [], "r:", lw=0.8, label=f"limit ±{input_limit:g} {input_unit}")
+    axes[0].set_ylabel("position (m, rad)")
+    axes[1].set_ylabel("velocity (m/s, rad/s)")
+    axes[2].set_ylabel(f"input ({input_unit})")
+    axes[2].set_xlabel("time (s)")
+    for axis in axes:
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right", fontsize=8, ncol=2)
+    return _save(fig, target, title)

@@ -79,19 +79,19 @@ def random_state(module, model, rng: np.random.Generator) -> np.ndarray:
     return np.array(qpos + qvel)
 
 
-def sampled_plant(system: str, dt: float):
-    """The MuJoCo rig's own sampled linear model at ``dt`` about its default equilibrium (the
-    truth a design's Tustin or ZOH model approximates)."""
+def sampled_plant(system: str, dt: float, at: str | None = None):
+    """The MuJoCo rig's own sampled linear model at ``dt`` about equilibrium ``at`` (default:
+    the rig's default; the truth a design's Tustin or ZOH model approximates)."""
     from controllers.laws import LinearPlant
     from pendsim.linearization import linearize_system
 
-    lin = linearize_system(systems.get(system), dt=dt)
+    lin = linearize_system(systems.get(system), at=at, dt=dt)
     return LinearPlant(
         A=lin.A, B=lin.B, C=lin.C, dt=dt, x_op=lin.x0, y_op=lin.C @ lin.x0, u_op=lin.u0
     )
 
 
-def _loop_with_reading_error(system: str, law):
+def _loop_with_reading_error(system: str, law, at: str | None = None):
     # The MuJoCo rig's own sampled model at the law's period in feedback with the law's
     # linear model, driven by an error w on the readings (y = C·x + w); the loop state is
     # [x − x_op; law state].
@@ -99,8 +99,8 @@ def _loop_with_reading_error(system: str, law):
     from pendsim.linearization import linearize_system
 
     module = systems.get(system)
-    lin = linearize_system(module, dt=law.dt)
-    plant = sampled_plant(system, law.dt)
+    lin = linearize_system(module, at=at, dt=law.dt)
+    plant = sampled_plant(system, law.dt, at)
     ctrl = law.linear_controller()
     loop = closed_loop_matrix(plant, ctrl)
     p = lin.C.shape[0]
@@ -109,15 +109,15 @@ def _loop_with_reading_error(system: str, law):
     return loop, b_w, lin.A.shape[0], steps
 
 
-def quantisation_bound(system: str, law, noise_std=0.0) -> np.ndarray:
+def quantisation_bound(system: str, law, noise_std=0.0, at: str | None = None) -> np.ndarray:
     """The most each state can deviate from the operating point, in steady state, when the
     only thing disturbing the design's linearised loop is what is wrong with the readings:
     each is off by at most half a count (plus, with Gaussian noise, four of its standard
     deviations, exceeded once in ~16 000 samples), so
     ``|x_j| ≤ Σ_i w_i·Σ_k |h_ji(k)|`` with ``w_i`` that error and ``h_ji`` the loop's response
     from reading i to state j (its ℓ1 norm: a guaranteed bound for the linear loop, limit
-    cycles included). Shape ``(n,)``, MuJoCo's state order."""
-    loop, b_w, n, steps = _loop_with_reading_error(system, law)
+    cycles included). Shape ``(n,)``, MuJoCo's state order; about equilibrium ``at``."""
+    loop, b_w, n, steps = _loop_with_reading_error(system, law, at)
     amplitude = steps / 2 + 4 * np.broadcast_to(np.asarray(noise_std, dtype=float), steps.shape)
     if np.max(np.abs(np.linalg.eigvals(loop))) >= 1:
         raise AssertionError("the design's linearised loop is not stable")

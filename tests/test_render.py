@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from pendsim import output, plots, scenarios
+from pendsim import output, plots, scenarios, systems
 from pendsim.cli import main
 from pendsim.files import atomic_path
 from pendsim.render import read_video
@@ -102,11 +102,12 @@ def test_fixed_camera_renders(tmp_path):
 def test_demo_on_a_short_duration_writes_every_file(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path), "--duration", "0.3"]) == 0
     out = capsys.readouterr().out
-    for system, name in (
-        ("cartpole", "swingup"),
-        ("unam_double_pendulum", "balance"),
-        ("double_cartpole", "balance"),
-    ):
+    # every rig's headline is its swing-up from hanging
+    assert {s: m.RIG.demo for s, m in systems.SYSTEMS.items()} == dict.fromkeys(
+        systems.SYSTEMS, "swingup"
+    )
+    for system, module in systems.SYSTEMS.items():
+        name = module.RIG.demo
         directory = tmp_path / system / name
         assert sorted(os.listdir(directory)) == ["plot.png", "trajectory.csv", "video.mp4"]
         assert system in out

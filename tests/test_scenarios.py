@@ -19,8 +19,17 @@ ALL = [(s, n) for s, known in scenarios.all_scenarios().items() for n in known]
 LONG_RUN = 3000  # samples: a scenario longer than this takes over a second to simulate
 EXPECTED = {
     "cartpole": {"disturbance", "step_input", "servo_step", "observer", "kalman", "swingup"},
-    "unam_double_pendulum": {"linear_vs_nonlinear", "free_response", "balance"},
-    "double_cartpole": {"balance", "pulse"},
+    "unam_double_pendulum": {
+        "linear_vs_nonlinear",
+        "free_response",
+        "balance",
+        "balance_down_up",
+        "balance_up_down",
+        "swingup",
+        "swingup_down_up",
+        "swingup_up_down",
+    },
+    "double_cartpole": {"balance", "pulse", "swingup"},
 }
 # The experiments that end balanced; the others (open loop, the falling observer test, the
 # unknown 7 V that drives the cart to its stop) do not claim to settle.
@@ -31,7 +40,13 @@ BALANCED = {
     ("cartpole", "swingup"),
     ("unam_double_pendulum", "balance"),
     ("unam_double_pendulum", "linear_vs_nonlinear"),
+    ("unam_double_pendulum", "balance_down_up"),
+    ("unam_double_pendulum", "balance_up_down"),
+    ("unam_double_pendulum", "swingup"),
+    ("unam_double_pendulum", "swingup_down_up"),
+    ("unam_double_pendulum", "swingup_up_down"),
     ("double_cartpole", "balance"),
+    ("double_cartpole", "swingup"),
 }
 # Nonlinearity and the differencing of the sampled model on top of the linear bounds: the
 # runs measure at 0.1–0.7 of them.
@@ -65,7 +80,7 @@ def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
     law = runnable_law(system, scenario.design)
     balance = law.second if isinstance(law, HysteresisSwitch) else law
     noise = 0.0 if not scenario.sensing.quantize else scenario.sensing.noise_std
-    bound = quantisation_bound(system, balance, noise)
+    bound = quantisation_bound(system, balance, noise, at=scenario.equilibrium)
     if not scenario.sensing.quantize:
         bound = np.zeros_like(bound)
     target = systems.equilibrium_state(module, scenario.equilibrium).copy()
@@ -75,7 +90,7 @@ def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
     if isinstance(law, HysteresisSwitch):  # a swing from hanging has no linear transient
         transient = np.zeros_like(bound)
     else:
-        plant = sampled_plant(system, law.dt)
+        plant = sampled_plant(system, law.dt, scenario.equilibrium)
         linear = simulate_linear(
             law, plant, module.from_report(scenario.start), len(run["time"]), r=scenario.reference
         )

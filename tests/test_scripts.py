@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from pendsim import scenarios
+
 SCRIPTS = Path(__file__).resolve().parent.parent / "scripts"
 
 
@@ -47,7 +49,8 @@ def test_render_all_without_video(tmp_path, capsys):
     assert (
         _load("render_all").main(["--out", str(tmp_path), "--duration", "0.05", "--no-video"]) == 0
     )
-    assert len(list(tmp_path.rglob("trajectory.csv"))) == 11
+    every = sum(len(known) for known in scenarios.all_scenarios().values())
+    assert len(list(tmp_path.rglob("trajectory.csv"))) == every
 
 
 def test_learning_script_prints_a_curve_beside_the_lqr(capsys):

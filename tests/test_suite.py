@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import unittest
 import warnings
@@ -249,9 +250,25 @@ def test_cartpole_swingup_policy_solves_the_task():
     assert abs(wrap_angle(env.physics.pole_angle())) < 0.05
 
 
-def test_policy_errors_name_the_choices():
+def test_every_task_has_a_default_policy():
+    missing = [
+        f"{name}/{t.name}"
+        for name, module in systems.SYSTEMS.items()
+        for t in module.RIG.tasks
+        if t.policy is None
+    ]
+    assert missing == []
+
+
+def test_policy_errors_name_the_choices(monkeypatch):
+    module = systems.get("double_cartpole")
+    bare = [
+        dataclasses.replace(t, policy=None) if t.name == "swingup" else t for t in module.RIG.tasks
+    ]
+    monkeypatch.setattr(module, "RIG", dataclasses.replace(module.RIG, tasks=tuple(bare)))
     with pytest.raises(ValueError, match=r"no documented design for double_cartpole/swingup"):
         policy("double_cartpole", "swingup")
+    monkeypatch.undo()
     with pytest.raises(ValueError, match=r"unknown design 'mpc' for cartpole; expected one of"):
         policy("cartpole", "balance", design="mpc")
     env = suite.load("cartpole", "balance", environment_kwargs={"control_timestep": 0.002})

@@ -64,9 +64,16 @@ RIG = Rig(
             tags=("benchmarking",),
             policy="lqr",
         ),
-        *task_pair("swingup", goal=(UP, UP), start=(DOWN, DOWN), time_limit=20.0, tags=("hard",)),
+        *task_pair(
+            "swingup",
+            goal=(UP, UP),
+            start=(DOWN, DOWN),
+            time_limit=20.0,
+            tags=("hard",),
+            policy="swingup",
+        ),
     ),
-    demo="balance",
+    demo="swingup",
 )
 NAME = RIG.name
 to_report = RIG.report_map.to_report

@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 from controllers.laws import OpenLoop
 from pendsim.scenarios import Scenario
 from pendsim.studies import StudySetup
@@ -22,6 +24,18 @@ STUDY = StudySetup(
 )
 
 SCENARIOS = (
+    Scenario(
+        system="double_cartpole",
+        name="swingup",
+        summary="swing-up from hanging along the shipped 1.5 s plan (time-varying LQR and "
+        "Kalman filter on the encoders), caught by the LQR + observer",
+        start=(0.0, math.pi, math.pi, 0.0, 0.0, 0.0),
+        duration=5.0,
+        design="swingup",
+        settle_joints=("hinge_1", "hinge_2"),
+        band=0.05,
+        equilibrium="up",
+    ),
     Scenario(
         system="double_cartpole",
         name="balance",

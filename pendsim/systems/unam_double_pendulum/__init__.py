@@ -70,8 +70,15 @@ RIG = Rig(
             tags=("benchmarking",),
             policy="pole_placement_digital",
         ),
-        *task_pair("swingup", goal=(UP, UP), start=(DOWN, DOWN), time_limit=20.0, tags=("hard",)),
-        # the two other unstable equilibria: no documented design, so no default policy
+        *task_pair(
+            "swingup",
+            goal=(UP, UP),
+            start=(DOWN, DOWN),
+            time_limit=20.0,
+            tags=("hard",),
+            policy="swingup",
+        ),
+        # the two other unstable equilibria, held by pendsim's LQR designs
         TaskSpec(
             name="balance_down_up",
             goal=(DOWN, UP),
@@ -79,6 +86,7 @@ RIG = Rig(
             sparse=False,
             time_limit=10.0,
             tags=("benchmarking",),
+            policy="lqr_down_up",
         ),
         TaskSpec(
             name="balance_up_down",
@@ -87,9 +95,10 @@ RIG = Rig(
             sparse=False,
             time_limit=10.0,
             tags=("benchmarking",),
+            policy="lqr_up_down",
         ),
     ),
-    demo="balance",
+    demo="swingup",
 )
 NAME = RIG.name
 to_report = RIG.report_map.to_report

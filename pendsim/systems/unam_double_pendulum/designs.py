@@ -13,13 +13,13 @@ from pendsim.designs import (
     Design,
     observer_feedback,
     observer_poles,
-    planned_swingup,
     report_weights,
 )
 from pendsim.linearization import linearize_system
 from pendsim.planning import PlanSpec
 from pendsim.systems import unam_double_pendulum
 from pendsim.systems.unam_double_pendulum.params import Params
+from pendsim.tracking import Tracking, planned_swingup
 
 CONTROLLER_POLES = (-5 + 1j, -5 - 1j, -14.0, -15.0)
 OBSERVER_POLES = (-95.0, -96.0, -97.0, -98.0)
@@ -41,9 +41,7 @@ BALANCE_R = 0.1
 # Tracking the plans: time-varying LQR on the same state, the filter's input noise (V, one
 # standard deviation: what the twin's drive law may be off by); caught inside 0.15 rad of
 # the goal on both encoders, handed back beyond 0.5 rad.
-TRACK_Q = np.diag([10.0, 0.1, 10.0, 0.1])
-TRACK_R = 0.1
-TRACK_INPUT_NOISE = 1.0
+TRACKING = Tracking(q_report=(10.0, 0.1, 10.0, 0.1), r_weight=0.1, input_noise=1.0)
 CATCH_ANGLE, RELEASE_ANGLE = 0.15, 0.5
 SWINGUPS = {"swingup": "up_up", "swingup_down_up": "down_up", "swingup_up_down": "up_down"}
 
@@ -85,11 +83,8 @@ def designs(params: Params | None = None) -> dict[str, Design]:
             plan=f"down_down-{goal}",
             balance=balance[goal],
             params=params,
-            q_report=TRACK_Q,
-            r_weight=TRACK_R,
             catch=CATCH_ANGLE,
             release=RELEASE_ANGLE,
-            input_noise=TRACK_INPUT_NOISE,
         )
     return found
 

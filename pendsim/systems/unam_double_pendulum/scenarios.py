@@ -26,7 +26,52 @@ STUDY = StudySetup(
     impulse=0.2,
 )
 
+HANGING = (0.0, 0.0, 0.0, 0.0)
+
+
+def _swingup(name: str, design: str, goal: str, words: str) -> Scenario:
+    return Scenario(
+        system="unam_double_pendulum",
+        name=name,
+        summary=f"swing-up from hanging to {words} along the shipped 3 s plan (time-varying "
+        "LQR and Kalman filter on the encoders), caught by the balance design",
+        start=HANGING,
+        duration=8.0,
+        design=design,
+        settle_joints=("shoulder", "elbow"),
+        band=0.05,
+        equilibrium=goal,
+    )
+
+
 SCENARIOS = (
+    _swingup("swingup", "swingup", "up_up", "up-up"),
+    _swingup("swingup_down_up", "swingup_down_up", "down_up", "down-up"),
+    _swingup("swingup_up_down", "swingup_up_down", "up_down", "up-down"),
+    Scenario(
+        system="unam_double_pendulum",
+        name="balance_down_up",
+        summary="LQR + observer at 5 ms about down-up (link 1 hanging, link 2 inverted), "
+        "0.3° encoders, from 0.05 rad off on both joints",
+        start=(0.05, 0.0, math.pi, 0.0),
+        duration=8.0,
+        design="lqr_down_up",
+        settle_joints=("shoulder", "elbow"),
+        band=0.05,
+        equilibrium="down_up",
+    ),
+    Scenario(
+        system="unam_double_pendulum",
+        name="balance_up_down",
+        summary="LQR + observer at 5 ms about up-down (link 1 inverted, link 2 hanging), "
+        "0.3° encoders, from 0.05 rad off on both joints",
+        start=(math.pi - 0.05, 0.0, 0.0, 0.0),
+        duration=8.0,
+        design="lqr_up_down",
+        settle_joints=("shoulder", "elbow"),
+        band=0.05,
+        equilibrium="up_down",
+    ),
     Scenario(
         system="unam_double_pendulum",
         name="linear_vs_nonlinear",
