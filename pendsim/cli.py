@@ -342,6 +342,9 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     print(f"  runs          {summary['runs_per_second']:.1f} per second ({result.seconds:.1f} s)")
     if plan.study == "robustness":
         print(f"  score         {summary['score']:.3f} (mean success over every factor's values)")
+    if plan.study == "perturbed":
+        low, high = summary["ci95"]
+        print(f"  95 % interval {low:.1%}–{high:.1%}; {summary['perturbation']}")
     if plan.study == "trials":
         for point in summary["curve"]:
             low, high = point["ci95"]
@@ -591,23 +594,27 @@ def build_parser() -> argparse.ArgumentParser:
 
     swe = sub.add_parser(
         "sweep",
-        help="a Monte Carlo study of a design: roa, robustness or trials",
+        help="a Monte Carlo study of a design: roa, robustness, trials or perturbed",
         description="Run many closed loops of one design, batched (here, or on a Dask "
         "scheduler): roa maps success over a grid of initial deviations beside the design's "
         "linear estimate; robustness perturbs the plant one factor at a time, 21 values each, "
         "and scores the mean success; trials gives success with a 95 %% interval against the "
-        "size of random initial perturbations. Writes DIR/runs.csv, summary.json, study.png.",
+        "size of random initial perturbations; perturbed draws every model factor at once "
+        "within ±10 %%, with noisy encoders and the input a sample late. Writes "
+        "DIR/runs.csv, summary.json, study.png.",
     )
     _add_system(swe)
     swe.add_argument("--design", metavar="NAME", required=True, help="a runnable design")
-    swe.add_argument("--study", metavar="STUDY", required=True, help="roa, robustness or trials")
+    swe.add_argument(
+        "--study", metavar="STUDY", required=True, help="roa, robustness, trials or perturbed"
+    )
     swe.add_argument(
         "--n",
         type=int,
         default=None,
         metavar="N",
         help="roa: map points (441); robustness: repeats per value (1); trials: runs per "
-        "size (100)",
+        "size (100); perturbed: runs (100)",
     )
     swe.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
     swe.add_argument(

@@ -176,6 +176,25 @@ def plot_study(summary: dict, target: str | os.PathLike, *, estimates=None) -> P
         for axis in list(axes.flat)[len(factors) :]:
             axis.set_visible(False)
         title = f"{head}: score {summary['score']:.3f} (the mean success)"
+    elif study == "perturbed":
+        factors = summary["runs_by_factor"]
+        fig, axis = plt.subplots(figsize=(8.0, 0.45 * len(factors) + 2.0), dpi=DPI)
+        for row, data in enumerate(factors.values()):
+            scales, won = np.array(data["scales"]), np.array(data["success"], dtype=bool)
+            spread = 0.12 * np.sin(np.arange(len(scales)) * 2.4)  # a fixed jitter per run
+            axis.plot(scales[won], row + spread[won], "o", ms=3, color="#5cb85c")
+            axis.plot(scales[~won], row + spread[~won], "x", ms=5, color="#d9534f")
+        axis.plot([], [], "o", color="#5cb85c", label="caught and held")
+        axis.plot([], [], "x", color="#d9534f", label="failed")
+        axis.set_yticks(range(len(factors)), list(factors))
+        axis.set_xlabel("scale on the documented value (every factor drawn at once)")
+        axis.legend(loc="upper right", fontsize=8)
+        axis.grid(True, alpha=0.3)
+        low, high = summary["ci95"]
+        title = (
+            f"{head}: {summary['success_fraction']:.0%} succeed (95 % {low:.0%}–{high:.0%}); "
+            f"{summary['perturbation']}"
+        )
     else:
         fig, axis = plt.subplots(figsize=(7.0, 4.5), dpi=DPI)
         curve = summary["curve"]

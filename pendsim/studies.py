@@ -10,7 +10,13 @@ perturb, which parameters the robustness study varies.
 
 A run succeeds when it runs to the end without diverging, reaching an end stop or a judged
 joint leaving ``fail_band``, and its pendulum joints have stayed within ``settle_band`` of the
-target for the last ``hold`` seconds.
+target for the last ``hold`` seconds. A design's target is the equilibrium of its documented
+scenario (a swing-up's is its goal; such a design starts from hanging, so no joint is judged
+against ``fail_band`` and a run lasts as long as its scenario).
+
+``perturbed`` is the study of a design as it would meet a real rig: every model factor
+scaled at once, each uniformly within ±10 %, the encoders quantised and noisy (0.5 count),
+the input one sample late.
 """
 
 from __future__ import annotations
@@ -29,7 +35,10 @@ import numpy as np
 from pendsim import systems
 from pendsim.errors import InputError
 
-STUDIES = ("roa", "robustness", "trials")
+STUDIES = ("roa", "robustness", "trials", "perturbed")
+PERTURBED_SPREAD = 0.1  # ±10 % on every model factor at once
+PERTURBED_NOISE_COUNTS = 0.5  # σ of the reading noise, encoder counts
+PERTURBED_DELAY = 1  # samples of input delay
 CHUNK = 64  # runs per chunk: enough to keep the runner's threads busy
 ROBUSTNESS_VALUES = 21  # values per factor, as the RealAIGym leaderboard's criteria
 MODEL_SPREAD = 0.3  # ±30 % on masses, lengths, friction and motor constants
@@ -103,6 +112,7 @@ class Chunk:
     hold: float
     fail_band: float | None
     runs: tuple[RunSpec, ...]
+    equilibrium: str | None = None  # the target (None: the rig's default)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -119,12 +129,13 @@ class StudyPlan:
     fail_band: float | None
     runs: tuple[RunSpec, ...]
     axes: dict  # what the runs span (the map's axes, the factors' values, the sizes)
+    equilibrium: str | None = None  # the target (None: the rig's default)
 
     def chunks(self, size: int = CHUNK) -> list[Chunk]:
         """The runs cut into chunks of ``size``, in order."""
         if int(size) != size or size < 1:
             raise InputError(f"chunk size must be a whole number of runs >= 1; got {size}")
-        keys = ("system", "design", "duration", "settle_band", "hold", "fail_band")
+        keys = ("system", "design", "duration", "settle_band", "hold", "fail_band", "equilibrium")
         common = {k: getattr(self, k) for k in keys}
         return [
             Chunk(**common, runs=self.runs[i : i + int(size)])
@@ -138,25 +149,48 @@ def setup(system: str) -> StudySetup:
     return importlib.import_module(f"{module.__name__}.scenarios").STUDY
 
 
-def _design_start(system: str, design: str) -> tuple[float, ...]:
-    # the documented experiment of this design that starts nearest its target, if any;
-    # otherwise 0.05 rad off on every pendulum angle
+def _design_scenario(system: str, design: str):
+    # the documented experiment of this design that starts nearest its own target, if any
     from pendsim.scenarios import scenarios_of
 
     module = systems.get(system)
-    target = module.to_report(systems.equilibrium_state(module))
     near = [
-        s.start
+        s
         for s in scenarios_of(system).values()
         if s.design == design and s.feedback and not s.disturbances and s.input_step is None
     ]
-    if near:
-        return min(near, key=lambda s: float(np.max(np.abs(np.subtract(s, target)))))
-    start = target.copy()
+
+    def distance(s) -> float:
+        target = module.to_report(systems.equilibrium_state(module, s.equilibrium))
+        return float(np.max(np.abs(np.subtract(s.start, target))))
+
+    return min(near, key=distance) if near else None
+
+
+def _design_start(system: str, design: str) -> tuple[float, ...]:
+    # that experiment's start; otherwise 0.05 rad off on every pendulum angle
+    module = systems.get(system)
+    scenario = _design_scenario(system, design)
+    if scenario is not None:
+        return tuple(scenario.start)
+    start = module.to_report(systems.equilibrium_state(module))
     names = module.RIG.report_map.state_names
     for joint in module.RIG.pendulum_joints:
         start[names.index(_report_angle(module, joint.name))] += 0.05
     return tuple(start)
+
+
+def _is_swingup(system: str, design: str, fail_band: float) -> bool:
+    # whether the design's experiment starts beyond the fail band of its target
+    module = systems.get(system)
+    scenario = _design_scenario(system, design)
+    if scenario is None:
+        return False
+    target = module.to_report(systems.equilibrium_state(module, scenario.equilibrium))
+    names = module.RIG.report_map.state_names
+    angles = [names.index(_report_angle(module, j.name)) for j in module.RIG.pendulum_joints]
+    gap = np.abs(np.subtract(scenario.start, target))[angles]
+    return bool(np.max(gap) > fail_band)
 
 
 def _report_angle(module, joint: str) -> str:
@@ -195,6 +229,18 @@ def plan_study(
     module = systems.get(system)
     _check_study(system, design, study)
     rig_setup = setup(system)
+    scenario = _design_scenario(system, design)
+    equilibrium = None if scenario is None else scenario.equilibrium
+    swingup = _is_swingup(system, design, rig_setup.fail_band)
+    if swingup and study in ("roa", "trials"):
+        raise InputError(
+            f"{design} swings up from {scenario.start} (its scenario {scenario.name!r}): "
+            f"{study} perturbs starts about the target; use robustness or perturbed"
+        )
+    if swingup:  # from hanging: no joint starts inside the fail band; the scenario's length
+        rig_setup = dataclasses.replace(
+            rig_setup, fail_band=None, duration=max(rig_setup.duration, scenario.duration)
+        )
     if n is not None and (int(n) != n or n < 1):
         raise InputError(f"n must be a whole number of runs >= 1; got {n}")
     duration = rig_setup.duration if duration is None else float(duration)
@@ -205,7 +251,7 @@ def plan_study(
         )
     if not band > 0:
         raise InputError(f"settle_band must be > 0; got {band}")
-    target = module.to_report(systems.equilibrium_state(module))
+    target = module.to_report(systems.equilibrium_state(module, equilibrium))
     names = module.RIG.report_map.state_names
     if span is not None:
         if len(span) != 2 or not all(h > 0 for h in span):
@@ -216,8 +262,11 @@ def plan_study(
     elif study == "robustness":
         start = _design_start(system, design)
         runs, axes = _robustness_runs(module, rig_setup, start, 1 if n is None else int(n), seed)
-    else:
+    elif study == "trials":
         runs, axes = _trial_runs(rig_setup, names, target, 100 if n is None else int(n), seed)
+    else:
+        start = _design_start(system, design)
+        runs, axes = _perturbed_runs(module, rig_setup, start, 100 if n is None else int(n), seed)
     return StudyPlan(
         system=system,
         design=design,
@@ -229,6 +278,7 @@ def plan_study(
         fail_band=rig_setup.fail_band,
         runs=tuple(runs),
         axes=axes,
+        equilibrium=equilibrium,
     )
 
 
@@ -305,6 +355,44 @@ def _robustness_runs(module, rig_setup: StudySetup, start, repeats: int, seed: i
     return runs, {name: values.tolist() for name, values in factors.items()}
 
 
+def _perturbed_runs(module, rig_setup: StudySetup, start, n: int, seed: int):
+    # every model factor scaled at once, uniformly in ±PERTURBED_SPREAD; noisy readings, a
+    # late input
+    nominal = module.Params()
+    rng = np.random.default_rng(seed)
+    seeds = np.random.SeedSequence(seed).generate_state(n)
+    runs = []
+    for trial in range(n):
+        scales = rng.uniform(
+            1 - PERTURBED_SPREAD, 1 + PERTURBED_SPREAD, len(rig_setup.model_factors)
+        )
+        params = tuple(
+            (name, float(getattr(nominal, name)) * float(scale))
+            for name, scale in zip(rig_setup.model_factors, scales, strict=True)
+        )
+        label = (
+            ("trial", trial),
+            *((name, float(v)) for name, v in zip(rig_setup.model_factors, scales, strict=True)),
+        )
+        runs.append(
+            RunSpec(
+                start=tuple(start),
+                params=params,
+                noise_counts=PERTURBED_NOISE_COUNTS,
+                delay=PERTURBED_DELAY,
+                seed=int(seeds[trial]),
+                label=label,
+            )
+        )
+    axes = {
+        "factors": list(rig_setup.model_factors),
+        "spread": PERTURBED_SPREAD,
+        "noise_counts": PERTURBED_NOISE_COUNTS,
+        "delay": PERTURBED_DELAY,
+    }
+    return runs, axes
+
+
 def _coarser(nominal, names: Sequence[str], factor: float):
     # encoder counts divided by ``factor`` (at least one), steps multiplied by it
     changes = []
@@ -365,7 +453,7 @@ def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:
         disturbances=[tuple(Disturbance(*kick) for kick in run.kicks) for run in chunk.runs],
     )
     criteria = Criteria(
-        target=systems.equilibrium_state(module, model=models[0]),
+        target=systems.equilibrium_state(module, chunk.equilibrium, model=models[0]),
         joints=tuple(j.name for j in module.RIG.pendulum_joints),
         settle_band=chunk.settle_band,
         fail_band=chunk.fail_band,
@@ -563,8 +651,10 @@ def summarize(result: StudyResult) -> dict:
             "hold": plan.hold,
             "fail_band": plan.fail_band,
             "text": (
-                f"no divergence, end stop or joint beyond {plan.fail_band:.3g} rad; every "
-                f"pendulum joint within {plan.settle_band:g} rad of the target over the last "
+                "no divergence or end stop"
+                + ("" if plan.fail_band is None else f" or joint beyond {plan.fail_band:.3g} rad")
+                + f"; every pendulum joint within {plan.settle_band:g} rad of the target "
+                f"({plan.equilibrium or 'the default equilibrium'}) over the last "
                 f"{plan.hold:g} s of {plan.duration:g} s"
             ),
         },
@@ -609,6 +699,22 @@ def summarize(result: StudyResult) -> dict:
         summary["score"] = float(
             np.mean([f for v in per_factor.values() for f in v["success_fraction"]])
         )
+    elif plan.study == "perturbed":
+        wins = int(success.sum())
+        low, high = wilson_interval(wins, len(success))
+        summary["ci95"] = [low, high]
+        summary["perturbation"] = (
+            f"every one of {', '.join(plan.axes['factors'])} scaled at once, uniform in "
+            f"±{plan.axes['spread']:.0%}; quantised encoders with {plan.axes['noise_counts']:g}"
+            f" count of noise (σ); the input {plan.axes['delay']} sample late"
+        )
+        summary["runs_by_factor"] = {
+            name: {
+                "scales": [label[name] for label in labels],
+                "success": [bool(o["success"]) for o in result.outcomes],
+            }
+            for name in plan.axes["factors"]
+        }
     else:
         curve = []
         for size in plan.axes["size"]:

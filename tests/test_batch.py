@@ -89,12 +89,13 @@ def test_simulate_is_the_batch_of_one():
     assert not np.array_equal(batch.trajectory(1).data, run.data)  # another seed, other noise
 
 
-@pytest.mark.parametrize("design", ["lqg", "swingup", "pid"])
+@pytest.mark.parametrize("design", ["lqg", "swingup_energy", "swingup", "pid"])
 def test_cart_laws_of_every_kind_batch_exactly(design):
-    # observer with integrator (current form), the switch with its pump, the PID
+    # observer with integrator (current form), the switch with its pump, the switch with its
+    # plan tracker, the PID
     law = _law("cartpole", design)
     starts = [CART.from_report([0.01 * i, 0.0, 0.04 - 0.02 * i, 0.0]) for i in range(4)]
-    if design == "swingup":
+    if design.startswith("swingup"):
         starts = [CART.from_report([0.0, 0.0, np.pi - 0.01 * i, 0.0]) for i in range(4)]
     runs = Runs.of(CART.build_model(), starts, noise_std=(1e-5, 1e-3), seeds=5)
     batch = simulate_batch(runs, law, duration=0.3, record=7, threads=2)

@@ -174,14 +174,29 @@ def test_console_script_bad_system_has_no_traceback():
 
 
 DESIGN_NAMES = {
-    "cartpole": {"pid", "pole_placement", "lqr", "servo", "observer", "kalman", "lqg", "swingup"},
+    "cartpole": {
+        "pid",
+        "pole_placement",
+        "lqr",
+        "servo",
+        "observer",
+        "kalman",
+        "lqg",
+        "swingup",
+        "swingup_energy",
+    },
     "unam_double_pendulum": {
         "pole_placement",
         "observer",
         "pole_placement_digital",
         "observer_digital",
+        "lqr_down_up",
+        "lqr_up_down",
+        "swingup",
+        "swingup_down_up",
+        "swingup_up_down",
     },
-    "double_cartpole": {"lqr", "observer"},
+    "double_cartpole": {"lqr", "observer", "swingup"},
 }
 
 

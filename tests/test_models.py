@@ -236,6 +236,6 @@ def test_the_swingup_video_keeps_the_pendulum_in_frame():
     from pendsim.scenarios import run_scenario
 
     module = systems.cartpole
-    result = run_scenario("cartpole", "swingup", duration=25.0)
+    result = run_scenario("cartpole", "swingup_energy", duration=25.0)
     model = module.build_model()
     assert tips_in_frame(module, model, result.trajectory.states[::20], "track") < FRAME_EDGE

@@ -18,7 +18,15 @@ from tests.conftest import cli_error, quantisation_bound, sampled_plant
 ALL = [(s, n) for s, known in scenarios.all_scenarios().items() for n in known]
 LONG_RUN = 3000  # samples: a scenario longer than this takes over a second to simulate
 EXPECTED = {
-    "cartpole": {"disturbance", "step_input", "servo_step", "observer", "kalman", "swingup"},
+    "cartpole": {
+        "disturbance",
+        "step_input",
+        "servo_step",
+        "observer",
+        "kalman",
+        "swingup",
+        "swingup_energy",
+    },
     "unam_double_pendulum": {
         "linear_vs_nonlinear",
         "free_response",
@@ -38,6 +46,7 @@ BALANCED = {
     ("cartpole", "servo_step"),
     ("cartpole", "kalman"),
     ("cartpole", "swingup"),
+    ("cartpole", "swingup_energy"),
     ("unam_double_pendulum", "balance"),
     ("unam_double_pendulum", "linear_vs_nonlinear"),
     ("unam_double_pendulum", "balance_down_up"),

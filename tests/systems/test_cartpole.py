@@ -197,9 +197,9 @@ def test_pid_holds_the_angle_while_the_cart_drifts():
 
 
 @pytest.mark.slow
-def test_swingup_then_lqg_catches_inside_the_rail():
+def test_energy_swingup_then_lqg_catches_inside_the_rail():
     p = RIG.Params()
-    law = _designs()["swingup"].law
+    law = _designs()["swingup_energy"].law
     run = simulate(RIG.build_model(), law, [0.0, np.pi, 0.0, 0.0], duration=30.0)
     upright = wrap_angle(run["hinge"])
     catch = law.region.catch[0]

@@ -63,7 +63,8 @@ RIG = Rig(
             tags=("benchmarking",),
             policy="lqg",
         ),
-        # the energy pump needs about 21–25 s on this rail
+        # the planned swing-up is caught in about 3 s, the energy pump needs 21–25 s on this
+        # rail
         *task_pair(
             "swingup",
             goal=(UP,),

@@ -3,7 +3,9 @@ about upright (the feed-through term ignored, as the report does).
 
 PID on θ, pole placement, discrete LQR, the integral servo, the Luenberger observer, the
 steady-state Kalman filter, the LQG servo, and the energy swing-up handing over to the LQG
-servo. The report's weights are on its state (x, ẋ, θ, θ̇) and carried over to MuJoCo's.
+servo (``swingup_energy``). The report's weights are on its state (x, ẋ, θ, θ̇) and carried
+over to MuJoCo's. pendsim's own: the swing-up along the shipped 3 s plan (time-varying LQR
+and Kalman filter), caught by the same LQG servo (``swingup``).
 """
 
 from __future__ import annotations
@@ -28,9 +30,11 @@ from pendsim.designs import (
     report_weights,
 )
 from pendsim.linearization import linearize_system
+from pendsim.planning import PlanSpec
 from pendsim.systems import cartpole
 from pendsim.systems.cartpole.model import drive_constants
 from pendsim.systems.cartpole.params import Params
+from pendsim.tracking import Tracking, planned_swingup
 
 PLACEMENT_POLES = (-2.0, -3.0, -4.0, -1000.0)  # continuous, mapped by z = e^(p·Ts)
 LQR_Q = np.diag([500.0, 0.0, 1000.0, 0.0])  # on (x, ẋ, θ, θ̇)
@@ -44,6 +48,24 @@ PID_GAINS = {"kp": -571.1, "ki": -9031.0, "kd": -8.698, "tf": 0.001082}
 # The swing-up's hand-over to the LQG servo: catch inside 0.2 rad of upright, give the
 # pendulum back to the pump beyond 0.6 rad.
 CATCH_ANGLE, RELEASE_ANGLE = 0.2, 0.6
+
+# The planned swing-up from hanging (shipped in plans/, solved by scripts/generate_plans.py):
+# 3 s with the cart inside ±0.14 m of its ±0.16 m rail, the voltage held over 10 ms. From a
+# straight-line guess IPOPT finds no 3 s plan; it is reached by continuation: 5 s on a free
+# rail, then 5, 4, 3.5 and 3 s inside ±0.14 m, each solution the next one's guess.
+PLANS = (
+    PlanSpec(
+        start="down",
+        goal="up",
+        horizon=3.0,
+        interval=0.01,
+        x_max=0.14,
+        stages=((5.0, None), (5.0, 0.14), (4.0, 0.14), (3.5, 0.14)),
+    ),
+)
+# Tracking it: time-varying LQR on (x, ẋ, θ, θ̇), the filter's input noise 1 V; caught by the
+# LQG servo inside the energy swing-up's catch zone.
+TRACKING = Tracking(q_report=(100.0, 1.0, 100.0, 1.0), r_weight=0.01, input_noise=1.0)
 
 
 def designs(params: Params | None = None) -> dict[str, Design]:
@@ -112,6 +134,15 @@ def designs(params: Params | None = None) -> dict[str, Design]:
         "L_filter": kalman.L_filter,
         **tustin,
     }
+    _, planned = planned_swingup(
+        cartpole,
+        name="swingup",
+        plan="down-up",
+        balance=lqg_law,
+        params=params,
+        catch=CATCH_ANGLE,
+        release=RELEASE_ANGLE,
+    )
     plant = lqg_law.design_model()
     pid_poles = np.linalg.eigvals(closed_loop_matrix(plant, pid_law.linear_controller()))
     return {
@@ -171,9 +202,10 @@ def designs(params: Params | None = None) -> dict[str, Design]:
             **tustin,
         ),
         "lqg": Design(name="lqg", kind="lqg_servo", law=lqg_law, **lqg),
-        # the swing-up hands over to the LQG servo: its gains are the LQG's
-        "swingup": Design(
-            name="swingup",
+        "swingup": planned,
+        # the energy swing-up hands over to the LQG servo: its gains are the LQG's
+        "swingup_energy": Design(
+            name="swingup_energy",
             kind="energy_swingup",
             law=swingup,
             gains={

@@ -81,10 +81,20 @@ SCENARIOS = (
     Scenario(
         system="cartpole",
         name="swingup",
+        summary="swing-up from hanging along the shipped 3 s plan (time-varying LQR and Kalman "
+        "filter on the encoders, the cart inside ±0.14 m), caught by the LQG servo",
+        start=(0.0, 0.0, math.pi, 0.0),
+        duration=8.0,
+        design="swingup",
+        settle_joints=("hinge",),
+    ),
+    Scenario(
+        system="cartpole",
+        name="swingup_energy",
         summary="energy swing-up from hanging at rest, caught by the LQG servo",
         start=(0.0, 0.0, math.pi, 0.0),
         duration=30.0,
-        design="swingup",
+        design="swingup_energy",
         settle_joints=("hinge",),
     ),
 )
