@@ -209,6 +209,9 @@ def _float_step_source(
         lines.append(f"    o{i} = " + " + ".join([repr(float(offset[i])), *terms]))
     bound = repr(float(limit))
     for j in range(m):
+        if not np.isfinite(limit):  # no limit: nothing to clip, nothing to correct
+            lines.append(f"    u{j} = o{j}")
+            continue
         lines += [
             f"    u{j} = o{j}",
             f"    if u{j} > {bound}:",

@@ -17,6 +17,7 @@ so A and B are good to about 1e-9 relative; a smaller step trades truncation for
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from types import ModuleType
@@ -160,8 +161,15 @@ def linearize_along(
     """The sampled linear models ``(A (K, n, n), B (K, n, m))`` of ``model`` about each
     ``(states[k], inputs[k])`` of a trajectory (points that are not equilibria: the drift is
     the trajectory itself), the input held over ``dt``; central differences as in
-    :func:`linearize`."""
+    :func:`linearize`.
+
+    The actuators' control ranges are lifted while differencing: a plan may ride its input
+    limit, and there the sensitivity wanted (a law clips its own output) is the motor's, not
+    half of it."""
     names = StateMap.of(model)
+    model = copy.copy(model)  # a copy: the caller's model keeps its limits
+    for actuator in names.input_names:
+        model.actuator(actuator).ctrllimited = 0
     n, m = len(names.state_names), model.nu
     states = np.asarray(states, dtype=float).reshape(-1, n)
     inputs = np.asarray(inputs, dtype=float).reshape(len(states), m)

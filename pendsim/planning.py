@@ -29,6 +29,11 @@ from pendsim.errors import InputError
 
 DEGREE = 5  # Radau collocation points per interval
 TOLERANCE = 1e-9  # IPOPT's tolerance
+# How far a plan solved again may differ from the shipped one (rad, m, rad/s, m/s; the
+# input's unit): IPOPT stops within 1e-9 on the collocation equations; the same problem on
+# this machine solves to the same numbers, and elsewhere a different BLAS may move the last
+# digits, amplified by the problem's conditioning.
+PLAN_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -145,7 +150,7 @@ def plan_spec(
             )
     if start == goal:
         raise InputError(f"start and goal are both {start!r}; a plan needs two equilibria")
-    known = {p.name: p for p in _plans_of(system)}.get(f"{start}-{goal}")
+    known = {p.name: p for p in shipped_specs(system)}.get(f"{start}-{goal}")
     dt = rig.control_period
     horizon = horizon if horizon is not None else (known.horizon if known else 3.0)
     interval = interval if interval is not None else (known.interval if known else 5 * dt)
@@ -383,14 +388,12 @@ def defect(module, twin, solved: dict, interval: float) -> float:
     return worst
 
 
-def _plans_of(system: str) -> tuple[PlanSpec, ...]:
+def shipped_specs(system: str) -> tuple[PlanSpec, ...]:
+    """The transitions a rig ships plans for (its ``designs.PLANS``)."""
     import importlib
 
     module = systems.get(system)
-    try:
-        designs = importlib.import_module(f"{module.__name__}.designs")
-    except ImportError:
-        return ()
+    designs = importlib.import_module(f"{module.__name__}.designs")
     return tuple(getattr(designs, "PLANS", ()))
 
 

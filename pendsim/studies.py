@@ -654,7 +654,8 @@ def summarize(result: StudyResult) -> dict:
                 "no divergence or end stop"
                 + ("" if plan.fail_band is None else f" or joint beyond {plan.fail_band:.3g} rad")
                 + f"; every pendulum joint within {plan.settle_band:g} rad of the target "
-                f"({plan.equilibrium or 'the default equilibrium'}) over the last "
+                f"({plan.equilibrium or systems.get(plan.system).RIG.default_equilibrium}) "
+                f"over the last "
                 f"{plan.hold:g} s of {plan.duration:g} s"
             ),
         },

@@ -17,11 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from pendsim import systems
-from pendsim.planning import plan, plans_dir, read_plan, write_plan
-
-# IPOPT stops at a tolerance of 1e-9 on the collocation equations; on this machine the same
-# problem solves to the same numbers, elsewhere a different BLAS may move the last digits.
-PLAN_TOLERANCE = 1e-6
+from pendsim.planning import PLAN_TOLERANCE, plan, plans_dir, read_plan, write_plan
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -29,11 +25,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--system", choices=list(systems.SYSTEMS), default=None)
     parser.add_argument("--check", action="store_true", help="compare only; exit 1 on a change")
     args = parser.parse_args(argv)
-    from pendsim.planning import _plans_of
+    from pendsim.planning import shipped_specs
 
     stale = 0
     for name in [args.system] if args.system else list(systems.SYSTEMS):
-        for spec in _plans_of(name):
+        for spec in shipped_specs(name):
             solved = plan(name, spec.start, spec.goal)
             figures = ", ".join(
                 f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"

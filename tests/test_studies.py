@@ -114,6 +114,46 @@ def test_robustness_at_the_nominal_value_of_every_factor_succeeds():
     assert len(starts) == 1  # all from the design's documented start
 
 
+def test_perturbed_draws_every_factor_at_once_within_ten_percent():
+    plan = studies.plan_study(UNAM, "swingup", "perturbed", n=50, seed=3)
+    nominal = systems.get(UNAM).Params()
+    factors = studies.setup(UNAM).model_factors
+    scales = np.array(
+        [[dict(run.params)[f] / getattr(nominal, f) for f in factors] for run in plan.runs]
+    )
+    assert scales.shape == (50, len(factors))  # every factor in every run
+    assert np.all(np.abs(scales - 1) <= studies.PERTURBED_SPREAD)
+    assert np.min(scales) < 0.92  # and the whole range is drawn
+    assert np.max(scales) > 1.08
+    assert {(r.noise_counts, r.delay) for r in plan.runs} == {(0.5, 1)}
+    assert len({r.seed for r in plan.runs}) == 50
+    # a swing-up is judged at its goal, from hanging, for as long as its scenario
+    assert plan.equilibrium == "up_up"
+    assert plan.fail_band is None
+    assert plan.duration == 8.0
+    assert {r.start for r in plan.runs} == {(0.0, 0.0, 0.0, 0.0)}
+    again = studies.plan_study(UNAM, "swingup", "perturbed", n=50, seed=3)
+    assert again.runs == plan.runs  # from the seed alone
+
+
+def test_the_swingup_with_noise_and_delay_alone_always_succeeds(monkeypatch):
+    # Noise (0.5 count) and the late input alone never break the UNAM swing-up: what the
+    # perturbed study's failures measure is the ±10 % on the model.
+    monkeypatch.setattr(studies, "PERTURBED_SPREAD", 0.0)
+    plan = studies.plan_study(UNAM, "swingup", "perturbed", n=6)
+    result = studies.run_study(plan, progress=False)
+    assert result.success.all()
+    summary = studies.summarize(result)
+    assert summary["ci95"][0] > 0.5  # Wilson's lower bound for 6 of 6
+    assert "up_up" in summary["criterion"]["text"]
+
+
+def test_a_swingup_has_no_region_of_attraction_to_map(capsys):
+    line = cli_error(capsys, ["sweep", UNAM, "--design", "swingup", "--study", "roa"])
+    assert "swingup swings up from" in line
+    assert "use robustness or perturbed" in line
+
+
 def test_wilson_interval_closed_form_and_edges():
     # 7 of 10 at 95 %: the textbook Wilson interval is [0.3968, 0.8922] (4 decimals)
     low, high = studies.wilson_interval(7, 10)
@@ -207,7 +247,10 @@ def test_sweep_writes_its_table_summary_and_picture(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("extra", "message"),
     [
-        (["--study", "walk"], r"unknown study 'walk'; expected one of: roa, robustness, trials"),
+        (
+            ["--study", "walk"],
+            r"unknown study 'walk'; expected one of: roa, robustness, trials, perturbed",
+        ),
         (["--study", "roa", "--n", "0"], r"n must be a whole number of runs >= 1; got 0"),
         (["--study", "roa", "--chunk", "0"], r"chunk size must be a whole number of runs >= 1"),
         (["--study", "roa", "--duration", "0.5"], r"duration must be longer than the 1 s hold"),

@@ -241,13 +241,21 @@ def test_documented_balance_policies_earn_at_least_0_9_per_step(domain, task):
 
 
 @pytest.mark.slow
-def test_cartpole_swingup_policy_solves_the_task():
-    env = suite.load("cartpole", "swingup", task_kwargs={"random": 0})
-    rewards, last = _episode_rewards(env, policy("cartpole", "swingup"))
+@pytest.mark.parametrize("domain", list(systems.SYSTEMS))
+def test_swingup_policies_solve_the_task_and_hand_over(domain):
+    env = suite.load(domain, "swingup", task_kwargs={"random": 0})
+    act = policy(domain, "swingup")
+    rewards, last = _episode_rewards(env, act)
     assert last.discount == 1.0  # never touched an end stop
-    assert np.mean(rewards[-3000:]) >= 0.9  # balanced over the last 3 s
+    held = round(3.0 / act.dt)
+    assert np.mean(rewards[-held:]) >= 0.9  # balanced over the last 3 s
+    assert int(act._state.mode) == 1  # by the balance design, caught and kept
     # still upright at the end: within the sparse reward's box (0.2 rad) with margin
-    assert abs(wrap_angle(env.physics.pole_angle())) < 0.05
+    angles = [env.physics.named.data.qpos[j.name] for j in systems.get(domain).RIG.pendulum_joints]
+    goal = systems.equilibrium_state(systems.get(domain))
+    for joint, angle in zip(systems.get(domain).RIG.pendulum_joints, angles, strict=True):
+        index = systems.get(domain).RIG.joint_names.index(joint.name)
+        assert abs(wrap_angle(angle - goal[index])) < 0.05
 
 
 def test_every_task_has_a_default_policy():

@@ -1,0 +1,249 @@
+"""Plans and swing-ups: the shipped plans meet their constraints and agree with an
+independent stiff integration of the twin; the MuJoCo closed loops of the swing-ups catch in
+time and stay; the tracking gains come from a linearisation the twin confirms; pendsim plan
+answers bad requests in one line and solves one small plan to the shipped numbers."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from controllers.angles import wrap_angle
+from pendsim import scenarios, systems
+from pendsim.designs import designs_for
+from pendsim.planning import PLAN_TOLERANCE, read_plan, shipped_specs
+from tests.conftest import cli_error
+
+SHIPPED = [
+    pytest.param(name, spec, id=f"{name}-{spec.name}")
+    for name in systems.SYSTEMS
+    for spec in shipped_specs(name)
+]
+# IPOPT relaxes every bound by 1e-8 of its size (bound_relax_factor) and a minimum-effort
+# solution rides its input limit: twice that, and the 1e-9 of its tolerance on equalities.
+BOUND_RTOL, EQUALITY_TOL = 2e-8, 1e-9
+# Between its collocation points a degree-5 Radau polynomial is accurate to its stage order:
+# the cart's samples may pass the allowance by ~1e-6 m where the plan rides it.
+BETWEEN_POINTS = 1e-5  # m
+# An independent stiff integration (scipy's Radau at 1e-11) of the twin from each sample to
+# the next, the input held, lands on the next sample within this share of each state's range
+# over the plan. Between its points a degree-5 collocation polynomial is good to its stage
+# order: ~1e-5 of motions of up to 25 rad/s over 5–25 ms intervals. The cart-pole's belt
+# drive is the exception: after each 10 ms input step its −536 /s transient (λ·h ≈ −5.4
+# across the interval) is followed to ~2e-3 of the cart's speed range.
+RESIMULATION_RTOL = {"cartpole": 3e-3, "double_cartpole": 1e-4, "unam_double_pendulum": 1e-4}
+
+
+def test_every_rig_ships_its_swingup_plans():
+    assert {name: {s.name for s in shipped_specs(name)} for name in systems.SYSTEMS} == {
+        "cartpole": {"down-up"},
+        "double_cartpole": {"down-up"},
+        "unam_double_pendulum": {"down_down-up_up", "down_down-down_up", "down_down-up_down"},
+    }
+
+
+@pytest.mark.parametrize(("system", "spec"), SHIPPED)
+def test_shipped_plans_meet_their_constraints(system, spec):
+    module = systems.get(system)
+    rig, params = module.RIG, module.Params()
+    route = read_plan(system, spec.name)
+    assert route.spec == spec  # the file is the solution of the declared problem
+    assert route.stats["status"] == "Solve_Succeeded"
+    assert route.dt == pytest.approx(rig.control_period, abs=1e-15)
+    assert len(route.time) == round(spec.horizon / rig.control_period) + 1
+    start = systems.equilibrium_state(module, spec.start)
+    goal = systems.equilibrium_state(module, spec.goal)
+    np.testing.assert_allclose(route.states[0], start, atol=EQUALITY_TOL)
+    gap = route.states[-1] - goal
+    for i, joint in enumerate(rig.joints):  # the goal's angles modulo whole turns
+        if joint.kind == "hinge":
+            gap[i] = wrap_angle(gap[i])
+    assert np.max(np.abs(gap)) <= EQUALITY_TOL
+    assert np.max(np.abs(route.inputs)) <= params.u_max * (1 + BOUND_RTOL)
+    if spec.x_max is not None:
+        assert np.max(np.abs(route.states[:, 0])) <= spec.x_max + BETWEEN_POINTS
+        assert spec.x_max < params.travel / 2  # a margin inside the rail
+    assert route.stats["constraint_violation"] <= BOUND_RTOL * params.u_max
+
+
+@pytest.mark.parametrize(("system", "spec"), SHIPPED)
+def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec):
+    # The cart-pole's belt drive (a pole near −536 /s) is what explicit schemes get wrong;
+    # scipy's Radau (L-stable, implicit) re-integrates every seventh sample of the plan.
+    module = systems.get(system)
+    twin = module.analytic_model()
+    route = read_plan(system, spec.name)
+    report = np.array([module.to_report(x) for x in route.states])
+    scale = np.max(np.abs(report), axis=0)
+    worst = np.zeros(report.shape[1])
+    for k in range(0, len(report) - 1, 7):
+        run = solve_ivp(
+            lambda _t, x, v=route.inputs[k]: twin.f(x, v),
+            (0.0, route.dt),
+            report[k],
+            method="Radau",
+            rtol=1e-11,
+            atol=1e-11,
+        )
+        worst = np.maximum(worst, np.abs(run.y[:, -1] - report[k + 1]))
+    assert np.all(worst <= RESIMULATION_RTOL[system] * scale), dict(
+        zip(module.RIG.report_map.state_names, worst / scale, strict=True)
+    )
+
+
+# Each swing-up: the scenario (real sensing: quantised encoders), its catch deadline (the
+# issue's targets) and, on a cart rig, the cart's allowance while swinging (the plan's, plus
+# 1 mm of tracking error at the plan's edge).
+SWINGUPS = {
+    ("cartpole", "swingup"): (4.0, 0.14 + 1e-3),
+    ("double_cartpole", "swingup"): (2.5, 0.8 + 1e-3),
+    ("unam_double_pendulum", "swingup"): (5.0, None),
+    ("unam_double_pendulum", "swingup_down_up"): (5.0, None),
+    ("unam_double_pendulum", "swingup_up_down"): (5.0, None),
+}
+HOLD = 2.0  # s: inside the goal band at least this long, to the end of the run
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("system", "name"), list(SWINGUPS), ids=[f"{s}-{n}" for s, n in SWINGUPS])
+def test_swingups_catch_in_time_and_stay(system, name):
+    deadline, allowance = SWINGUPS[(system, name)]
+    module = systems.get(system)
+    result = scenarios.run_scenario(system, name)
+    run = result.trajectory
+    # settling: every pendulum joint inside the scenario's band from then to the end
+    assert result.settling_time is not None
+    assert result.settling_time <= deadline
+    assert run["time"][-1] - result.settling_time >= HOLD
+    assert result.peak_input <= module.Params().u_max
+    if allowance is not None:
+        assert np.max(np.abs(run[module.RIG.cart.name])) <= allowance
+
+
+def _rk4_map(f, x, u, h, steps):
+    for _ in range(steps):
+        k1 = f(x, u)
+        k2 = f(x + h / 2 * k1, u)
+        k3 = f(x + h / 2 * k2, u)
+        k4 = f(x + h * k3, u)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+# MuJoCo's sampled model along a plan against central differences (1e-6) of the twin's own
+# RK4 map at MuJoCo's 1 ms step: differencing (~1e-8 relative) and the UNAM rig's 1e-12 kg·m²
+# point-mass floor separate them, measured at ≤ 3e-7 of the largest entry.
+ALONG_RTOL = 1e-6
+
+
+@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+def test_tracking_gains_come_from_a_linearisation_the_twin_confirms(system):
+    module = systems.get(system)
+    law = designs_for(system)["swingup"].law.first  # the tracker inside the switch
+    twin = module.analytic_model()
+    t = module.RIG.report_map.matrix
+    h = module.build_model().opt.timestep
+    steps = round(module.RIG.control_period / h)
+    count = law.samples
+    for k in (count // 4, count // 2, 3 * count // 4):
+        x, u = module.to_report(law.states[k]), float(law.inputs[k, 0])
+        eps = 1e-6
+        columns = [
+            (
+                _rk4_map(twin.f, x + eps * e, u, h, steps)
+                - _rk4_map(twin.f, x - eps * e, u, h, steps)
+            )
+            / (2 * eps)
+            for e in np.eye(len(x))
+        ]
+        a_twin = np.column_stack(columns)
+        b_twin = (
+            _rk4_map(twin.f, x, u + eps, h, steps) - _rk4_map(twin.f, x, u - eps, h, steps)
+        ) / (2 * eps)
+        a_mujoco = t @ law.A[k] @ np.linalg.inv(t)
+        b_mujoco = t @ law.B[k][:, 0]
+        assert np.max(np.abs(a_mujoco - a_twin)) <= ALONG_RTOL * np.max(np.abs(a_twin))
+        assert np.max(np.abs(b_mujoco - b_twin)) <= ALONG_RTOL * np.max(np.abs(b_twin))
+
+
+def test_plan_requests_that_cannot_be_met_get_one_line(capsys):
+    line = cli_error(capsys, ["plan", "unam_double_pendulum", "--from", "down_down", "--to", "up"])
+    assert "unknown equilibrium 'up'" in line
+    assert "down_down, up_up, down_up, up_down" in line
+    line = cli_error(capsys, ["plan", "cartpole", "--from", "down", "--to", "up", "--x-max", "0.2"])
+    assert "inside the rail's ±0.16 m" in line
+    line = cli_error(
+        capsys,
+        [
+            "plan",
+            "unam_double_pendulum",
+            "--from",
+            "down_down",
+            "--to",
+            "up_up",
+            "--interval",
+            "0.007",
+        ],
+    )
+    assert "whole number of 0.005 s periods" in line
+    # a horizon the ±24 V cannot meet: the solver's verdict, in one line (a solve of ~2 s)
+    line = cli_error(
+        capsys,
+        [
+            "plan",
+            "unam_double_pendulum",
+            "--from",
+            "down_down",
+            "--to",
+            "up_up",
+            "--horizon",
+            "0.3",
+        ],
+    )
+    assert line.startswith("pendsim plan: error: no plan from down_down to up_up in 0.3 s")
+    assert "IPOPT Infeasible_Problem_Detected" in line
+
+
+@pytest.mark.slow
+def test_pendsim_plan_solves_a_shipped_plan_again_to_its_numbers(tmp_path, capsys):
+    # The one solve of the suite (about 10 s): the UNAM rig's hanging → down-up.
+    from pendsim.cli import main
+
+    assert (
+        main(
+            [
+                "plan",
+                "unam_double_pendulum",
+                "--from",
+                "down_down",
+                "--to",
+                "down_up",
+                "--out",
+                str(tmp_path),
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "reached the goal" in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "down_down-down_up.csv",
+        "plan.png",
+        "stats.json",
+    ]
+    solved = read_plan("unam_double_pendulum", "down_down-down_up", tmp_path)
+    shipped = read_plan("unam_double_pendulum", "down_down-down_up")
+    assert np.max(np.abs(solved.states - shipped.states)) <= PLAN_TOLERANCE
+    assert np.max(np.abs(solved.inputs - shipped.inputs)) <= PLAN_TOLERANCE
+    stats = json.loads((tmp_path / "stats.json").read_text())
+    assert stats["solve"]["status"] == "Solve_Succeeded"
+    assert stats["solve"]["iterations"] > 0
+    assert stats["solve"]["solve_seconds"] > 0
+    assert stats["solve"]["constraint_violation"] <= 1e-9
+    assert stats["mujoco"]["reached"] is True
+    assert stats["mujoco"]["final_error"] <= 0.05
+    assert math.isclose(stats["spec"]["horizon"], 3.0)
