@@ -18,9 +18,9 @@ from pendsim.render import read_video
 
 # (system, scenario, time of the still in s, file name)
 STILLS = (
-    ("cartpole", "swingup", 21.0, "cartpole_swingup.png"),
-    ("unam_double_pendulum", "balance", 0.25, "unam_double_pendulum_balance.png"),
-    ("double_cartpole", "balance", 0.3, "double_cartpole_balance.png"),
+    ("cartpole", "swingup", 1.9, "cartpole_swingup.png"),
+    ("unam_double_pendulum", "swingup", 1.1, "unam_double_pendulum_swingup.png"),
+    ("double_cartpole", "swingup", 0.8, "double_cartpole_swingup.png"),
 )
 WIDTH = 320  # px: the stills are shown small
 

@@ -140,3 +140,39 @@ def test_every_rig_has_its_section_model_and_header(system):
     header = _header(model_path(f"{system}.xml"))
     for fact in ("State, MuJoCo order", "Actuator", "Sensors", "Inertias", "docs/rigs.md"):
         assert fact in header, fact
+
+
+def _named_rows(section: str, header: str) -> set[str]:
+    # the first column of the two-column tables headed ``| header | what |``
+    names = set()
+    for table in section.split(f"| {header} | what |\n|---|---|\n")[1:]:
+        for line in table.splitlines():
+            match = re.match(r"^\| `(\w+)` \| [^|]+ \|$", line)
+            if not match:
+                break
+            names.add(match.group(1))
+    return names
+
+
+@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+def test_the_design_and_scenario_tables_are_the_rigs_own(system):
+    from pendsim.designs import designs_for
+    from pendsim.scenarios import scenarios_of
+
+    text = (ROOT / "docs" / "rigs.md").read_text(encoding="utf-8")
+    section = text.split(f"\n## {system}\n", 1)[1].split("\n## ", 1)[0]
+    assert _named_rows(section, "name") == set(designs_for(system))
+    assert _named_rows(section, "scenario") == set(scenarios_of(system))
+
+
+def test_the_swingup_table_names_every_shipped_plan():
+    from pendsim.planning import shipped_specs
+
+    text = (ROOT / "docs" / "swingups.md").read_text(encoding="utf-8")
+    for system in systems.SYSTEMS:
+        row = re.search(rf"^\| `{system}` \| (.*?) \| (.*?) \|", text, flags=re.M)
+        assert row is not None, system
+        named = set(re.findall(r"`([\w-]+)`", row.group(1)))
+        assert named == {s.name for s in shipped_specs(system)}
+        horizons = {f"{s.horizon:g} s" for s in shipped_specs(system)}
+        assert horizons == {row.group(2)}

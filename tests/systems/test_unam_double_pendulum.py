@@ -237,3 +237,18 @@ def test_linear_and_nonlinear_closed_loops_agree_for_small_deviations():
     gap = np.max(np.abs(run.states - linear))
     assert gap < 0.05 * np.max(np.abs(linear - law.x_op))
     assert np.max(np.abs(linear - law.x_op)) > 0.5 * abs(deviation)
+
+
+def test_the_motor_cannot_hold_the_arm_level_so_the_swingup_plan_pumps():
+    # Stall torque at 24 V against the gravity torque of both links stretched horizontal.
+    from pendsim.planning import read_plan
+
+    p = RIG.Params()
+    stall = p.ka / p.R * p.u_max
+    level = p.g * (p.m1 * p.lc1 + p.m2 * (p.l1 + p.l2))
+    assert stall < level  # ≈ 0.11 N·m against ≈ 0.15 N·m
+    route = read_plan(RIG.NAME, "down_down-up_up")
+    rate = route.states[:, len(RIG.RIG.joints) + RIG.RIG.joint_names.index("shoulder")]
+    before = route.time < route.time[np.argmax(np.abs(route.states[:, 0]) > 2.5)]
+    reversals = np.count_nonzero(np.diff(np.sign(rate[before][np.abs(rate[before]) > 0.1])))
+    assert reversals >= 2  # link 1 swings back and forth before it goes over

@@ -15,8 +15,10 @@ The rig's whole story is in this folder:
 params.py     ``Params``: the report's values, with units
 model.py      drive law, encoder resolutions, the MJCF written from ``Params``
 analytic.py   the Euler–Lagrange twin (sympy), independent of MuJoCo
-designs.py    the report's controllers, designed on the MuJoCo linearisation
-scenarios.py  the report's experiments
+designs.py    the report's controllers, designed on the MuJoCo linearisation, and the
+              planned swing-up (PLANS, TRACKING)
+scenarios.py  the report's experiments and the planned swing-up
+plans/        the shipped swing-up plan
 task.py       the dm_control domain (tasks, observations, rewards)
 ============  ==============================================================
 """

@@ -15,8 +15,9 @@ The rig's whole story is in this folder:
 params.py     ``Params``: the report's values and pendsim's choices, with units
 model.py      encoder resolutions, the MJCF written from ``Params``
 analytic.py   the Euler–Lagrange twin (sympy), independent of MuJoCo
-designs.py    LQR and an observer on the three encoders
-scenarios.py  the report's experiments
+designs.py    LQR and an observer on the three encoders, and the planned swing-up
+scenarios.py  the report's experiments and the swing-up
+plans/        the shipped swing-up plan
 task.py       the dm_control domain (tasks, observations, rewards)
 ============  ==============================================================
 """

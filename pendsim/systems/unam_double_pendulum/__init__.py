@@ -20,8 +20,10 @@ The rig's whole story is in this folder:
 params.py     ``Params``: the thesis's values, with units
 model.py      motor law, encoder resolutions, the MJCF written from ``Params``
 analytic.py   the Euler–Lagrange twin (sympy), independent of MuJoCo
-designs.py    the thesis's pole placement and observer, continuous and at 5 ms
-scenarios.py  the thesis's experiments
+designs.py    the thesis's pole placement and observer, continuous and at 5 ms; LQR
+              about down-up and up-down; the three planned swing-ups
+scenarios.py  the thesis's experiments, the two balances and the swing-ups
+plans/        the shipped swing-up plans
 task.py       the dm_control domain (tasks, observations, rewards)
 ============  ==============================================================
 """
