@@ -1,4 +1,5 @@
-"""The wheel carries the MJCF: build it, install it into a throwaway venv, load every model."""
+"""The wheel carries the MJCF and the shipped plans: build it, install it into a throwaway
+venv, load every model and every plan."""
 
 from __future__ import annotations
 
@@ -24,9 +25,11 @@ from pendsim import assets, systems
 here = Path(pendsim.__file__).resolve()
 assert root not in here.parents, f"pendsim imported from the checkout: {here}"
 assert assets.models_dir() == here.parent / "models", assets.models_dir()
+from pendsim.planning import read_plan, shipped_specs
 for name, module in systems.SYSTEMS.items():
     model = module.build_model()
-    print(name, model.nq, model.nu)
+    plans = [len(read_plan(name, spec.name).time) for spec in shipped_specs(name)]
+    print(name, model.nq, model.nu, *plans)
 """
 
 
@@ -79,3 +82,5 @@ def test_installed_wheel_loads_every_model(tmp_path):
     assert result.returncode == 0, result.stderr
     loaded = [line.split()[0] for line in result.stdout.splitlines()]
     assert loaded == list(systems.SYSTEMS)
+    # every shipped plan read from the installed package: at least one per rig
+    assert all(len(line.split()) >= 4 for line in result.stdout.splitlines())

@@ -170,40 +170,19 @@ def test_tracking_gains_come_from_a_linearisation_the_twin_confirms(system):
         assert np.max(np.abs(b_mujoco - b_twin)) <= ALONG_RTOL * np.max(np.abs(b_twin))
 
 
+UNAM_UP = ["plan", "unam_double_pendulum", "--from", "down_down", "--to", "up_up"]
+
+
 def test_plan_requests_that_cannot_be_met_get_one_line(capsys):
     line = cli_error(capsys, ["plan", "unam_double_pendulum", "--from", "down_down", "--to", "up"])
     assert "unknown equilibrium 'up'" in line
     assert "down_down, up_up, down_up, up_down" in line
     line = cli_error(capsys, ["plan", "cartpole", "--from", "down", "--to", "up", "--x-max", "0.2"])
     assert "inside the rail's ±0.16 m" in line
-    line = cli_error(
-        capsys,
-        [
-            "plan",
-            "unam_double_pendulum",
-            "--from",
-            "down_down",
-            "--to",
-            "up_up",
-            "--interval",
-            "0.007",
-        ],
-    )
+    line = cli_error(capsys, [*UNAM_UP, "--interval", "0.007"])
     assert "whole number of 0.005 s periods" in line
     # a horizon the ±24 V cannot meet: the solver's verdict, in one line (a solve of ~2 s)
-    line = cli_error(
-        capsys,
-        [
-            "plan",
-            "unam_double_pendulum",
-            "--from",
-            "down_down",
-            "--to",
-            "up_up",
-            "--horizon",
-            "0.3",
-        ],
-    )
+    line = cli_error(capsys, [*UNAM_UP, "--horizon", "0.3"])
     assert line.startswith("pendsim plan: error: no plan from down_down to up_up in 0.3 s")
     assert "IPOPT Infeasible_Problem_Detected" in line
 

@@ -44,33 +44,33 @@ def _swingup(name: str, design: str, goal: str, words: str) -> Scenario:
     )
 
 
+def _balance(name: str, goal: str, start: tuple[float, ...], words: str) -> Scenario:
+    return Scenario(
+        system="unam_double_pendulum",
+        name=name,
+        summary=f"LQR + observer at 5 ms about {goal.replace('_', '-')} ({words}), 0.3° "
+        "encoders, from 0.05 rad off on both joints",
+        start=start,
+        duration=8.0,
+        design=f"lqr_{goal}",
+        settle_joints=("shoulder", "elbow"),
+        band=0.05,
+        equilibrium=goal,
+    )
+
+
 SCENARIOS = (
     _swingup("swingup", "swingup", "up_up", "up-up"),
     _swingup("swingup_down_up", "swingup_down_up", "down_up", "down-up"),
     _swingup("swingup_up_down", "swingup_up_down", "up_down", "up-down"),
-    Scenario(
-        system="unam_double_pendulum",
-        name="balance_down_up",
-        summary="LQR + observer at 5 ms about down-up (link 1 hanging, link 2 inverted), "
-        "0.3° encoders, from 0.05 rad off on both joints",
-        start=(0.05, 0.0, math.pi, 0.0),
-        duration=8.0,
-        design="lqr_down_up",
-        settle_joints=("shoulder", "elbow"),
-        band=0.05,
-        equilibrium="down_up",
+    _balance(
+        "balance_down_up", "down_up", (0.05, 0.0, math.pi, 0.0), "link 1 hanging, link 2 inverted"
     ),
-    Scenario(
-        system="unam_double_pendulum",
-        name="balance_up_down",
-        summary="LQR + observer at 5 ms about up-down (link 1 inverted, link 2 hanging), "
-        "0.3° encoders, from 0.05 rad off on both joints",
-        start=(math.pi - 0.05, 0.0, 0.0, 0.0),
-        duration=8.0,
-        design="lqr_up_down",
-        settle_joints=("shoulder", "elbow"),
-        band=0.05,
-        equilibrium="up_down",
+    _balance(
+        "balance_up_down",
+        "up_down",
+        (math.pi - 0.05, 0.0, 0.0, 0.0),
+        "link 1 inverted, link 2 hanging",
     ),
     Scenario(
         system="unam_double_pendulum",
