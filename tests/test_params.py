@@ -22,7 +22,7 @@ def test_params_are_frozen_and_have_units(system):
 
 
 def test_documented_values_are_the_sheets():
-    # A few spot values straight from ../shared/spec/systems.md, typed once here on purpose:
+    # A few spot values straight from the reports (docs/rigs.md), typed once here on purpose:
     # the parameter sets must hold the documents' numbers.
     assert systems.cartpole.Params().Kp == 0.0494
     assert systems.double_cartpole.Params().L2 == 0.4
