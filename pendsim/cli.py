@@ -420,6 +420,25 @@ def _cmd_plan(args: argparse.Namespace) -> None:
         print(f"  wrote         {path}")
 
 
+def _cmd_export(args: argparse.Namespace) -> None:
+    from pendsim import export
+    from pendsim.files import prepare_directory
+
+    module = systems.get(args.system)
+    params = _params(module, args.param)
+    if args.lang not in export.LANGUAGES:
+        raise InputError(f"--lang must be one of: {', '.join(export.LANGUAGES)}; got {args.lang!r}")
+    export.check_exportable(module.NAME, args.design, params)  # before any file is made
+    out = args.out or f"out/{module.NAME}/export-{args.design}"
+    directory = prepare_directory(out, name="--out")
+    written = export.export(module.NAME, args.design, args.lang, directory, params=params)
+    for path in written:
+        print(f"wrote {path}")
+    if args.time:
+        nanoseconds = export.time_step(module.NAME, args.design)
+        print(f"C step: {nanoseconds:.1f} ns per call on this machine (cc -O2, float32)")
+
+
 def _cmd_bench(args: argparse.Namespace) -> None:
     from pendsim import bench
 
@@ -663,6 +682,27 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/plan-START-GOAL)"
     )
     pla.set_defaults(handler=_cmd_plan)
+
+    exp = sub.add_parser(
+        "export",
+        help="a design's discrete law as C99 (float32) or JSON, for the rig's own computer",
+        description="Write the design's law: --lang c gives pendsim_<rig>_<design>.h and .c "
+        "(the matrices as const float arrays, a state struct, init() and step(state, y, r) "
+        "returning the saturated input; float32, no dependencies); --lang json the same "
+        "law as plain data. Observer feedback and PID laws export; a swing-up's plan tracker "
+        "and the energy pump do not (export the balance design).",
+    )
+    _add_system(exp)
+    exp.add_argument("--design", metavar="NAME", required=True, help="a runnable design")
+    exp.add_argument("--lang", metavar="LANG", default="c", help="c (default) or json")
+    _add_params(exp)
+    exp.add_argument(
+        "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/export-DESIGN)"
+    )
+    exp.add_argument(
+        "--time", action="store_true", help="also compile the C and time one step (needs cc)"
+    )
+    exp.set_defaults(handler=_cmd_export)
 
     ben = sub.add_parser(
         "bench",
