@@ -60,14 +60,14 @@
     <camera name="fixed" pos="0 -1.207710334577141 0.5700000000000001" xyaxes="1 0 0 0 0 1" fovy="45"/>
 
     <body name="cart" pos="0 0 0.5700000000000001">
-      <joint name="slider" type="slide" axis="1 0 0" range="-0.16 0.16"/>
+      <joint name="slider" type="slide" axis="1 0 0" range="-0.16 0.16" frictionloss="0" solreffriction="0 -5000"/>
       <inertial pos="0 0 0" mass="0.1" diaginertia="1e-05 1e-05 1e-05"/>
       <geom name="cart" type="box" size="0.03 0.02 0.015" material="blue"/>
       <camera name="track" mode="track" pos="0 -1.166065150626205 0" xyaxes="1 0 0 0 0 1"
               fovy="45"/>
 
       <body name="pole" pos="0 -0.03 0">
-        <joint name="hinge" type="hinge" axis="0 1 0"/>
+        <joint name="hinge" type="hinge" axis="0 1 0" frictionloss="0" solreffriction="0 -5000"/>
         <inertial pos="0 0 0.4" mass="0.5" diaginertia="1e-12 1e-12 1e-12"/>
         <geom name="pole" type="capsule" fromto="0 0 0 0 0 0.4" size="0.005" material="orange"/>
         <geom name="bob" type="sphere" pos="0 0 0.4" size="0.02" material="yellow"/>

@@ -69,6 +69,63 @@ def test_mujoco_qacc_matches_analytic_f_at_random_states(system, params):
         )
 
 
+# Dry friction on every joint of each rig (about a tenth of what moves it: the motor's or the
+# cart force's scale), and sliding states: every joint at 0.3–2 (rad or m)/s.
+DRY = {
+    "cartpole": {"fc_cart": 0.2, "fc_pivot": 0.002},
+    "double_cartpole": {"fc_cart": 0.5, "fc1": 0.01, "fc2": 0.005},
+    "unam_double_pendulum": {"fc1": 0.003, "fc2": 0.0005},
+}
+
+
+@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+def test_dry_friction_while_sliding_is_the_twins_coulomb_law(system):
+    # MuJoCo's frictionloss (a bounded soft constraint, see pendsim.systems._mjcf) against
+    # the twin's ideal −fc·sign(joint rate): equal while every joint slides, to the same
+    # floor as without friction; and the friction does act (the frictionless twin differs).
+    module = systems.get(system)
+    params = module.Params().replace(**DRY[system])
+    model = module.build_model(params)
+    data = mujoco.MjData(model)
+    twin, bare = module.analytic_model(params), module.analytic_model()
+    rng = np.random.default_rng(5)
+    n = len(module.RIG.joints)
+    for _ in range(20):
+        x = random_state(module, model, rng)
+        x[n:] = rng.uniform(0.3, 2.0, n) * rng.choice([-1.0, 1.0], n)
+        u = rng.uniform(-1.0, 1.0)
+        set_state(model, data, x, [u])
+        mujoco.mj_forward(model, data)
+        xdot = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.RIG.joint_names]])
+        actual = module.RIG.report_map.matrix @ xdot
+        expected = twin.f(module.to_report(x), u)
+        scale = np.max(np.abs(expected))
+        np.testing.assert_allclose(actual, expected, rtol=QACC_RTOL, atol=QACC_RTOL * scale)
+        assert np.max(np.abs(bare.f(module.to_report(x), u) - expected)) > 1e-3 * scale
+
+
+def test_dry_friction_holds_a_joint_at_rest_below_its_breakaway():
+    # What the twin's ideal law cannot do (it is zero at rest): the UNAM arm hanging at rest
+    # with a motor torque of half the shoulder's dry friction does not move.
+    module = systems.unam_double_pendulum
+    params = module.Params(fc1=0.01)
+    volts = 0.5 * params.fc1 * params.R / params.ka  # τ = (ka/R)·V at rest
+    model = module.build_model(params)
+    data = mujoco.MjData(model)
+    set_state(model, data, np.zeros(4), [volts])
+    for _ in range(1000):  # 1 s
+        mujoco.mj_step(model, data)
+    # the soft constraint lets it creep (about 1 mrad in 1 s), under one 0.3° count
+    count = module.encoder_resolutions(params)["shoulder_encoder"]
+    assert abs(data.joint("shoulder").qpos[0]) < count
+    free = module.build_model()
+    data = mujoco.MjData(free)
+    set_state(free, data, np.zeros(4), [volts])
+    for _ in range(1000):
+        mujoco.mj_step(free, data)
+    assert abs(data.joint("shoulder").qpos[0]) > 1e-2  # without it the same torque turns it
+
+
 def _rk4_zoh(a: np.ndarray, b: np.ndarray, h: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     # RK4 on ẋ = A·x + B·u with u held, N steps of h: x⁺ = R(hA)·x + h·S(hA)·B·u.
     z = h * a

@@ -35,10 +35,20 @@ class LagrangianModel:
     # (q, q̇, u, parameters, M, F) as sympy symbols and matrices, for other back ends
     symbolic: tuple = field(default=(), repr=False, compare=False)
 
-    def qacc(self, q: np.ndarray, qd: np.ndarray, u: float, p: Sequence[float]) -> np.ndarray:
-        """Generalised accelerations ``q̈``, shape ``(n,)``."""
+    def qacc(
+        self,
+        q: np.ndarray,
+        qd: np.ndarray,
+        u: float,
+        p: Sequence[float],
+        extra: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Generalised accelerations ``q̈``, shape ``(n,)``; ``extra`` generalised forces are
+        added to ``F`` (dry friction, which the symbolic model leaves out)."""
         mass = np.asarray(self._mass(q, p), dtype=float)
         forcing = np.asarray(self._forcing(q, qd, u, p), dtype=float).reshape(-1)
+        if extra is not None:
+            forcing = forcing + extra
         return np.linalg.solve(mass, forcing)
 
     def jacobians(
@@ -122,18 +132,45 @@ class AnalyticModel:
     lagrangian: LagrangianModel
     parameter_values: tuple[float, ...]
     order: tuple[int, ...]  # report state i is entry order[i] of [q; q̇]
+    # dry (Coulomb) friction on each MuJoCo joint, and the map from the generalised
+    # (absolute) velocities to the joints' own
+    dry: tuple[float, ...] = ()
+    joint_rates: tuple[tuple[float, ...], ...] = ()
 
     @classmethod
-    def bind(cls, lagrangian: LagrangianModel, params: object, report_map, input_name: str):
+    def bind(
+        cls,
+        lagrangian: LagrangianModel,
+        params: object,
+        report_map,
+        input_name: str,
+        *,
+        dry: Sequence[float] = (),
+    ):
         """The model with ``params``' values (by the Lagrangian's parameter names) in the
-        report's state order of ``report_map``."""
+        report's state order of ``report_map``; ``dry``: each joint's Coulomb friction, in
+        MuJoCo's joint order."""
+        rates = np.linalg.inv(np.asarray(report_map.absolute, dtype=float))
         return cls(
             state_names=report_map.state_names,
             input_name=input_name,
             lagrangian=lagrangian,
             parameter_values=tuple(float(getattr(params, n)) for n in lagrangian.parameters),
             order=report_map.order,
+            dry=tuple(float(v) for v in dry),
+            joint_rates=tuple(map(tuple, rates.tolist())),
         )
+
+    def dry_forces(self, qd: np.ndarray) -> np.ndarray | None:
+        """The generalised forces of dry friction at generalised velocities ``qd``: each
+        joint's ``−fc·sign(joint rate)``, carried to the generalised coordinates by virtual
+        work. Ideal Coulomb friction: zero at rest, so the twin never sticks (MuJoCo's
+        ``frictionloss`` does, below its breakaway); None when there is none."""
+        if not any(self.dry):
+            return None
+        rates = np.asarray(self.joint_rates, dtype=float)
+        joint = -np.asarray(self.dry) * np.sign(rates @ qd)
+        return rates.T @ joint
 
     def _split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         x = np.asarray(x, dtype=float)
@@ -147,11 +184,12 @@ class AnalyticModel:
     def f(self, x: np.ndarray, u: float) -> np.ndarray:
         """``ẋ = f(x, u)``, shape ``(n_state,)``."""
         q, qd = self._split(x)
-        qdd = self.lagrangian.qacc(q, qd, float(u), self.parameter_values)
+        qdd = self.lagrangian.qacc(q, qd, float(u), self.parameter_values, self.dry_forces(qd))
         return np.concatenate([qd, qdd])[list(self.order)]
 
     def linearize(self, x: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
-        """Exact ``(A, B) = (∂f/∂x, ∂f/∂u)`` at ``(x, u)``, shapes ``(n, n)`` and ``(n, 1)``."""
+        """Exact ``(A, B) = (∂f/∂x, ∂f/∂u)`` at ``(x, u)``, shapes ``(n, n)`` and ``(n, 1)``;
+        dry friction, whose derivative is zero wherever it is defined, is left out."""
         q, qd = self._split(x)
         n = len(q)
         _, dqdd_dx, dqdd_du = self.lagrangian.jacobians(q, qd, float(u), self.parameter_values)

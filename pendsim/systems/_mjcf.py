@@ -28,6 +28,16 @@ ASPECT = 4 / 3
 FRAME_MARGIN = 1.15  # the framed circle's radius is the reach plus 15 %
 
 
+TIMESTEP = 0.001  # s: every rig's physics step
+# Dry friction (a joint's frictionloss) is a soft constraint that steers the joint's
+# acceleration towards a reference −b·v and is bounded by ±fc. With MuJoCo's default time
+# constant (0.02 s, b ≈ 100 /s) a joint that something else already brakes faster — the
+# cart-pole's belt drive, a −536 /s pole — is pushed along by its "friction". Given directly
+# (no stiffness, b = 5000 /s, faster than anything brakes a joint here), the constraint is
+# saturated whenever the joint slides: ideal Coulomb friction, −fc·sign(v).
+FRICTION_SOLREF = "0 -5000"
+
+
 def num(value: float) -> str:
     """``value`` as the shortest text that reads back as the same double (``12.0`` → ``12``)."""
     value = float(value)

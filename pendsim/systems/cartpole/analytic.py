@@ -46,4 +46,4 @@ def _lagrangian() -> LagrangianModel:
 def analytic_model(p: Params | None = None) -> AnalyticModel:
     """The report's model, state ``(x, ẋ, θ, θ̇)``, input V, continuous time."""
     p = Params() if p is None else p
-    return AnalyticModel.bind(_lagrangian(), p, RIG.report_map, "V")
+    return AnalyticModel.bind(_lagrangian(), p, RIG.report_map, "V", dry=(p.fc_cart, p.fc_pivot))

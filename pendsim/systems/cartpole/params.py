@@ -24,6 +24,10 @@ class Params(RigParams):
     B: float = param(
         3e-4, "N·m·s/rad", "viscous friction fitted by the report", check="nonnegative"
     )
+    fc_cart: float = param(
+        0.0, "N", "dry (Coulomb) friction, carriage on rail", check="nonnegative"
+    )
+    fc_pivot: float = param(0.0, "N·m", "dry (Coulomb) friction, pivot", check="nonnegative")
     u_max: float = param(12.0, "V", "supply voltage, the input limit")
     travel: float = param(0.32, "m", "rail travel between the end stops")
     pivot_encoder_ppr: int = param(600, "pulses/rev", "pivot encoder", check="count")

@@ -51,4 +51,4 @@ def _lagrangian() -> LagrangianModel:
 def analytic_model(p: Params | None = None) -> AnalyticModel:
     """The report's model, state ``(x, θ1, θ2, ẋ, θ̇1, θ̇2)``, input u (N), continuous time."""
     p = Params() if p is None else p
-    return AnalyticModel.bind(_lagrangian(), p, RIG.report_map, "u")
+    return AnalyticModel.bind(_lagrangian(), p, RIG.report_map, "u", dry=(p.fc_cart, p.fc1, p.fc2))

@@ -51,4 +51,6 @@ def analytic_model(p: Params | None = None) -> AnalyticModel:
     """The thesis's model, state ``(θ1, θ̇1, θ2, θ̇2)``, input V, continuous time, with ``p``'s
     damping convention."""
     p = Params() if p is None else p
-    return AnalyticModel.bind(_lagrangian(p.damping_convention), p, RIG.report_map, "V")
+    return AnalyticModel.bind(
+        _lagrangian(p.damping_convention), p, RIG.report_map, "V", dry=(p.fc1, p.fc2)
+    )

@@ -22,6 +22,8 @@ class Params(RigParams):
     l2T: float = param(0.235, "m", "overall length of link 2 (drawing only)")
     b1: float = param(0.002, "N·m·s/rad", "viscous friction, link 1", check="nonnegative")
     b2: float = param(0.0002, "N·m·s/rad", "viscous friction, link 2", check="nonnegative")
+    fc1: float = param(0.0, "N·m", "dry (Coulomb) friction, shoulder", check="nonnegative")
+    fc2: float = param(0.0, "N·m", "dry (Coulomb) friction, elbow", check="nonnegative")
     g: float = param(9.78, "m/s²", "gravity", check="nonnegative")
     ka: float = param(0.07467, "N·m/A", "motor torque constant")
     kb: float = param(0.0567, "V·s/rad", "motor back-EMF constant", check="nonnegative")
