@@ -63,14 +63,14 @@
     <camera name="fixed" pos="0 -3.3503550488527925 0.7590000000000001" xyaxes="1 0 0 0 0 1" fovy="45"/>
 
     <body name="cart" pos="0 0 0.7590000000000001">
-      <joint name="slider" type="slide" axis="1 0 0" range="-1 1" frictionloss="0" solreffriction="0 -5000"/>
+      <joint name="slider" type="slide" axis="1 0 0" range="-1 1" frictionloss="0" solreffriction="0 -300"/>
       <inertial pos="0 0 0" mass="1" diaginertia="0.001 0.001 0.001"/>
       <geom name="cart" type="box" size="0.07 0.04 0.03" material="blue"/>
       <camera name="track" mode="track" pos="0 -1.6907944684079972 0" xyaxes="1 0 0 0 0 1"
               fovy="45"/>
 
       <body name="pole_1" pos="0 -0.05 0">
-        <joint name="hinge_1" type="hinge" axis="0 1 0" frictionloss="0" solreffriction="0 -5000"/>
+        <joint name="hinge_1" type="hinge" axis="0 1 0" frictionloss="0" solreffriction="0 -300"/>
         <inertial pos="0 0 0.1" mass="0.4"
                   diaginertia="0.0013333333333333337 0.0013333333333333337 1e-12"/>
         <geom name="pole_1" type="capsule" fromto="0 0 0 0 0 0.2" size="0.012"
@@ -79,7 +79,7 @@
         <site name="elbow" pos="0 0 0.2"/>
 
         <body name="pole_2" pos="0 -0.03 0.2">
-          <joint name="hinge_2" type="hinge" axis="0 1 0" frictionloss="0" solreffriction="0 -5000"/>
+          <joint name="hinge_2" type="hinge" axis="0 1 0" frictionloss="0" solreffriction="0 -300"/>
           <inertial pos="0 0 0.2" mass="0.2"
                     diaginertia="0.0026666666666666674 0.0026666666666666674 1e-12"/>
           <geom name="pole_2" type="capsule" fromto="0 0 0 0 0 0.4" size="0.009"

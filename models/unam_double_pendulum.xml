@@ -66,14 +66,14 @@
     <camera name="track" pos="0 -1.0855511283210622 0.591" xyaxes="1 0 0 0 0 1" fovy="45"/>
 
     <body name="link_1" pos="0 0 0.591" childclass="link">
-      <joint name="shoulder" damping="0.002" frictionloss="0" solreffriction="0 -5000"/>
+      <joint name="shoulder" damping="0.002" frictionloss="0" solreffriction="0 -300"/>
       <inertial pos="0 0 -0.113" mass="0.065" diaginertia="1e-12 1e-12 1e-12"/>
       <geom name="link_1" fromto="0 0 0 0 0 -0.15" size="0.008" material="blue"/>
       <geom name="link_1_mass" class="point_mass" pos="0 0 -0.113" size="0.012"/>
       <site name="elbow" pos="0 0 -0.15"/>
 
       <body name="link_2" pos="0 -0.02 -0.15">
-        <joint name="elbow" damping="0.0002" frictionloss="0" solreffriction="0 -5000"/>
+        <joint name="elbow" damping="0.0002" frictionloss="0" solreffriction="0 -300"/>
         <inertial pos="0 0 -0.173" mass="0.025" diaginertia="1e-12 1e-12 1e-12"/>
         <geom name="bearing" type="cylinder" fromto="0 0.012 0 0 -0.012 0" size="0.012" material="dark"/>
         <geom name="link_2" fromto="0 0 0 0 0 -0.235" size="0.006" material="orange"/>

@@ -34,14 +34,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _params(module: ModuleType, assignments: Sequence[str]) -> object:
+def _params(module: ModuleType, args: argparse.Namespace) -> object:
+    # the documented set, or --params-file's, then each --param on top
     changes: dict[str, str] = {}
-    for item in assignments:
+    for item in args.param:
         name, sep, value = item.partition("=")
         if not sep or not name or not value:
             raise InputError(f"--param expects NAME=VALUE; got {item!r}")
         changes[name] = value
-    return module.Params().replace_from_strings(changes)
+    base = module.Params()
+    if args.params_file:
+        base = module.Params.read(args.params_file, system=module.NAME, name="--params-file")
+    return base.replace_from_strings(changes)
 
 
 def _positive(value: float | None, flag: str) -> None:
@@ -53,7 +57,7 @@ def _linearize(args: argparse.Namespace) -> Linearization:
     from pendsim.linearization import linearize_system
 
     module = systems.get(args.system)
-    params = _params(module, args.param)
+    params = _params(module, args)
     return linearize_system(module, at=args.at, params=params, dt=args.dt)
 
 
@@ -179,7 +183,7 @@ def _cmd_gains(args: argparse.Namespace) -> None:
     from pendsim.designs import designs_for
 
     module = systems.get(args.system)
-    found = designs_for(module.NAME, _params(module, args.param))
+    found = designs_for(module.NAME, _params(module, args))
     if args.json:
         payload = {
             "system": module.NAME,
@@ -223,7 +227,7 @@ def _cmd_run(args: argparse.Namespace) -> None:
     _positive(args.duration, "--duration")
     size = render.parse_size(args.size, name="--size")
     module = systems.get(scenario.system)
-    params = _params(module, args.param)
+    params = _params(module, args)
     render.check_camera(module.build_model(params), args.camera, name="--camera")
     if args.fps <= 0:
         raise InputError(f"--fps must be a positive integer; got {args.fps}")
@@ -290,20 +294,31 @@ def _cmd_validate(args: argparse.Namespace) -> None:
     if args.system != "unam_double_pendulum":
         raise InputError(f"validate supports unam_double_pendulum only; got {args.system!r}")
     _positive(args.duration, "--duration")
-    params = _params(systems.get(args.system), args.param)
+    module = systems.get(args.system)
+    params = _params(module, args)
+    # with a fitted set, the documented one (with any --param) runs beside it
+    nominal = _params(module, argparse.Namespace(param=args.param, params_file=None))
     measured = validation.read_measured(args.measured, name="--measured") if args.measured else None
     directory = prepare_directory(args.out, name="--out")
-    t, angles = validation.simulated_free_response(params, duration=args.duration)
+    t, angles = validation.simulated_free_response(nominal, duration=args.duration)
+    runs = [("MuJoCo", t, angles)]
+    fitted = None
+    if args.params_file:
+        fitted = validation.simulated_free_response(params, duration=args.duration)
+        runs = [("nominal", t, angles), ("fitted", *fitted)]
     plot = plots.plot_free_response(
         t,
         angles,
         directory / "free_response.png",
         measured=measured,
+        fitted=fitted,
         title="unam_double_pendulum: free response from θ1 = 30°",
     )
-    runs = [("MuJoCo", t, angles)] + ([("measured", *measured)] if measured else [])
+    runs += [("measured", *measured)] if measured else []
     window = validation.PERIOD_WINDOW
     print(f"free response released at θ1 = 30°, θ2 = 0; periods crest to crest, first {window:g} s")
+    if args.params_file:
+        print(f"  fitted: the parameter set in {args.params_file}")
     for label, times, series in runs:
         for name in ("theta1", "theta2"):
             found = validation.crests(times, series[name])
@@ -363,7 +378,7 @@ def _cmd_plan(args: argparse.Namespace) -> None:
     from pendsim.files import prepare_directory, write_text
 
     module = systems.get(args.system)
-    params = _params(module, args.param)
+    params = _params(module, args)
     spec = planning.plan_spec(  # bad names and numbers fail here, before any work
         module.NAME,
         args.start,
@@ -420,12 +435,80 @@ def _cmd_plan(args: argparse.Namespace) -> None:
         print(f"  wrote         {path}")
 
 
+def _cmd_identify(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    import numpy as np
+
+    from pendsim import identify, plots
+    from pendsim.files import prepare_directory
+
+    module = systems.get(args.system)
+    params = _params(module, args)
+    names = identify.check_names(module.NAME, args.fit.split(","), params)
+    recording = identify.read_recording(module.NAME, args.measured, name="--measured")
+    out = args.out or f"out/{module.NAME}/identify"
+    directory = prepare_directory(out, name="--out")  # every bad input has failed by now
+    found = identify.fit(module.NAME, recording, names, params=params)
+    rig = module.RIG
+    first = recording.matrix()[0]
+    start = np.array([found.start[s] for s in rig.sensors])
+    nominal, fitted = identify.simulate_readings(
+        module.NAME, [params, found.params], recording, offsets=[0 * first, start - first]
+    )
+    duration = recording.time[-1] + recording.dt
+    print(
+        f"{module.NAME}: {', '.join(names)} fitted to {args.measured} "
+        f"({found.samples} samples, {duration:g} s; {found.evaluations} simulations)"
+    )
+    print(f"  {'parameter':<11}{'nominal':>12}{'estimate':>12}   {'95 % interval':<26}unit")
+    for n in names:
+        low, high = found.interval[n]
+        interval = "—" if n in found.no_effect else f"[{low:.5g}, {high:.5g}]"
+        print(
+            f"  {n:<11}{found.nominal[n]:>12.4g}{found.estimate[n]:>12.4g}   {interval:<26}"
+            f"{module.Params.unit(n)}"
+        )
+    rms = "; ".join(
+        f"{s} {found.residual_rms_nominal[s]:.3g} nominal → "
+        f"{found.residual_rms_fitted[s]:.3g} fitted"
+        for s in rig.sensors
+    )
+    print(f"  residual RMS in counts: {rms} (rounding alone gives 0.289)")
+    for a, b, r in found.confounded:
+        print(
+            f"  not identifiable from this recording: {a} and {b} (correlation {r:+.3f}); "
+            f"hold one with --param and fit the other, or record a richer input"
+        )
+    for n in found.no_effect:
+        print(
+            f"  not identifiable: {n} does not move the readings of this recording "
+            f"(held at {found.nominal[n]:g})"
+        )
+    units = {j.sensor: "m" if j.kind == "slide" else "rad" for j in rig.joints}
+    plot = plots.plot_identification(
+        recording.time,
+        recording.readings,
+        dict(zip(rig.sensors, nominal.T, strict=True)),
+        dict(zip(rig.sensors, fitted.T, strict=True)),
+        recording.u,
+        directory / "identify.png",
+        units=units,
+        input_unit=rig.input_unit,
+        title=f"{module.NAME}: {Path(args.measured).name}, nominal and fitted model",
+    )
+    note = {"fit": {"recording": str(args.measured), **found.summary()}}
+    written = found.params.write(directory / "params.json", system=module.NAME, note=note)
+    print(f"  wrote {plot}")
+    print(f"  wrote {written} (read it back with --params-file)")
+
+
 def _cmd_export(args: argparse.Namespace) -> None:
     from pendsim import export
     from pendsim.files import prepare_directory
 
     module = systems.get(args.system)
-    params = _params(module, args.param)
+    params = _params(module, args)
     if args.lang not in export.LANGUAGES:
         raise InputError(f"--lang must be one of: {', '.join(export.LANGUAGES)}; got {args.lang!r}")
     export.check_exportable(module.NAME, args.design, params)  # before any file is made
@@ -451,7 +534,7 @@ def _cmd_bench(args: argparse.Namespace) -> None:
 
 def _cmd_params(args: argparse.Namespace) -> None:
     module = systems.get(args.system)
-    rows = _params(module, args.param).table()
+    rows = _params(module, args).table()
     width = max(len(unit) for _, _, unit, _ in rows) + 2
     for name, value, unit, doc in rows:
         print(f"{name:<22}{value!s:>12} {unit:<{width}}{doc}")
@@ -475,6 +558,13 @@ def _add_params(
 ) -> None:
     parser.add_argument(
         "--param", metavar="NAME=VALUE", action="append", default=[], help=help_text
+    )
+    parser.add_argument(
+        "--params-file",
+        metavar="FILE",
+        default=None,
+        help="start from this parameter set (JSON, as pendsim identify writes) instead of "
+        "the documented one; --param changes apply on top",
     )
 
 
@@ -682,6 +772,29 @@ def build_parser() -> argparse.ArgumentParser:
         "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/plan-START-GOAL)"
     )
     pla.set_defaults(handler=_cmd_plan)
+
+    ide = sub.add_parser(
+        "identify",
+        help="fit a rig's parameters to a recording of its encoders and input",
+        description="Least squares of the named parameters: the MJCF simulated with the "
+        "recorded input from rest at the first readings, its encoder readings against the "
+        "recorded ones in counts. Prints each estimate with its 95 %% interval, which the "
+        "recording cannot tell apart, and the residual RMS in counts; writes "
+        "DIR/identify.png (recorded, nominal, fitted) and DIR/params.json for --params-file. "
+        "Recording format: docs/identification.md.",
+    )
+    _add_system(ide)
+    ide.add_argument(
+        "--measured", metavar="FILE.csv", required=True, help="time, each encoder, u (CSV)"
+    )
+    ide.add_argument(
+        "--fit", metavar="NAME[,NAME…]", required=True, help="the parameters to estimate"
+    )
+    _add_params(ide, "hold a parameter at this value, fitted or not (repeatable)")
+    ide.add_argument(
+        "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/identify)"
+    )
+    ide.set_defaults(handler=_cmd_identify)
 
     exp = sub.add_parser(
         "export",

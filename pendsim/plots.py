@@ -98,9 +98,11 @@ def plot_free_response(
     target,
     *,
     measured: tuple[np.ndarray, dict[str, np.ndarray]] | None = None,
+    fitted: tuple[np.ndarray, dict[str, np.ndarray]] | None = None,
     title: str,
 ) -> Path:
-    """θ1 and θ2 of a free response (and a measured one), to ``target`` (PNG)."""
+    """θ1 and θ2 of a free response (and a fitted model's and a measured one), to
+    ``target`` (PNG)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -108,13 +110,50 @@ def plot_free_response(
 
     fig, axes = plt.subplots(2, 1, figsize=FIGURE_SIZE, dpi=DPI, sharex=True)
     for axis, name in zip(axes, ("theta1", "theta2"), strict=True):
-        axis.plot(t, angles[name], label=f"{name}, MuJoCo")
+        axis.plot(t, angles[name], label=f"{name}, MuJoCo" + (", nominal" if fitted else ""))
+        if fitted is not None:
+            axis.plot(fitted[0], fitted[1][name], label=f"{name}, MuJoCo, fitted")
         if measured is not None:
             axis.plot(measured[0], measured[1][name], "--", label=f"{name}, measured")
         axis.set_ylabel(f"{name} (rad)")
         axis.grid(True, alpha=0.3)
         axis.legend(loc="upper right")
     axes[-1].set_xlabel("time (s)")
+    return _save(fig, target, title)
+
+
+def plot_identification(
+    time: np.ndarray,
+    recorded: Mapping[str, np.ndarray],
+    nominal: Mapping[str, np.ndarray],
+    fitted: Mapping[str, np.ndarray],
+    u: np.ndarray,
+    target,
+    *,
+    units: Mapping[str, str],
+    input_unit: str,
+    title: str,
+) -> Path:
+    """Each encoder as recorded, as the nominal model reads it and as the fitted one does,
+    over the recorded input, to ``target`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sensors = list(recorded)
+    fig, axes = plt.subplots(len(sensors) + 1, 1, figsize=FIGURE_SIZE, dpi=DPI, sharex=True)
+    for axis, name in zip(axes, sensors, strict=False):
+        axis.step(time, recorded[name], where="post", color="0.3", lw=1.0, label="recorded")
+        axis.plot(time, nominal[name], "--", lw=1.2, label="nominal model")
+        axis.plot(time, fitted[name], lw=1.2, label="fitted model")
+        axis.set_ylabel(f"{name} ({units[name]})")
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper right")
+    axes[-1].step(time, u, where="post", color="tab:green")
+    axes[-1].set_ylabel(f"u ({input_unit})")
+    axes[-1].set_xlabel("time (s)")
+    axes[-1].grid(True, alpha=0.3)
     return _save(fig, target, title)
 
 

@@ -33,14 +33,21 @@ class Crests:
 def crests(t: np.ndarray, angle: np.ndarray, *, window: float = PERIOD_WINDOW) -> Crests:
     """Crests of ``angle`` within the first ``window`` seconds, and their spacing.
 
-    A crest is a peak standing out by :data:`CREST_PROMINENCE` of the signal's range; its
+    A crest is a peak standing out by :data:`CREST_PROMINENCE` of the signal's range, at
+    least twice :data:`CREST_FIT` from the next higher one; its
     time is the vertex of a least-squares parabola through the samples within
     :data:`CREST_FIT` of it (so flat, quantised tops and noise do not move it by samples).
     """
     keep = t <= t[0] + window
     times, signal = np.asarray(t, dtype=float)[keep], np.asarray(angle, dtype=float)[keep]
     span = float(np.ptp(signal)) if signal.size else 0.0
-    peaks, _ = find_peaks(signal, prominence=CREST_PROMINENCE * span if span > 0 else None)
+    # two peaks of one noisy top within the parabola's reach are one crest
+    step = float(np.median(np.diff(times))) if times.size > 1 else 1.0
+    peaks, _ = find_peaks(
+        signal,
+        prominence=CREST_PROMINENCE * span if span > 0 else None,
+        distance=max(1, round(2 * CREST_FIT / step)),
+    )
     refined = []
     for peak in peaks:
         near = np.abs(times - times[peak]) <= CREST_FIT
@@ -71,7 +78,9 @@ def simulated_free_response(params=None, *, duration: float = 15.0):
 
 def read_measured(path: str | os.PathLike, *, name: str = "measured"):
     """A recording as CSV with a header: ``time`` and either ``theta1, theta2`` (absolute, rad,
-    the thesis's) or ``shoulder, elbow`` (the encoders': elbow relative).
+    the thesis's) or ``shoulder, elbow`` (the encoders': elbow relative; also as
+    ``shoulder_encoder, elbow_encoder``, the columns of ``pendsim identify``'s recordings).
+    Lines starting with ``#`` are comments; other columns (such as ``u``) are ignored.
 
     Raises:
         InputError: naming the argument ``name``, when the file cannot be read or lacks those
@@ -79,8 +88,9 @@ def read_measured(path: str | os.PathLike, *, name: str = "measured"):
     """
     try:
         with open(path, encoding="utf-8") as handle:
-            header = [h.strip() for h in handle.readline().split(",")]
-        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+            lines = [line for line in handle if line.strip() and not line.startswith("#")]
+        header = [h.strip() for h in lines[0].split(",")] if lines else []
+        data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
     except (OSError, ValueError) as error:
         raise InputError(f"{name} {str(path)!r} cannot be read as CSV: {error}") from None
     if "time" not in header or data.shape[1] != len(header):
@@ -89,6 +99,9 @@ def read_measured(path: str | os.PathLike, *, name: str = "measured"):
             f"(or shoulder, elbow); found {', '.join(header)}"
         )
     column = {name: data[:, i] for i, name in enumerate(header)}
+    for encoder in ("shoulder", "elbow"):
+        if f"{encoder}_encoder" in column:
+            column.setdefault(encoder, column[f"{encoder}_encoder"])
     if {"theta1", "theta2"} <= column.keys():
         angles = {"theta1": column["theta1"], "theta2": column["theta2"]}
     elif {"shoulder", "elbow"} <= column.keys():

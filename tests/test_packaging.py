@@ -1,5 +1,5 @@
-"""The wheel carries the MJCF and the shipped plans: build it, install it into a throwaway
-venv, load every model and every plan."""
+"""The wheel carries the MJCF, the shipped plans and the sample recording: build it, install
+it into a throwaway venv, load every model, every plan and the recording."""
 
 from __future__ import annotations
 
@@ -30,6 +30,9 @@ for name, module in systems.SYSTEMS.items():
     model = module.build_model()
     plans = [len(read_plan(name, spec.name).time) for spec in shipped_specs(name)]
     print(name, model.nq, model.nu, *plans)
+from pendsim import identify
+sample = here.parent / "systems" / "unam_double_pendulum" / "recordings" / "sample.csv"
+print("recording", len(identify.read_recording("unam_double_pendulum", sample).time))
 """
 
 
@@ -80,7 +83,9 @@ def test_installed_wheel_loads_every_model(tmp_path):
         check=False,
     )
     assert result.returncode == 0, result.stderr
-    loaded = [line.split()[0] for line in result.stdout.splitlines()]
-    assert loaded == list(systems.SYSTEMS)
+    *rigs, recording = result.stdout.splitlines()
+    assert [line.split()[0] for line in rigs] == list(systems.SYSTEMS)
     # every shipped plan read from the installed package: at least one per rig
-    assert all(len(line.split()) >= 4 for line in result.stdout.splitlines())
+    assert all(len(line.split()) >= 4 for line in rigs)
+    # and the sample recording, whole (3 s at the UNAM rig's 5 ms)
+    assert recording == "recording 600"

@@ -30,12 +30,17 @@ FRAME_MARGIN = 1.15  # the framed circle's radius is the reach plus 15 %
 
 TIMESTEP = 0.001  # s: every rig's physics step
 # Dry friction (a joint's frictionloss) is a soft constraint that steers the joint's
-# acceleration towards a reference −b·v and is bounded by ±fc. With MuJoCo's default time
-# constant (0.02 s, b ≈ 100 /s) a joint that something else already brakes faster — the
-# cart-pole's belt drive, a −536 /s pole — is pushed along by its "friction". Given directly
-# (no stiffness, b = 5000 /s, faster than anything brakes a joint here), the constraint is
-# saturated whenever the joint slides: ideal Coulomb friction, −fc·sign(v).
-FRICTION_SOLREF = "0 -5000"
+# acceleration towards a reference −b·v and is bounded by ±fc: Coulomb friction −fc·sign(v)
+# while the joint slides faster than |a|/b (a: what else accelerates it), held below. b must
+# be faster than anything else brakes the joint, or the "friction" pushes a braked joint along
+# (MuJoCo's default, b ≈ 100 /s, does this to the cart-pole's belt-driven cart, a −536 /s
+# pole). Much faster than needed makes every stick and slip happen within one 1 ms step, and a
+# trajectory then moves with fc in kinks, a step at a time, that a least-squares fit cannot
+# follow (pendsim identify). Given directly (no stiffness), per rig: the cart-pole's joints
+# 5000 /s (its belt drive brakes the cart at 536 /s, and the pole with it); the double
+# cart-pole's and the UNAM arm's 300 /s (3.3 ms), 100 times the UNAM shoulder's back-EMF
+# braking (2.7 /s), the fastest braking of a joint on those two rigs.
+FRICTION_SOLREF = {"belt": "0 -5000", "smooth": "0 -300"}
 
 
 def num(value: float) -> str:

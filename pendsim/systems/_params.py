@@ -8,8 +8,11 @@ nothing is compiled from one.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import os
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any, Self
 
 from controllers.exceptions import InputError
@@ -100,3 +103,38 @@ class RigParams:
             (f.name, getattr(self, f.name), f.metadata["unit"], f.metadata["doc"])
             for f in dataclasses.fields(self)  # type: ignore[arg-type]
         ]
+
+    def write(self, path: str | os.PathLike, *, system: str, note: Mapping | None = None) -> Path:
+        """The whole set as JSON ``{"system", "params", ...note}``, written atomically: the
+        file ``--params-file`` reads back."""
+        from pendsim.files import write_text
+
+        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}  # type: ignore[arg-type]
+        payload = {"system": system, "params": values, **(note or {})}
+        return write_text(path, json.dumps(payload, indent=1, ensure_ascii=False) + "\n")
+
+    @classmethod
+    def read(cls, path: str | os.PathLike, *, system: str, name: str = "--params-file") -> Self:
+        """A set written by :meth:`write` (or any JSON object with a ``params`` object naming
+        some of the parameters; the rest keep their documented values).
+
+        Raises:
+            InputError: one line naming ``name``: unreadable, not that shape, another rig's,
+                an unknown parameter or a value its check refuses.
+        """
+        try:
+            payload = json.loads(Path(path).read_text(encoding="utf-8"))
+        except OSError as error:
+            raise InputError(f"{name} {str(path)!r} cannot be read: {error.strerror}") from None
+        except ValueError as error:
+            raise InputError(f"{name} {str(path)!r} is not JSON: {error}") from None
+        if not isinstance(payload, dict) or not isinstance(payload.get("params"), dict):
+            raise InputError(f"{name} {str(path)!r} needs a JSON object with a 'params' object")
+        if payload.get("system", system) != system:
+            raise InputError(
+                f"{name} {str(path)!r} holds parameters of {payload['system']}, not {system}"
+            )
+        try:
+            return cls().replace(**payload["params"])  # type: ignore[call-arg]
+        except InputError as error:
+            raise InputError(f"{name} {str(path)!r}: {error}") from None

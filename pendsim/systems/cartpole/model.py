@@ -160,14 +160,14 @@ def mjcf(p: Params | None = None) -> str:
     <camera name="fixed" pos="{vec([0, -fixed, height])}" xyaxes="1 0 0 0 0 1" fovy="45"/>
 
     <body name="cart" pos="0 0 {num(height)}">
-      <joint name="slider" type="slide" axis="1 0 0" range="{vec([-half, half])}" frictionloss="{num(p.fc_cart)}" solreffriction="{FRICTION_SOLREF}"/>
+      <joint name="slider" type="slide" axis="1 0 0" range="{vec([-half, half])}" frictionloss="{num(p.fc_cart)}" solreffriction="{FRICTION_SOLREF["belt"]}"/>
       <inertial pos="0 0 0" mass="{num(p.M)}" diaginertia="1e-05 1e-05 1e-05"/>
       <geom name="cart" type="box" size="{vec(CART_HALF)}" material="blue"/>
       <camera name="track" mode="track" pos="{vec([0, -track, 0])}" xyaxes="1 0 0 0 0 1"
               fovy="45"/>
 
       <body name="pole" pos="0 {num(-POLE_OFFSET)} 0">
-        <joint name="hinge" type="hinge" axis="0 1 0" frictionloss="{num(p.fc_pivot)}" solreffriction="{FRICTION_SOLREF}"/>
+        <joint name="hinge" type="hinge" axis="0 1 0" frictionloss="{num(p.fc_pivot)}" solreffriction="{FRICTION_SOLREF["belt"]}"/>
         <inertial pos="0 0 {num(p.l)}" mass="{num(p.m)}" diaginertia="{vec([POINT_MASS_INERTIA] * 3)}"/>
         <geom name="pole" type="capsule" fromto="0 0 0 0 0 {num(p.l)}" size="0.005" material="orange"/>
         <geom name="bob" type="sphere" pos="0 0 {num(p.l)}" size="{num(BOB_RADIUS)}" material="yellow"/>

@@ -125,14 +125,14 @@ def mjcf(p: Params | None = None) -> str:
     <camera name="fixed" pos="{vec([0, -fixed, height])}" xyaxes="1 0 0 0 0 1" fovy="45"/>
 
     <body name="cart" pos="0 0 {num(height)}">
-      <joint name="slider" type="slide" axis="1 0 0" range="{vec([-half, half])}" frictionloss="{num(p.fc_cart)}" solreffriction="{FRICTION_SOLREF}"/>
+      <joint name="slider" type="slide" axis="1 0 0" range="{vec([-half, half])}" frictionloss="{num(p.fc_cart)}" solreffriction="{FRICTION_SOLREF["smooth"]}"/>
       <inertial pos="0 0 0" mass="{num(p.m0)}" diaginertia="{vec([CART_INERTIA] * 3)}"/>
       <geom name="cart" type="box" size="{vec(CART_HALF)}" material="blue"/>
       <camera name="track" mode="track" pos="{vec([0, -track, 0])}" xyaxes="1 0 0 0 0 1"
               fovy="45"/>
 
       <body name="pole_1" pos="0 -0.05 0">
-        <joint name="hinge_1" type="hinge" axis="0 1 0" frictionloss="{num(p.fc1)}" solreffriction="{FRICTION_SOLREF}"/>
+        <joint name="hinge_1" type="hinge" axis="0 1 0" frictionloss="{num(p.fc1)}" solreffriction="{FRICTION_SOLREF["smooth"]}"/>
         <inertial pos="0 0 {num(p.L1 / 2)}" mass="{num(p.m1)}"
                   diaginertia="{vec(rod_inertia(p.m1, p.L1))}"/>
         <geom name="pole_1" type="capsule" fromto="0 0 0 0 0 {num(p.L1)}" size="{num(POLE_RADII[0])}"
@@ -141,7 +141,7 @@ def mjcf(p: Params | None = None) -> str:
         <site name="elbow" pos="0 0 {num(p.L1)}"/>
 
         <body name="pole_2" pos="0 -0.03 {num(p.L1)}">
-          <joint name="hinge_2" type="hinge" axis="0 1 0" frictionloss="{num(p.fc2)}" solreffriction="{FRICTION_SOLREF}"/>
+          <joint name="hinge_2" type="hinge" axis="0 1 0" frictionloss="{num(p.fc2)}" solreffriction="{FRICTION_SOLREF["smooth"]}"/>
           <inertial pos="0 0 {num(p.L2 / 2)}" mass="{num(p.m2)}"
                     diaginertia="{vec(rod_inertia(p.m2, p.L2))}"/>
           <geom name="pole_2" type="capsule" fromto="0 0 0 0 0 {num(p.L2)}" size="{num(POLE_RADII[1])}"

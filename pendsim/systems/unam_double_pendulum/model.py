@@ -152,14 +152,14 @@ def mjcf(p: Params | None = None) -> str:
     <camera name="track" pos="{vec([0, -track, height])}" xyaxes="1 0 0 0 0 1" fovy="45"/>
 
     <body name="link_1" pos="0 0 {num(height)}" childclass="link">
-      <joint name="shoulder" damping="{num(p.b1)}" frictionloss="{num(p.fc1)}" solreffriction="{FRICTION_SOLREF}"/>
+      <joint name="shoulder" damping="{num(p.b1)}" frictionloss="{num(p.fc1)}" solreffriction="{FRICTION_SOLREF["smooth"]}"/>
       <inertial pos="0 0 {num(-p.lc1)}" mass="{num(p.m1)}" diaginertia="{point}"/>
       <geom name="link_1" fromto="0 0 0 0 0 {num(-p.l1)}" size="{num(LINK_RADII[0])}" material="blue"/>
       <geom name="link_1_mass" class="point_mass" pos="0 0 {num(-p.lc1)}" size="{num(MASS_RADII[0])}"/>
       <site name="elbow" pos="0 0 {num(-p.l1)}"/>
 
       <body name="link_2" pos="0 {num(-ELBOW_OFFSET)} {num(-p.l1)}">
-        <joint name="elbow" damping="{num(elbow_damping)}" frictionloss="{num(p.fc2)}" solreffriction="{FRICTION_SOLREF}"/>
+        <joint name="elbow" damping="{num(elbow_damping)}" frictionloss="{num(p.fc2)}" solreffriction="{FRICTION_SOLREF["smooth"]}"/>
         <inertial pos="0 0 {num(-p.l2)}" mass="{num(p.m2)}" diaginertia="{point}"/>
         <geom name="bearing" type="cylinder" fromto="0 0.012 0 0 -0.012 0" size="0.012" material="dark"/>
         <geom name="link_2" fromto="0 0 0 0 0 {num(-p.l2T)}" size="{num(LINK_RADII[1])}" material="orange"/>

@@ -1,0 +1,545 @@
+"""A rig's parameters from its recordings (``pendsim identify``): least squares of the MJCF's
+encoder readings, simulated with the recorded input, against the recorded ones.
+
+A recording (:func:`read_recording`, format in ``docs/identification.md``) holds the time,
+every encoder reading and the input applied from each sample on. The rig starts at rest at
+its first readings; where exactly within their counts is fitted too (a nuisance, reported
+as ``Fit.start``). The error model is the encoders': each reading is the joint's position
+plus whatever noise the rig adds, rounded to a whole count (an error uniform over one count,
+step²/12, when noise dithers it). Residuals are taken in counts, their spread is estimated
+from the fit itself, so the intervals hold whatever the noise; they come from the Jacobian at
+the optimum, ``(JᵀJ)⁻¹·JᵀΩJ·(JᵀJ)⁻¹`` (White's sandwich, with Newey–West lags where the
+residuals are correlated from sample to sample; ``s²·(JᵀJ)⁻¹`` for equal independent ones),
+and Student's t. Where two estimates are correlated beyond :data:`CORRELATED` the recording
+cannot tell them apart; a parameter that moves no reading is held and reported; either way
+the fit says so.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from mujoco import rollout as mj_rollout
+
+from pendsim import systems
+from pendsim.errors import InputError
+from pendsim.mjstate import StateMap
+
+CORRELATED = 0.95  # |correlation| beyond which two estimates are not told apart
+NO_EFFECT = 1e-9  # a parameter moving the readings by less than this share of the largest one's
+# The variable a parameter is fitted in: its value over this scale. A documented value sets
+# the scale; dry friction, documented as 0, is scaled by what moves it.
+DRY_SCALE = {"N": 0.1, "N·m": 1e-3}
+STEP = 1e-4  # forward-difference step on each scaled variable
+# Residuals whose sample-to-sample correlation exceeds this many standard errors (1/√N) are
+# taken as correlated: then the intervals sum the scores' covariances over lags as well.
+CORRELATED_RESIDUALS = 3.0
+MIN_ROWS = 10
+_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+_CONTROL = mujoco.mjtState.mjSTATE_CTRL
+
+
+@dataclass(frozen=True)
+class Recording:
+    """``time (N,)``, ``readings {sensor: (N,)}`` (the encoders' values, rad or m) and the input
+    ``u (N,)`` held from each sample to the next, of one rig."""
+
+    system: str
+    time: np.ndarray
+    readings: dict
+    u: np.ndarray
+
+    @property
+    def dt(self) -> float:
+        """The sample period, s."""
+        return float(self.time[1] - self.time[0])
+
+    def matrix(self) -> np.ndarray:
+        """The readings as ``(N, p)`` in the rig's sensor order."""
+        sensors = systems.get(self.system).RIG.sensors
+        return np.column_stack([self.readings[s] for s in sensors])
+
+
+def columns(system: str) -> list[str]:
+    """A recording's columns for ``system``: ``time``, each encoder, ``u``."""
+    return ["time", *systems.get(system).RIG.sensors, "u"]
+
+
+def read_recording(system: str, path: str | os.PathLike, *, name: str = "--measured") -> Recording:
+    """A recording of ``system`` from CSV (header ``time,<sensors>,u``; ``#`` lines are
+    comments).
+
+    Raises:
+        InputError: one line, naming ``name`` and, where it is one row's fault, the row (1 is
+            the header): unreadable, missing columns, fewer than ten rows, NaN, time not
+            increasing, or a sample period that is not the rig's control period.
+    """
+    module = systems.get(system)
+    rig = module.RIG
+    expected = columns(module.NAME)
+    try:
+        with open(path, encoding="utf-8") as handle:
+            lines = [line.rstrip("\n") for line in handle]
+    except OSError as error:
+        raise InputError(f"{name} {str(path)!r} cannot be read: {error.strerror}") from None
+    rows = [
+        (i + 1, line) for i, line in enumerate(lines) if line.strip() and not line.startswith("#")
+    ]
+    if not rows:
+        raise InputError(f"{name} {str(path)!r} is empty; expected a header {','.join(expected)}")
+    header_row, header_line = rows[0]
+    header = [h.strip() for h in header_line.split(",")]
+    missing = [c for c in expected if c not in header]
+    if missing:
+        raise InputError(
+            f"{name} {str(path)!r} row {header_row}: missing column(s) {', '.join(missing)}; "
+            f"expected {','.join(expected)}"
+        )
+    data = np.empty((len(rows) - 1, len(header)))
+    for k, (row, line) in enumerate(rows[1:]):
+        cells = line.split(",")
+        if len(cells) != len(header):
+            raise InputError(
+                f"{name} {str(path)!r} row {row}: {len(cells)} values; the header has {len(header)}"
+            )
+        try:
+            data[k] = [float(c) for c in cells]
+        except ValueError:
+            raise InputError(f"{name} {str(path)!r} row {row}: not a number in {line!r}") from None
+        bad = [header[j] for j in range(len(header)) if not math.isfinite(data[k, j])]
+        if bad:
+            raise InputError(f"{name} {str(path)!r} row {row}: {', '.join(bad)} is NaN or infinite")
+    if len(data) < MIN_ROWS:
+        raise InputError(f"{name} {str(path)!r} has {len(data)} rows; at least {MIN_ROWS} needed")
+    time = data[:, header.index("time")]
+    dt = rig.control_period
+    gaps = np.diff(time)
+    for k in np.flatnonzero(gaps <= 0)[:1]:
+        raise InputError(
+            f"{name} {str(path)!r} row {rows[k + 2][0]}: time {time[k + 1]:g} s does not increase"
+        )
+    for k in np.flatnonzero(np.abs(gaps - dt) > 1e-6 * dt + 1e-9)[:1]:
+        raise InputError(
+            f"{name} {str(path)!r} row {rows[k + 2][0]}: a sample period of {gaps[k]:g} s; "
+            f"the rig runs at {dt:g} s"
+        )
+    readings = {s: data[:, header.index(s)] for s in rig.sensors}
+    return Recording(module.NAME, time - time[0], readings, data[:, header.index("u")])
+
+
+def recording_text(recording: Recording, *, comment: str = "") -> str:
+    """``recording`` as the CSV :func:`read_recording` reads, ``comment`` lines first."""
+    lines = [f"# {line}" for line in comment.splitlines()]
+    lines.append(",".join(columns(recording.system)))
+    values = np.column_stack([recording.time, recording.matrix(), recording.u])
+    lines += [",".join(f"{v:.10g}" for v in row) for row in values]
+    return "\n".join(lines) + "\n"
+
+
+def write_recording(recording: Recording, path: str | os.PathLike, *, comment: str = "") -> Path:
+    """``recording`` as CSV, written atomically."""
+    from pendsim.files import write_text
+
+    return write_text(path, recording_text(recording, comment=comment))
+
+
+def simulate_readings(
+    system: str,
+    params_list,
+    recording: Recording,
+    *,
+    offsets: np.ndarray | None = None,
+    threads: int | None = None,
+) -> np.ndarray:
+    """Each parameter set's encoder positions (unrounded) at every sample of ``recording``,
+    its input held over each period, from rest at the first readings plus ``offsets``
+    (``(B, p)``, rad or m; default none): ``(B, N, p)``."""
+    module = systems.get(system)
+    rig = module.RIG
+    models = [_model(module.NAME, p) for p in params_list]
+    names = StateMap.of(models[0])
+    n_steps = round(rig.control_period / models[0].opt.timestep)
+    count = len(recording.time)
+    first = recording.matrix()[0] + (
+        np.zeros((len(models), len(rig.joints))) if offsets is None else np.asarray(offsets)
+    )
+    nstate = mujoco.mj_stateSize(models[0], _FULL)
+    start = np.empty((len(models), nstate))
+    for i, model in enumerate(models):
+        data = mujoco.MjData(model)
+        # encoders read joint positions; the rig is at rest
+        names.set(data, np.concatenate([first[i], np.zeros(len(rig.joints))]), np.zeros(model.nu))
+        mujoco.mj_getState(model, data, start[i], _FULL)
+    control = np.repeat(recording.u[:-1], n_steps)[None, :, None]
+    control = np.broadcast_to(control, (len(models), control.shape[1], 1)).copy()
+    threads = threads or min(len(models), os.cpu_count() or 1)
+    out = np.empty((len(models), control.shape[1], nstate))
+    pool = mj_rollout.Rollout(nthread=threads)
+    try:
+        datas = [mujoco.MjData(models[0]) for _ in range(threads)]
+        pool.rollout(
+            models,
+            datas,
+            start,
+            control,
+            control_spec=_CONTROL,
+            nstep=control.shape[1],
+            state=out,
+            sensordata=np.empty((len(models), control.shape[1], models[0].nsensordata)),
+            skip_checks=True,
+        )
+    finally:
+        pool.close()
+    qpos = names.state_columns(models[0])[: len(rig.joints)]
+    positions = np.empty((len(models), count, len(rig.joints)))
+    positions[:, 0] = first
+    positions[:, 1:] = out[:, n_steps - 1 :: n_steps][:, : count - 1][:, :, qpos]
+    return positions
+
+
+def random_steps(
+    duration: float, dt: float, *, amplitude: float, hold=(0.1, 0.3), seed: int = 0
+) -> np.ndarray:
+    """An identification input: levels uniform in ±``amplitude``, each held a time uniform in
+    ``hold`` (s), sampled every ``dt`` over ``duration``."""
+    rng = np.random.default_rng([seed, 0])  # a stream of its own: not the noise's
+    count = round(duration / dt)
+    u = np.empty(count)
+    k = 0
+    while k < count:
+        length = max(1, round(rng.uniform(*hold) / dt))
+        u[k : k + length] = rng.uniform(-amplitude, amplitude)
+        k += length
+    return u
+
+
+def synthetic_recording(
+    system: str, params, u, *, noise: float = 0.5, seed: int = 0, start=None
+) -> Recording:
+    """What ``system`` with ``params`` would record under the input ``u`` (one value per
+    sample) from rest at ``start`` (joint positions; default all 0): each encoder reads its
+    joint plus Gaussian noise of ``noise`` counts σ, rounded to a whole count."""
+    module = systems.get(system)
+    rig = module.RIG
+    u = np.asarray(u, dtype=float)
+    time = np.arange(len(u)) * rig.control_period
+    x0 = np.zeros(len(rig.sensors)) if start is None else np.asarray(start, dtype=float)
+    at_rest = Recording(
+        module.NAME, time, {s: np.full(len(u), x0[i]) for i, s in enumerate(rig.sensors)}, u
+    )
+    positions = simulate_readings(module.NAME, [params], at_rest)[0]
+    steps = np.array([module.encoder_resolutions(params)[s] for s in rig.sensors])
+    rng = np.random.default_rng([seed, 1])  # a stream of its own: not the input's
+    counts = np.round(positions / steps + noise * rng.standard_normal(positions.shape))
+    readings = {s: counts[:, i] * steps[i] for i, s in enumerate(rig.sensors)}
+    return Recording(module.NAME, time, readings, u)
+
+
+@lru_cache(maxsize=64)
+def _model(system: str, params) -> mujoco.MjModel:
+    # a fit asks for the same parameter set again (the Jacobian's base point)
+    return systems.get(system).build_model(params)
+
+
+@dataclass(frozen=True)
+class Fit:
+    """The estimates of ``names`` with standard errors and 95 % intervals, their correlations,
+    what the recording cannot tell apart, and the residuals (counts, RMS per sensor) of the
+    nominal and the fitted model.
+
+    ``confounded`` lists the pairs correlated beyond :data:`CORRELATED` with their
+    correlation; ``no_effect`` the names that do not move the readings at all;
+    ``not_identifiable`` is every name in either. ``residual_lag`` is 0 when the residuals
+    are independent from sample to sample, else how many samples apart the intervals take
+    them as correlated (:func:`residual_lag`). ``start`` is where the fit puts each joint
+    at the first sample (rad or m; the first reading is rounded like any other)."""
+
+    system: str
+    names: tuple[str, ...]
+    nominal: dict
+    estimate: dict
+    std_error: dict
+    interval: dict
+    correlation: np.ndarray
+    confounded: tuple[tuple[str, str, float], ...]
+    no_effect: tuple[str, ...]
+    not_identifiable: tuple[str, ...]
+    residual_rms_nominal: dict
+    residual_rms_fitted: dict
+    residual_lag: int
+    start: dict
+    params: object  # the whole fitted parameter set
+    samples: int
+    evaluations: int
+    status: str
+
+    def summary(self) -> dict:
+        """The fit as plain data (JSON): what ``pendsim identify`` writes beside the set."""
+        return {
+            "fitted": list(self.names),
+            "nominal": self.nominal,
+            "estimate": self.estimate,
+            "std_error": {n: _finite(v) for n, v in self.std_error.items()},
+            "interval_95": {n: [_finite(a), _finite(b)] for n, (a, b) in self.interval.items()},
+            "correlation": np.round(self.correlation, 4).tolist(),
+            "not_identifiable": list(self.not_identifiable),
+            "residual_rms_counts": {
+                "nominal": self.residual_rms_nominal,
+                "fitted": self.residual_rms_fitted,
+            },
+            "residuals_correlated_over_samples": self.residual_lag,
+            "samples": self.samples,
+            "status": self.status,
+        }
+
+
+def fittable(system: str, params=None) -> tuple[str, ...]:
+    """The parameters of ``system`` a fit may name: the real-valued ones that change its
+    MJCF (a drawing-only length still changes it; the fit then finds it moves nothing)."""
+    module = systems.get(system)
+    base = module.Params() if params is None else params
+    model = module.build_spec(base).to_xml()
+    names = []
+    for f in dataclasses.fields(base):
+        value = getattr(base, f.name)
+        if not isinstance(value, float):
+            continue
+        moved = base.replace(**{f.name: value * 1.1 if value else 1e-3})
+        if module.build_spec(moved).to_xml() != model:
+            names.append(f.name)
+    return tuple(names)
+
+
+def check_names(system: str, names, params=None) -> tuple[str, ...]:
+    """``names`` (stripped, deduplicated) if each is :func:`fittable`; otherwise one line
+    naming those that are not, with what may be fitted."""
+    module = systems.get(system)
+    allowed = fittable(module.NAME, params)
+    names = tuple(dict.fromkeys(n.strip() for n in names if n.strip()))
+    if not names:
+        raise InputError(
+            f"--fit needs at least one parameter; expected some of: {', '.join(allowed)}"
+        )
+    unknown = [n for n in names if n not in allowed]
+    if unknown:
+        raise InputError(
+            f"--fit: {', '.join(unknown)} cannot be fitted on {module.NAME}; "
+            f"expected some of: {', '.join(allowed)}"
+        )
+    return names
+
+
+def _fit_variables(base, names):
+    # the scale each parameter is fitted in, and its lower bound
+    fields = {f.name: f for f in dataclasses.fields(base)}
+    scales, lower = [], []
+    for n in names:
+        value, meta = getattr(base, n), fields[n].metadata
+        scales.append(abs(value) if value != 0 else DRY_SCALE.get(meta["unit"], 1.0))
+        # a positive one may go down to a thousandth of its value, a nonnegative one to 0
+        lower.append(
+            {"positive": 1e-3 * scales[-1], "nonnegative": 0.0}.get(meta["check"], -np.inf)
+        )
+    return np.array(scales), np.array(lower)
+
+
+def fit(
+    system: str,
+    recording: Recording,
+    names,
+    *,
+    params=None,
+    threads: int | None = None,
+    max_evaluations: int = 40,
+) -> Fit:
+    """Least-squares estimates of the parameters ``names`` from ``recording``, the rest at
+    ``params`` (default documented)."""
+    from scipy.optimize import least_squares
+    from scipy.stats import t as student
+
+    module = systems.get(system)
+    if recording.system != module.NAME:
+        raise InputError(f"the recording is of {recording.system}, not {module.NAME}")
+    base = module.Params() if params is None else params
+    names = check_names(module.NAME, names, base)
+    scales, lower = _fit_variables(base, names)
+    steps = np.array([module.encoder_resolutions(base)[s] for s in module.RIG.sensors])
+    measured = recording.matrix()
+    k, p = len(names), len(steps)
+    evaluations = [0]
+    # The variables: the scaled parameters, then where each joint really started, in counts
+    # from its first reading (a nuisance: the first reading is rounded like any other).
+    scales = np.concatenate([scales, np.ones(p)])
+    lower = np.concatenate([lower / scales[:k], np.full(p, -np.inf)])
+
+    def params_of(theta):
+        return base.replace(
+            **{n: float(v * s) for n, v, s in zip(names, theta, scales, strict=False)}
+        )
+
+    def residuals_of(batch):
+        evaluations[0] += len(batch)
+        sim = simulate_readings(
+            module.NAME,
+            [params_of(t) for t in batch],
+            recording,
+            offsets=np.array([t[k:] for t in batch]) * steps,
+            threads=threads,
+        )
+        return ((sim - measured) / steps).reshape(len(batch), -1)
+
+    def fun(theta):
+        return residuals_of([theta])[0]
+
+    def jac(theta):
+        moved = []
+        for j in range(len(theta)):
+            up = theta.copy()
+            up[j] += STEP
+            moved.append(up)
+        rows = residuals_of([theta, *moved])
+        return ((rows[1:] - rows[0]) / STEP).T
+
+    theta0 = np.concatenate(
+        [[getattr(base, n) / s for n, s in zip(names, scales, strict=False)], np.zeros(p)]
+    )
+    # a parameter documented as 0 on its bound (dry friction) starts at its scale: a fit
+    # started on a bound would see only the one-sided slope there
+    start = np.where((theta0 == 0) & (lower == 0), 1.0, theta0)
+    # a parameter that moves no reading is held where it is (the fit would wander along it)
+    column = np.sqrt(np.sum(jac(start)[:, :k] ** 2, axis=0))
+    dead = column <= NO_EFFECT * max(float(np.max(column)), 1e-300)
+    free = np.concatenate([~dead, np.ones(p, dtype=bool)])
+
+    def expand(z):
+        theta = start.copy()
+        theta[free] = z
+        return theta
+
+    solution = least_squares(
+        lambda z: fun(expand(z)),
+        start[free],
+        jac=lambda z: jac(expand(z))[:, free],
+        bounds=(lower[free], np.full(int(free.sum()), np.inf)),
+        x_scale=1.0,
+        xtol=1e-6,
+        ftol=1e-6,
+        gtol=1e-6,
+        max_nfev=max_evaluations,
+    )
+    theta = expand(solution.x)
+    residual = solution.fun
+    jacobian = jac(theta)[:, free]
+    dof = max(residual.size - int(free.sum()), 1)
+    live = np.flatnonzero(~dead)
+    lag = residual_lag(residual, p)
+    covariance = np.full((k, k), np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        covariance[np.ix_(live, live)] = _covariance(jacobian, residual, p, dof, lag)[
+            : len(live), : len(live)
+        ]
+        sigma = np.where(dead, np.inf, np.sqrt(np.clip(np.diag(covariance), 0.0, None)))
+        correlation = covariance / np.outer(sigma, sigma)
+    correlation[~np.isfinite(correlation)] = 0.0
+    np.fill_diagonal(correlation, 1.0)
+    quantile = float(student.ppf(0.975, dof))
+    flagged = set(np.flatnonzero(dead))
+    confounded = []
+    for i in range(k):
+        for j in range(i + 1, k):
+            if abs(correlation[i, j]) > CORRELATED:
+                flagged |= {i, j}
+                confounded.append((names[i], names[j], float(correlation[i, j])))
+    nominal_rms = _rms(residuals_of([theta0])[0], len(steps))
+    fitted_rms = _rms(residual, len(steps))
+    sensors = module.RIG.sensors
+    return Fit(
+        system=module.NAME,
+        names=names,
+        nominal={n: float(getattr(base, n)) for n in names},
+        estimate={n: float(v * s) for n, v, s in zip(names, theta, scales, strict=False)},
+        std_error={n: float(e * s) for n, e, s in zip(names, sigma, scales, strict=False)},
+        interval={
+            n: (float((v - quantile * e) * s), float((v + quantile * e) * s))
+            for n, v, e, s in zip(names, theta, sigma, scales, strict=False)
+        },
+        correlation=correlation,
+        confounded=tuple(confounded),
+        no_effect=tuple(names[i] for i in np.flatnonzero(dead)),
+        not_identifiable=tuple(names[i] for i in sorted(flagged)),
+        residual_rms_nominal=dict(zip(sensors, nominal_rms, strict=True)),
+        residual_rms_fitted=dict(zip(sensors, fitted_rms, strict=True)),
+        residual_lag=lag,
+        start=dict(zip(sensors, measured[0] + theta[k:] * steps, strict=True)),
+        params=params_of(theta),
+        samples=len(recording.time),
+        evaluations=evaluations[0],
+        status=str(solution.message),
+    )
+
+
+def residual_lag(residual: np.ndarray, p: int) -> int:
+    """How many samples apart residuals are taken as correlated: 0 when each sensor's
+    lag-1 autocorrelation is within :data:`CORRELATED_RESIDUALS`/√N of zero (rounding
+    dithered by noise, as on a rig whose readings flicker), otherwise the Newey–West rule
+    ⌈4·(N/100)^(2/9)⌉ (an undithered count held while a joint creeps or rests)."""
+    per = residual.reshape(-1, p)
+    n = len(per)
+    centred = per - per.mean(axis=0)
+    scale = np.sum(centred**2, axis=0)
+    rho = np.sum(centred[1:] * centred[:-1], axis=0) / np.where(scale > 0, scale, 1.0)
+    if np.max(np.abs(rho)) <= CORRELATED_RESIDUALS / math.sqrt(n):
+        return 0
+    return math.ceil(4 * (n / 100) ** (2 / 9))
+
+
+def _covariance(
+    jacobian: np.ndarray, residual: np.ndarray, p: int, dof: int, lag: int
+) -> np.ndarray:
+    # The estimates' covariance from the Jacobian at the optimum: the sandwich H⁻¹·S·H⁻¹
+    # with H = JᵀJ and S the per-sample scores' covariance (White's: robust to residuals
+    # whose size varies, as a reading's rounding does with its speed), summed over ``lag``
+    # samples with Newey–West weights where residuals are correlated; scaled by N/dof.
+    # (With equal, independent residuals this is s²·(JᵀJ)⁻¹.)
+    k = jacobian.shape[1]
+    scores = (jacobian * residual[:, None]).reshape(-1, p, k).sum(axis=1)  # (N, k)
+    spread = scores.T @ scores
+    for shift in range(1, lag + 1):
+        weight = 1.0 - shift / (lag + 1)
+        cross = scores[shift:].T @ scores[:-shift]
+        spread += weight * (cross + cross.T)
+    inverse = np.linalg.pinv(jacobian.T @ jacobian)
+    return inverse @ spread @ inverse * (residual.size / dof)
+
+
+def _finite(value: float) -> float | None:
+    # JSON has no infinity: an unbounded interval's end is null
+    return float(value) if math.isfinite(value) else None
+
+
+def _rms(residual: np.ndarray, p: int) -> list[float]:
+    per = residual.reshape(-1, p)
+    return [float(v) for v in np.sqrt(np.mean(per**2, axis=0))]
+
+
+__all__ = [
+    "Fit",
+    "Recording",
+    "check_names",
+    "columns",
+    "fit",
+    "fittable",
+    "random_steps",
+    "read_recording",
+    "recording_text",
+    "simulate_readings",
+    "synthetic_recording",
+    "write_recording",
+]

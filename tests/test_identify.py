@@ -1,0 +1,293 @@
+"""pendsim identify: a least-squares fit of a rig's parameters to a recording of its encoders
+and input, its intervals held to synthetic recordings of deliberately perturbed rigs over 20
+seeds; what a recording cannot tell apart, reported; bad recordings and names refused in one
+line; the fitted set read back by every command through --params-file."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import re
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from pendsim import identify, systems, validation
+from pendsim.cli import main
+from pendsim.errors import InputError
+from pendsim.mjstate import StateMap
+from tests.conftest import cli_error
+
+UNAM = "unam_double_pendulum"
+ROOT = Path(__file__).resolve().parent.parent
+SAMPLE = Path(systems.get(UNAM).__file__).parent / "recordings" / "sample.csv"
+# The synthetic rig of the coverage test: the documented one with its viscous friction, both
+# dry frictions and its motor constant moved, as an identification on a real rig would find.
+TRUTH = {"b1": 0.0026, "b2": 0.00028, "fc1": 0.002, "fc2": 0.0002, "ka": 0.07467 * 0.95}
+NOISE = 0.5  # counts σ before rounding (it also dithers the rounding)
+# Each reading's error: the noise plus whole-count rounding of a dithered value, uniform over
+# one count: σ² + 1/12 counts².
+READING_RMS = math.sqrt(NOISE**2 + 1 / 12)
+
+
+def _script(name: str):
+    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _synthetic(seed: int, duration: float = 2.0) -> identify.Recording:
+    module = systems.get(UNAM)
+    u = identify.random_steps(duration, module.RIG.control_period, amplitude=8.0, seed=seed)
+    return identify.synthetic_recording(UNAM, module.Params(**TRUTH), u, noise=NOISE, seed=seed)
+
+
+@pytest.mark.slow
+def test_the_fit_recovers_the_truth_within_its_95_percent_intervals_over_20_seeds():
+    # 20 recordings of 2 s (random ±8 V steps from rest hanging, different noise each), b1,
+    # b2, fc1, fc2 and ka fitted at once from the documented values. A 95 % interval that is
+    # right holds the truth 19 times in 20; the issue's floor is 18 of 20, per parameter.
+    # The fitted residual must be the readings' own error, no more: nothing left unexplained.
+    names = tuple(TRUTH)
+    held = dict.fromkeys(names, 0)
+    for seed in range(20):
+        found = identify.fit(UNAM, _synthetic(seed), names)
+        for name in names:
+            low, high = found.interval[name]
+            held[name] += low <= TRUTH[name] <= high
+        for sensor, rms in found.residual_rms_fitted.items():
+            assert 0.9 * READING_RMS < rms < 1.1 * READING_RMS, (seed, sensor, rms)
+            assert found.residual_rms_nominal[sensor] > 5 * READING_RMS  # the truth is far
+    assert all(count >= 18 for count in held.values()), held
+
+
+def test_parameters_that_brake_the_shoulder_alike_are_reported_as_not_identifiable():
+    # b1 and the back-EMF (ka·kb/R) both brake the shoulder in proportion to its speed: no
+    # recording tells b1 from kb apart, and the fit says so, with their correlation.
+    found = identify.fit(UNAM, identify.read_recording(UNAM, SAMPLE), ["b1", "kb"])
+    assert set(found.not_identifiable) == {"b1", "kb"}
+    ((a, b, r),) = found.confounded
+    assert {a, b} == {"b1", "kb"}
+    assert r < -identify.CORRELATED
+
+
+def test_a_parameter_that_moves_no_reading_is_held_and_reported(capsys, tmp_path):
+    # l2T is link 2's drawn length: it changes the MJCF's geometry but no mass or joint.
+    status = main(
+        [
+            "identify", UNAM, "--measured", str(SAMPLE), "--fit", "b2,l2T",
+            "--out", str(tmp_path),
+        ]
+    )  # fmt: skip
+    out = capsys.readouterr().out
+    assert status == 0
+    assert "not identifiable: l2T does not move the readings" in out
+    summary = json.loads((tmp_path / "params.json").read_text())
+    assert summary["params"]["l2T"] == systems.get(UNAM).Params().l2T
+    assert summary["fit"]["interval_95"]["l2T"] == [None, None]
+
+
+def test_identify_on_the_sample_prints_and_writes_the_same_fit(capsys, tmp_path):
+    # One recording: its intervals are checked over 20 seeds above; here, that the printed
+    # table and the file agree, that the fit is near the truth (within 5 σ: a fit that
+    # misses by more is broken, not unlucky, p < 1e-6) and down to the readings' own error.
+    truth = _script("make_sample_recording").TRUTH
+    argv = ["identify", UNAM, "--measured", str(SAMPLE), "--fit", ",".join(truth)]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    written = json.loads((tmp_path / "params.json").read_text())
+    assert written["system"] == UNAM
+    fit = written["fit"]
+    assert fit["not_identifiable"] == []  # 3 s of steps tell all five apart
+    assert "not identifiable" not in out
+    for name, value in truth.items():
+        row = next(line.split() for line in out.splitlines() if line.split()[:1] == [name])
+        assert float(row[2]) == pytest.approx(fit["estimate"][name], rel=5e-4)  # printed .4g
+        assert written["params"][name] == fit["estimate"][name]
+        assert abs(fit["estimate"][name] - value) < 5 * fit["std_error"][name]
+    for sensor, rms in fit["residual_rms_counts"]["fitted"].items():
+        assert 0.9 * READING_RMS < rms < 1.1 * READING_RMS
+        assert f"{sensor} {fit['residual_rms_counts']['nominal'][sensor]:.3g} nominal" in out
+    assert (tmp_path / "identify.png").stat().st_size > 10_000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["identify.png", "params.json"]
+
+
+def test_the_simulated_readings_are_mj_step_held_input_sampled_every_period():
+    # simulate_readings batches through mujoco.rollout; reading k must be the joints at
+    # t = k·dt after the inputs of samples 0 … k−1, each held for one period, exactly as a
+    # plain mj_step loop gives them (same arithmetic: to round-off).
+    module = systems.get(UNAM)
+    params = module.Params(**TRUTH)
+    recording = _synthetic(3, duration=0.5)
+    offsets = np.array([[0.01, -0.02]])
+    got = identify.simulate_readings(UNAM, [params], recording, offsets=offsets)[0]
+    model = module.build_model(params)
+    data = mujoco.MjData(model)
+    start = recording.matrix()[0] + offsets[0]
+    StateMap.of(model).set(data, np.concatenate([start, [0.0, 0.0]]), [0.0])
+    steps = round(module.RIG.control_period / model.opt.timestep)
+    expected = [start]
+    for u in recording.u[:-1]:
+        data.ctrl[:] = u
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+        expected.append([data.joint(j).qpos[0] for j in module.RIG.joint_names])
+    np.testing.assert_allclose(got, np.array(expected), rtol=0, atol=1e-12)
+
+
+def _rewrite(tmp_path, edit) -> Path:
+    lines = SAMPLE.read_text().splitlines()
+    target = tmp_path / "bad.csv"
+    target.write_text("\n".join(edit(lines)) + "\n")
+    return target
+
+
+def _data_row(lines, k):  # (index into lines, the file's 1-based row) of data row k
+    first = next(i for i, line in enumerate(lines) if line.startswith("time")) + 1
+    return first + k, first + k + 1
+
+
+@pytest.mark.parametrize(
+    ("case", "expected"),
+    [
+        ("missing", "missing column(s) elbow_encoder"),
+        ("backwards", "does not increase"),
+        ("period", "a sample period of 0.01 s; the rig runs at 0.005 s"),
+        ("nan", "shoulder_encoder is NaN or infinite"),
+    ],
+)
+def test_bad_recordings_are_refused_in_one_line_naming_the_row(capsys, tmp_path, case, expected):
+    def edit(lines):
+        index, _ = _data_row(lines, 7)
+        header = next(i for i, line in enumerate(lines) if line.startswith("time"))
+        if case == "missing":
+            lines = [",".join(c for j, c in enumerate(line.split(",")) if j != 2)
+                     if i >= header else line for i, line in enumerate(lines)]  # fmt: skip
+        elif case == "backwards":
+            lines[index], lines[index + 1] = lines[index + 1], lines[index]
+        elif case == "period":
+            del lines[index]
+        else:
+            cells = lines[index].split(",")
+            cells[1] = "nan"
+            lines[index] = ",".join(cells)
+        return lines
+
+    bad = _rewrite(tmp_path, edit)
+    lines = SAMPLE.read_text().splitlines()
+    out = tmp_path / "out"
+    line = cli_error(
+        capsys, ["identify", UNAM, "--measured", str(bad), "--fit", "b1", "--out", str(out)]
+    )
+    assert expected in line
+    assert str(bad) in line
+    header_row = _data_row(lines, 0)[1] - 1
+    row = {"missing": header_row, "nan": _data_row(lines, 7)[1]}.get(case)
+    if row is None:  # the first row whose time step is wrong: the swapped or the next one
+        row = _data_row(lines, 8 if case == "backwards" else 7)[1]
+    assert f"row {row}:" in line
+    assert not out.exists()  # refused before anything was made
+
+
+def test_unknown_or_unfittable_names_are_refused_in_one_line(capsys, tmp_path):
+    base = ["identify", UNAM, "--measured", str(SAMPLE), "--out", str(tmp_path / "o")]
+    line = cli_error(capsys, [*base, "--fit", "b1,b3"])
+    assert "--fit: b3 cannot be fitted on unam_double_pendulum; expected some of: m1," in line
+    line = cli_error(capsys, [*base, "--fit", "I_stall"])  # not in the model at all
+    assert "I_stall cannot be fitted" in line
+    line = cli_error(capsys, [*base, "--fit", "encoder_cpr"])  # a count, not a real
+    assert "encoder_cpr cannot be fitted" in line
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_documented_recording_columns_and_periods_are_the_rigs():
+    text = (ROOT / "docs" / "identification.md").read_text(encoding="utf-8")
+    rows = re.findall(r"^\| `(\w+)` \| `([\w,]+)` \| ([\d.]+) s \|$", text, flags=re.M)
+    assert {r[0] for r in rows} == set(systems.SYSTEMS)
+    for name, header, period in rows:
+        assert header.split(",") == identify.columns(name)
+        assert float(period) == systems.get(name).RIG.control_period
+
+
+def test_a_recording_of_the_wrong_rig_names_its_missing_columns():
+    sensors = ", ".join(systems.get("cartpole").RIG.sensors)
+    with pytest.raises(InputError, match=rf"row 6: missing column\(s\) {sensors}; expected time,"):
+        identify.read_recording("cartpole", SAMPLE)
+
+
+def test_a_parameter_set_goes_through_its_file_unchanged(tmp_path):
+    for name, module in systems.SYSTEMS.items():
+        params = module.Params().replace(u_max=module.Params().u_max * 0.9)
+        path = params.write(tmp_path / f"{name}.json", system=name, note={"why": "test"})
+        assert module.Params.read(path, system=name) == params
+    bad = tmp_path / "bad.json"
+    for text, message in [
+        ("{", "is not JSON"),
+        ('{"params": {"zz": 1}}', "unknown parameter 'zz'"),
+        ('{"system": "cartpole", "params": {}}', "holds parameters of cartpole"),
+        ('{"params": {"b1": -1}}', "b1 must be >= 0"),
+        ("[]", "needs a JSON object with a 'params' object"),
+    ]:
+        bad.write_text(text)
+        with pytest.raises(InputError, match=message):
+            systems.get(UNAM).Params.read(bad, system=UNAM)
+
+
+def test_every_command_with_param_reads_a_params_file(capsys, tmp_path):
+    module = systems.get(UNAM)
+    path = module.Params(b1=0.0031).write(tmp_path / "p.json", system=UNAM)
+    assert main(["params", UNAM, "--params-file", str(path)]) == 0
+    assert (
+        next(r for r in capsys.readouterr().out.splitlines() if r.startswith("b1")).split()[1]
+        == "0.0031"
+    )
+    # --param applies on top of the file
+    assert main(["params", UNAM, "--params-file", str(path), "--param", "b1=0.004"]) == 0
+    assert "0.004" in next(r for r in capsys.readouterr().out.splitlines() if r.startswith("b1"))
+    line = cli_error(capsys, ["gains", UNAM, "--params-file", str(tmp_path / "none.json")])
+    assert line.startswith("pendsim gains: error: --params-file")
+    assert "cannot be read" in line
+    from pendsim.cli import build_parser
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices
+    with_param = {n for n, p in commands.items() if "--param" in p._option_string_actions}
+    with_file = {n for n, p in commands.items() if "--params-file" in p._option_string_actions}
+    assert with_param == with_file
+    assert "identify" in with_file
+
+
+@pytest.mark.slow
+def test_validate_with_a_fitted_set_reports_its_periods_beside_the_nominal(capsys, tmp_path):
+    # The fitted set's free response is that of the file's parameters, and it differs
+    # from the documented rig's (here: twice the shoulder's viscous friction).
+    fitted = systems.get(UNAM).Params(b1=0.004, fc1=0.001)
+    path = fitted.write(tmp_path / "fit.json", system=UNAM)
+    argv = ["validate", UNAM, "--params-file", str(path), "--duration", "3.5"]
+    assert main([*argv, "--out", str(tmp_path / "v"), "--measured", str(SAMPLE)]) == 0
+    out = capsys.readouterr().out
+
+    def periods(label):
+        row = next(r for r in out.splitlines() if r.split()[:2] == [label, "theta1"])
+        return [float(p) for p in row.split("periods [")[1].rstrip("] s").split(",")]
+
+    t, angles = validation.simulated_free_response(fitted, duration=3.5)
+    expected = validation.crests(t, angles["theta1"]).periods
+    np.testing.assert_allclose(periods("fitted"), expected, atol=5e-4)  # printed to 1 ms
+    assert periods("fitted") != periods("nominal")
+    assert any(r.split()[:1] == ["measured"] for r in out.splitlines())
+
+
+def test_the_shipped_sample_is_what_its_script_writes():
+    # the CSV in the package is the script's output: regenerated, byte for byte
+    assert _script("make_sample_recording").main(["--check"]) == 0
+    recording = identify.read_recording(UNAM, SAMPLE)
+    assert recording.dt == pytest.approx(systems.get(UNAM).RIG.control_period)
+    steps = systems.get(UNAM).encoder_resolutions(systems.get(UNAM).Params())
+    for sensor, values in recording.readings.items():  # whole counts, as an encoder reads
+        counts = values / steps[sensor]
+        np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)
