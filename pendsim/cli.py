@@ -332,6 +332,8 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     from pendsim import studies
     from pendsim.files import prepare_directory
 
+    module = systems.get(args.system)
+    changed = args.param or args.params_file
     plan = studies.plan_study(  # every bad name or number fails here, before any work
         args.system,
         args.design,
@@ -340,6 +342,7 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
         seed=args.seed,
         duration=args.duration,
         settle_band=args.band,
+        params=_params(module, args) if changed else None,
     )
     plan.chunks(args.chunk)  # a bad --chunk fails here too
     out = args.out or f"out/{args.system}/sweep-{args.design}-{args.study}"
@@ -746,6 +749,7 @@ def build_parser() -> argparse.ArgumentParser:
     swe.add_argument(
         "--chunk", type=int, default=64, metavar="RUNS", help="runs per chunk of work (64)"
     )
+    _add_params(swe, "study a changed rig: the design is computed for it (repeatable)")
     swe.set_defaults(handler=_cmd_sweep)
 
     pla = sub.add_parser(

@@ -93,7 +93,14 @@ def linearize(
         dt: ``None`` for continuous time, else the sample period (a whole number of timesteps).
         allow_drift: linearise even where ``f(x0, u0) ≠ 0``; the result's ``drift`` says how far
             from rest it is. Without it such a point raises :class:`NotAnEquilibriumError`.
+
+    Dry friction (``frictionloss``) is left out, as the analytic twin's linearisation leaves it
+    out: at rest it is a constraint holding the joint (finite differences would see its
+    reference damping, hundreds per second), not a force with a slope.
     """
+    if np.any(model.dof_frictionloss > 0):
+        model = copy.copy(model)  # the caller's model keeps its friction
+        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS
     names = StateMap.of(model)
     n, m = len(names.state_names), model.nu
     x0 = _check_vector(x0, n, "x0")

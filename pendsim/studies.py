@@ -113,6 +113,7 @@ class Chunk:
     fail_band: float | None
     runs: tuple[RunSpec, ...]
     equilibrium: str | None = None  # the target (None: the rig's default)
+    base: tuple[tuple[str, float | int | str], ...] = ()  # the rig: Params changes
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -130,12 +131,18 @@ class StudyPlan:
     runs: tuple[RunSpec, ...]
     axes: dict  # what the runs span (the map's axes, the factors' values, the sizes)
     equilibrium: str | None = None  # the target (None: the rig's default)
+    # The rig the study is about, as changes to its documented Params (a fitted set): the
+    # design is computed for it and every run's changes apply on top of it.
+    base: tuple[tuple[str, float | int | str], ...] = ()
 
     def chunks(self, size: int = CHUNK) -> list[Chunk]:
         """The runs cut into chunks of ``size``, in order."""
         if int(size) != size or size < 1:
             raise InputError(f"chunk size must be a whole number of runs >= 1; got {size}")
-        keys = ("system", "design", "duration", "settle_band", "hold", "fail_band", "equilibrium")
+        keys = (
+            "system", "design", "duration", "settle_band", "hold", "fail_band", "equilibrium",
+            "base",
+        )  # fmt: skip
         common = {k: getattr(self, k) for k in keys}
         return [
             Chunk(**common, runs=self.runs[i : i + int(size)])
@@ -218,15 +225,19 @@ def plan_study(
     duration: float | None = None,
     settle_band: float | None = None,
     span: tuple[float, float] | None = None,
+    params=None,
 ) -> StudyPlan:
     """The runs of ``study`` on ``system``'s ``design``.
 
     ``n``: the map's points (``roa``: rounded up to an odd square, so the map is centred on
     the target; default 441), repeats per factor value (``robustness``, default 1), or runs
     per perturbation size (``trials``, default 100). ``duration``, ``settle_band`` and the
-    map's half-widths ``span`` change the rig's defaults.
+    map's half-widths ``span`` change the rig's defaults. ``params``: the rig the study is
+    about (default: documented), e.g. a fitted set; the design is computed for it.
     """
     module = systems.get(system)
+    base = _base(module, params)
+    nominal = module.Params().replace(**dict(base))
     _check_study(system, design, study)
     rig_setup = setup(system)
     scenario = _design_scenario(system, design)
@@ -261,12 +272,14 @@ def plan_study(
         runs, axes = _roa_runs(rig_setup, names, target, 441 if n is None else int(n))
     elif study == "robustness":
         start = _design_start(system, design)
-        runs, axes = _robustness_runs(module, rig_setup, start, 1 if n is None else int(n), seed)
+        repeats = 1 if n is None else int(n)
+        runs, axes = _robustness_runs(module, nominal, rig_setup, start, repeats, seed)
     elif study == "trials":
         runs, axes = _trial_runs(rig_setup, names, target, 100 if n is None else int(n), seed)
     else:
         start = _design_start(system, design)
-        runs, axes = _perturbed_runs(module, rig_setup, start, 100 if n is None else int(n), seed)
+        count = 100 if n is None else int(n)
+        runs, axes = _perturbed_runs(module, nominal, rig_setup, start, count, seed)
     return StudyPlan(
         system=system,
         design=design,
@@ -279,6 +292,19 @@ def plan_study(
         runs=tuple(runs),
         axes=axes,
         equilibrium=equilibrium,
+        base=base,
+    )
+
+
+def _base(module, params) -> tuple:
+    # a parameter set as its changes from the documented one (hashable, plain data)
+    if params is None:
+        return ()
+    documented = module.Params()
+    return tuple(
+        (f.name, getattr(params, f.name))
+        for f in dataclasses.fields(params)
+        if getattr(params, f.name) != getattr(documented, f.name)
     )
 
 
@@ -316,8 +342,7 @@ def robustness_factors(module, rig_setup: StudySetup) -> dict[str, np.ndarray]:
     return factors
 
 
-def _robustness_runs(module, rig_setup: StudySetup, start, repeats: int, seed: int):
-    nominal = module.Params()
+def _robustness_runs(module, nominal, rig_setup: StudySetup, start, repeats: int, seed: int):
     u_max = nominal.u_max
     rng_seeds = np.random.SeedSequence(seed)
     factors = robustness_factors(module, rig_setup)
@@ -355,10 +380,9 @@ def _robustness_runs(module, rig_setup: StudySetup, start, repeats: int, seed: i
     return runs, {name: values.tolist() for name, values in factors.items()}
 
 
-def _perturbed_runs(module, rig_setup: StudySetup, start, n: int, seed: int):
+def _perturbed_runs(module, nominal, rig_setup: StudySetup, start, n: int, seed: int):
     # every model factor scaled at once, uniformly in ±PERTURBED_SPREAD; noisy readings, a
     # late input
-    nominal = module.Params()
     rng = np.random.default_rng(seed)
     seeds = np.random.SeedSequence(seed).generate_state(n)
     runs = []
@@ -420,16 +444,17 @@ def _trial_runs(rig_setup: StudySetup, names, target, per_size: int, seed: int):
 
 
 @lru_cache(maxsize=16)
-def _law(system: str, design: str):
+def _law(system: str, design: str, base: tuple = ()):
     from pendsim.designs import runnable_law
 
-    return runnable_law(system, design)
+    params = systems.get(system).Params().replace(**dict(base)) if base else None
+    return runnable_law(system, design, params)
 
 
 @lru_cache(maxsize=256)
-def _model(system: str, params: tuple):
+def _model(system: str, base: tuple, params: tuple):
     module = systems.get(system)
-    return module.build_model(module.Params().replace(**dict(params)))
+    return module.build_model(module.Params().replace(**dict(base)).replace(**dict(params)))
 
 
 def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:
@@ -438,8 +463,8 @@ def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:
     from pendsim.simulate import Criteria, Disturbance, Runs, simulate_batch
 
     module = systems.get(chunk.system)
-    law = _law(chunk.system, chunk.design)
-    models = [_model(chunk.system, run.params) for run in chunk.runs]
+    law = _law(chunk.system, chunk.design, chunk.base)
+    models = [_model(chunk.system, chunk.base, run.params) for run in chunk.runs]
     steps = np.array(
         [[m.numeric(f"{s}_resolution").data[0] for s in law.signals.outputs] for m in models]
     )
@@ -590,7 +615,7 @@ def linear_estimate(
     from controllers.laws import ObserverFeedback, closed_loop_matrix
 
     module = systems.get(plan.system)
-    law = _law(plan.system, plan.design)
+    law = _law(plan.system, plan.design, plan.base)
     if not hasattr(law, "linear_controller") or not hasattr(law, "design_model"):
         return None
     plant = law.design_model()
@@ -616,7 +641,7 @@ def linear_estimate(
     if np.max(np.abs(np.linalg.eigvals(loop))) >= 1:
         return None
     p_matrix = scipy.linalg.solve_discrete_lyapunov(loop.T, np.eye(len(loop)))
-    limit = float(module.Params().u_max) - float(plant.u_op[0])
+    limit = float(module.Params().replace(**dict(plan.base)).u_max) - float(plant.u_op[0])
     level = limit**2 / float(gain @ np.linalg.solve(p_matrix, gain))
     inverse = np.linalg.inv(module.RIG.report_map.matrix)
     names = module.RIG.report_map.state_names
@@ -641,6 +666,7 @@ def summarize(result: StudyResult) -> dict:
         "design": plan.design,
         "study": plan.study,
         "seed": plan.seed,
+        "params_changed": dict(plan.base),  # from the documented rig (a fitted set, --param)
         "runs": len(plan.runs),
         "where": result.where,
         "seconds": round(result.seconds, 3),

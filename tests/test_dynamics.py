@@ -104,6 +104,22 @@ def test_dry_friction_while_sliding_is_the_twins_coulomb_law(system):
         assert np.max(np.abs(bare.f(module.to_report(x), u) - expected)) > 1e-3 * scale
 
 
+@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+def test_the_linearisation_leaves_dry_friction_out_as_the_twin_does(system):
+    # At rest dry friction is a constraint holding the joint; finite differences through it
+    # would see its reference damping (300–5000 /s). Left out, the linear model with friction
+    # is the frictionless one, exactly, and the model passed in keeps its friction.
+    module = systems.get(system)
+    params = module.Params().replace(**DRY[system])
+    model = module.build_model(params)
+    x0 = systems.equilibrium_state(module, module.RIG.default_equilibrium, model=model)
+    with_friction = linearize(model, x0, np.zeros(model.nu))
+    bare = linearize_system(module)
+    np.testing.assert_array_equal(with_friction.A, bare.A)
+    np.testing.assert_array_equal(with_friction.B, bare.B)
+    assert not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS
+
+
 def test_dry_friction_holds_a_joint_at_rest_below_its_breakaway():
     # What the twin's ideal law cannot do (it is zero at rest): the UNAM arm hanging at rest
     # with a motor torque of half the shoulder's dry friction does not move.

@@ -65,6 +65,35 @@ def test_the_fit_recovers_the_truth_within_its_95_percent_intervals_over_20_seed
     assert all(count >= 18 for count in held.values()), held
 
 
+CART_RIGS = {  # friction on every joint that has one, and a drive or mass number
+    "cartpole": ({"B": 0.0004, "fc_cart": 0.1, "fc_pivot": 0.001}, 2.0),
+    "double_cartpole": ({"fc_cart": 0.3, "fc1": 0.003, "m0": 1.1}, 3.0),
+}
+
+
+@pytest.mark.parametrize("system", sorted(CART_RIGS))
+def test_the_cart_rigs_are_identified_the_same_way(system):
+    # 1 s of steps small enough to keep the cart near the middle of its rail, from rest
+    # hanging: every estimate within 5 σ of the truth (a broken fit misses by more; chance
+    # does with p < 1e-6) and the residual down to the readings' own error.
+    module = systems.get(system)
+    truth, volts = CART_RIGS[system]
+    params = module.Params().replace(**truth)
+    hanging = module.RIG.equilibria[next(e for e in module.RIG.equilibria if "down" in e)]
+    u = identify.random_steps(
+        1.0, module.RIG.control_period, amplitude=volts, hold=(0.05, 0.15), seed=0
+    )
+    start = [hanging[j.name] for j in module.RIG.joints]
+    recording = identify.synthetic_recording(system, params, u, noise=NOISE, seed=0, start=start)
+    assert np.max(np.abs(recording.matrix()[:, 0])) < module.Params().travel / 4
+    found = identify.fit(system, recording, list(truth))
+    assert found.not_identifiable == ()
+    for name, value in truth.items():
+        assert abs(found.estimate[name] - value) < 5 * found.std_error[name], name
+    for rms in found.residual_rms_fitted.values():
+        assert 0.9 * READING_RMS < rms < 1.1 * READING_RMS
+
+
 def test_parameters_that_brake_the_shoulder_alike_are_reported_as_not_identifiable():
     # b1 and the back-EMF (ka·kb/R) both brake the shoulder in proportion to its speed: no
     # recording tells b1 from kb apart, and the fit says so, with their correlation.
@@ -259,6 +288,30 @@ def test_every_command_with_param_reads_a_params_file(capsys, tmp_path):
     with_file = {n for n, p in commands.items() if "--params-file" in p._option_string_actions}
     assert with_param == with_file
     assert "identify" in with_file
+
+
+def test_a_sweep_studies_the_fitted_rig_with_its_design_for_it(capsys, tmp_path):
+    from pendsim import studies
+    from pendsim.designs import runnable_law
+
+    fitted = systems.get(UNAM).Params(b1=0.0026, fc1=0.002)  # the sample's rig
+    path = fitted.write(tmp_path / "fit.json", system=UNAM)
+    design = "pole_placement_digital"
+    argv = ["sweep", UNAM, "--design", design, "--study", "trials", "--n", "1"]
+    assert main([*argv, "--params-file", str(path), "--out", str(tmp_path / "s")]) == 0
+    capsys.readouterr()
+    summary = json.loads((tmp_path / "s" / "summary.json").read_text())
+    assert summary["params_changed"] == {"b1": 0.0026, "fc1": 0.002}
+    plan = studies.plan_study(UNAM, design, "trials", n=1, params=fitted)
+    (chunk,) = plan.chunks(64)
+    assert chunk.base == (("b1", 0.0026), ("fc1", 0.002))
+    # the runs are of the fitted rig, under the design computed for it
+    model = studies._model(UNAM, chunk.base, ())
+    assert model.joint("shoulder").damping[0] == 0.0026
+    assert model.joint("shoulder").frictionloss[0] == 0.002
+    law = studies._law(UNAM, design, chunk.base)
+    np.testing.assert_array_equal(law.K, runnable_law(UNAM, design, fitted).K)
+    assert not np.array_equal(law.K, runnable_law(UNAM, design).K)
 
 
 @pytest.mark.slow
