@@ -710,9 +710,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run many closed loops of one design, batched (here, or on a Dask "
         "scheduler): roa maps success over a grid of initial deviations beside the design's "
         "linear estimate; robustness perturbs the plant one factor at a time, 21 values each, "
-        "and scores the mean success; trials gives success with a 95 %% interval against the "
+        "and scores the mean success; trials gives success with a 95 % interval against the "
         "size of random initial perturbations; perturbed draws every model factor at once "
-        "within ±10 %%, with noisy encoders and the input a sample late. Writes "
+        "within ±10 %, with noisy encoders and the input a sample late. Writes "
         "DIR/runs.csv, summary.json, study.png.",
     )
     _add_system(swe)
@@ -782,7 +782,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="fit a rig's parameters to a recording of its encoders and input",
         description="Least squares of the named parameters: the MJCF simulated with the "
         "recorded input from rest at the first readings, its encoder readings against the "
-        "recorded ones in counts. Prints each estimate with its 95 %% interval, which the "
+        "recorded ones in counts. Prints each estimate with its 95 % interval, which the "
         "recording cannot tell apart, and the residual RMS in counts; writes "
         "DIR/identify.png (recorded, nominal, fitted) and DIR/params.json for --params-file. "
         "Recording format: docs/identification.md.",

@@ -398,14 +398,20 @@ def fit(
     def fun(theta):
         return residuals_of([theta])[0]
 
+    known = {}  # the last Jacobian: the optimiser asks again where the fit started and ended
+
     def jac(theta):
-        moved = []
-        for j in range(len(theta)):
-            up = theta.copy()
-            up[j] += STEP
-            moved.append(up)
-        rows = residuals_of([theta, *moved])
-        return ((rows[1:] - rows[0]) / STEP).T
+        key = theta.tobytes()
+        if key not in known:
+            moved = []
+            for j in range(len(theta)):
+                up = theta.copy()
+                up[j] += STEP
+                moved.append(up)
+            rows = residuals_of([theta, *moved])
+            known.clear()
+            known[key] = ((rows[1:] - rows[0]) / STEP).T
+        return known[key].copy()
 
     theta0 = np.concatenate(
         [[getattr(base, n) / s for n, s in zip(names, scales, strict=False)], np.zeros(p)]
