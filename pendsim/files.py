@@ -1,5 +1,5 @@
-"""Files written whole or not at all. A leaf module: the standard library and pendsim's
-``InputError`` only.
+"""Files written whole or not at all, and CSV tables read with one-line errors. A leaf
+module: the standard library and pendsim's ``InputError`` only.
 
 Every file pendsim writes goes to a temporary name in its directory first and is renamed onto
 its target when complete, so an interrupted or failing writer leaves the old file (if any)
@@ -9,9 +9,11 @@ and no partial one.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import tempfile
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 
 from controllers.exceptions import InputError
@@ -59,3 +61,51 @@ def write_text(target: str | os.PathLike, text: str) -> Path:
     with atomic_path(target) as temporary:
         temporary.write_text(text, encoding="utf-8")
     return Path(target)
+
+
+@dataclass(frozen=True)
+class Table:
+    """A CSV file's header, its numbers row by row, and each row's line in the file
+    (``lines[0]`` the header's; counted from 1, comments and blank lines included)."""
+
+    header: list[str]
+    values: list[list[float]]
+    lines: list[int]
+
+
+def read_table(path: str | os.PathLike, *, name: str) -> Table:
+    """A CSV file of numbers under one header line; lines starting with ``#`` and blank lines
+    are skipped.
+
+    Raises:
+        InputError: one line naming the argument ``name``, the file and, where it is one
+            line's fault, that line: unreadable, empty, a row with more or fewer values than
+            the header, a value that is not a number, or NaN or infinite.
+    """
+    where = f"{name} {str(path)!r}"
+    try:
+        with open(path, encoding="utf-8") as handle:
+            numbered = [(i + 1, line.rstrip("\n")) for i, line in enumerate(handle)]
+    except (OSError, UnicodeDecodeError) as error:
+        reason = getattr(error, "strerror", None) or str(error)
+        raise InputError(f"{where} cannot be read: {reason}") from None
+    kept = [(i, line) for i, line in numbered if line.strip() and not line.startswith("#")]
+    if not kept:
+        raise InputError(f"{where} is empty: no header line")
+    header = [h.strip() for h in kept[0][1].split(",")]
+    values = []
+    for row, line in kept[1:]:
+        cells = line.split(",")
+        if len(cells) != len(header):
+            raise InputError(
+                f"{where} row {row}: {len(cells)} values; the header has {len(header)}"
+            )
+        try:
+            numbers = [float(c) for c in cells]
+        except ValueError:
+            raise InputError(f"{where} row {row}: not a number in {line!r}") from None
+        bad = [h for h, v in zip(header, numbers, strict=True) if not math.isfinite(v)]
+        if bad:
+            raise InputError(f"{where} row {row}: {', '.join(bad)} is NaN or infinite")
+        values.append(numbers)
+    return Table(header=header, values=values, lines=[i for i, _ in kept])

@@ -26,11 +26,11 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from mujoco import rollout as mj_rollout
 
 from pendsim import systems
 from pendsim.errors import InputError
-from pendsim.mjstate import StateMap
+from pendsim.files import read_table, write_text
+from pendsim.mjstate import StateMap, steps_per_sample
 
 CORRELATED = 0.95  # |correlation| beyond which two estimates are not told apart
 NO_EFFECT = 1e-9  # a parameter moving the readings by less than this share of the largest one's
@@ -42,8 +42,6 @@ STEP = 1e-4  # forward-difference step on each scaled variable
 # taken as correlated: then the intervals sum the scores' covariances over lags as well.
 CORRELATED_RESIDUALS = 3.0
 MIN_ROWS = 10
-_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
-_CONTROL = mujoco.mjtState.mjSTATE_CTRL
 
 
 @dataclass(frozen=True)
@@ -77,45 +75,23 @@ def read_recording(system: str, path: str | os.PathLike, *, name: str = "--measu
     comments).
 
     Raises:
-        InputError: one line, naming ``name`` and, where it is one row's fault, the row (1 is
-            the header): unreadable, missing columns, fewer than ten rows, NaN, time not
+        InputError: one line, naming ``name`` and, where it is one row's fault, the row (the
+            file's line, comments counted): unreadable, a row not of numbers
+            (:func:`pendsim.files.read_table`), missing columns, fewer than ten rows, time not
             increasing, or a sample period that is not the rig's control period.
     """
     module = systems.get(system)
     rig = module.RIG
     expected = columns(module.NAME)
-    try:
-        with open(path, encoding="utf-8") as handle:
-            lines = [line.rstrip("\n") for line in handle]
-    except OSError as error:
-        raise InputError(f"{name} {str(path)!r} cannot be read: {error.strerror}") from None
-    rows = [
-        (i + 1, line) for i, line in enumerate(lines) if line.strip() and not line.startswith("#")
-    ]
-    if not rows:
-        raise InputError(f"{name} {str(path)!r} is empty; expected a header {','.join(expected)}")
-    header_row, header_line = rows[0]
-    header = [h.strip() for h in header_line.split(",")]
+    table = read_table(path, name=name)
+    header, rows = table.header, table.lines
     missing = [c for c in expected if c not in header]
     if missing:
         raise InputError(
-            f"{name} {str(path)!r} row {header_row}: missing column(s) {', '.join(missing)}; "
+            f"{name} {str(path)!r} row {rows[0]}: missing column(s) {', '.join(missing)}; "
             f"expected {','.join(expected)}"
         )
-    data = np.empty((len(rows) - 1, len(header)))
-    for k, (row, line) in enumerate(rows[1:]):
-        cells = line.split(",")
-        if len(cells) != len(header):
-            raise InputError(
-                f"{name} {str(path)!r} row {row}: {len(cells)} values; the header has {len(header)}"
-            )
-        try:
-            data[k] = [float(c) for c in cells]
-        except ValueError:
-            raise InputError(f"{name} {str(path)!r} row {row}: not a number in {line!r}") from None
-        bad = [header[j] for j in range(len(header)) if not math.isfinite(data[k, j])]
-        if bad:
-            raise InputError(f"{name} {str(path)!r} row {row}: {', '.join(bad)} is NaN or infinite")
+    data = np.array(table.values, dtype=float).reshape(-1, len(header))
     if len(data) < MIN_ROWS:
         raise InputError(f"{name} {str(path)!r} has {len(data)} rows; at least {MIN_ROWS} needed")
     time = data[:, header.index("time")]
@@ -123,11 +99,11 @@ def read_recording(system: str, path: str | os.PathLike, *, name: str = "--measu
     gaps = np.diff(time)
     for k in np.flatnonzero(gaps <= 0)[:1]:
         raise InputError(
-            f"{name} {str(path)!r} row {rows[k + 2][0]}: time {time[k + 1]:g} s does not increase"
+            f"{name} {str(path)!r} row {rows[k + 2]}: time {time[k + 1]:g} s does not increase"
         )
     for k in np.flatnonzero(np.abs(gaps - dt) > 1e-6 * dt + 1e-9)[:1]:
         raise InputError(
-            f"{name} {str(path)!r} row {rows[k + 2][0]}: a sample period of {gaps[k]:g} s; "
+            f"{name} {str(path)!r} row {rows[k + 2]}: a sample period of {gaps[k]:g} s; "
             f"the rig runs at {dt:g} s"
         )
     readings = {s: data[:, header.index(s)] for s in rig.sensors}
@@ -145,8 +121,6 @@ def recording_text(recording: Recording, *, comment: str = "") -> str:
 
 def write_recording(recording: Recording, path: str | os.PathLike, *, comment: str = "") -> Path:
     """``recording`` as CSV, written atomically."""
-    from pendsim.files import write_text
-
     return write_text(path, recording_text(recording, comment=comment))
 
 
@@ -161,46 +135,25 @@ def simulate_readings(
     """Each parameter set's encoder positions (unrounded) at every sample of ``recording``,
     its input held over each period, from rest at the first readings plus ``offsets``
     (``(B, p)``, rad or m; default none): ``(B, N, p)``."""
+    from pendsim.simulate import _RolloutPhysics, _threads
+
     module = systems.get(system)
-    rig = module.RIG
+    joints = len(module.RIG.joints)
     models = [_model(module.NAME, p) for p in params_list]
-    names = StateMap.of(models[0])
-    n_steps = round(rig.control_period / models[0].opt.timestep)
-    count = len(recording.time)
-    first = recording.matrix()[0] + (
-        np.zeros((len(models), len(rig.joints))) if offsets is None else np.asarray(offsets)
+    n_steps = steps_per_sample(models[0], module.RIG.control_period)
+    first = recording.matrix()[0] + (0.0 if offsets is None else np.asarray(offsets))
+    first = np.broadcast_to(first, (len(models), joints))
+    # encoders read joint positions; the rig is at rest; the batched runner's physics
+    physics = _RolloutPhysics(
+        models, np.hstack([first, np.zeros_like(first)]), StateMap.of(models[0]), _threads(threads)
     )
-    nstate = mujoco.mj_stateSize(models[0], _FULL)
-    start = np.empty((len(models), nstate))
-    for i, model in enumerate(models):
-        data = mujoco.MjData(model)
-        # encoders read joint positions; the rig is at rest
-        names.set(data, np.concatenate([first[i], np.zeros(len(rig.joints))]), np.zeros(model.nu))
-        mujoco.mj_getState(model, data, start[i], _FULL)
-    control = np.repeat(recording.u[:-1], n_steps)[None, :, None]
-    control = np.broadcast_to(control, (len(models), control.shape[1], 1)).copy()
-    threads = threads or min(len(models), os.cpu_count() or 1)
-    out = np.empty((len(models), control.shape[1], nstate))
-    pool = mj_rollout.Rollout(nthread=threads)
-    try:
-        datas = [mujoco.MjData(models[0]) for _ in range(threads)]
-        pool.rollout(
-            models,
-            datas,
-            start,
-            control,
-            control_spec=_CONTROL,
-            nstep=control.shape[1],
-            state=out,
-            sensordata=np.empty((len(models), control.shape[1], models[0].nsensordata)),
-            skip_checks=True,
-        )
-    finally:
-        pool.close()
-    qpos = names.state_columns(models[0])[: len(rig.joints)]
-    positions = np.empty((len(models), count, len(rig.joints)))
+    positions = np.empty((len(models), len(recording.time), joints))
     positions[:, 0] = first
-    positions[:, 1:] = out[:, n_steps - 1 :: n_steps][:, : count - 1][:, :, qpos]
+    held = np.broadcast_to(recording.u[None, :-1, None], (len(models), len(recording.u) - 1, 1))
+    try:
+        positions[:, 1:] = physics.run_held(held, n_steps)[:, :, :joints]
+    finally:
+        physics.close()
     return positions
 
 
@@ -244,15 +197,8 @@ def synthetic_recording(
 
 @lru_cache(maxsize=64)
 def _model(system: str, params) -> mujoco.MjModel:
-    # A fit asks for the same parameter set again (the Jacobian's base point). The sky's and
-    # floor's textures are drawing only and take most of a compile (5.7 → 1.6 ms on the UNAM
-    # rig): left out, the dynamics are the rig's to the bit.
-    spec = systems.get(system).build_spec(params)
-    for material in spec.materials:
-        material.textures = [""] * len(material.textures)
-    for texture in list(spec.textures):
-        spec.delete(texture)
-    return spec.compile()
+    # a fit asks for the same parameter set again (the Jacobian's base point)
+    return systems.physics_model(systems.get(system), params)
 
 
 @dataclass(frozen=True)
@@ -307,6 +253,7 @@ class Fit:
         }
 
 
+@lru_cache(maxsize=16)
 def fittable(system: str, params=None) -> tuple[str, ...]:
     """The parameters of ``system`` a fit may name: the real-valued ones that change its
     MJCF (a drawing-only length still changes it; the fit then finds it moves nothing)."""

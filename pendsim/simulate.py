@@ -348,6 +348,21 @@ class _RolloutPhysics:
         control[:, :, : self.nu] = u[:, None, :]
         if forces is not None:
             control[:, :, self.nu :] = forces
+        self._rollout(control)
+
+    def run_held(self, u: np.ndarray, n_steps: int) -> np.ndarray:
+        """Open loop in one rollout call: the input ``u[:, k]`` (``(runs, periods, nu)``) held
+        over period k of ``n_steps``; the states ``[qpos; qvel]`` at the end of each period,
+        ``(runs, periods, 2·nv)``."""
+        control = np.zeros((len(self.state), u.shape[1] * n_steps, self.nu + self.nv))
+        control[:, :, : self.nu] = np.repeat(u, n_steps, axis=1)
+        out = self._rollout(control)
+        return out[:, n_steps - 1 :: n_steps][:, :, self.columns]
+
+    def _rollout(self, control: np.ndarray) -> np.ndarray:
+        # every run from its state through ``control`` (inputs, then generalised forces per
+        # physics step), from a zero warm start; the full-physics state after each step
+        n, n_steps = control.shape[:2]
         out = np.empty((n, n_steps, self.nstate))
         self.pool.rollout(
             self.models,
@@ -362,6 +377,7 @@ class _RolloutPhysics:
             skip_checks=True,
         )
         self.state = out[:, -1].copy()
+        return out
 
     def keep(self, rows: np.ndarray) -> None:
         self.models = [self.models[i] for i in rows]

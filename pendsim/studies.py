@@ -454,7 +454,9 @@ def _law(system: str, design: str, base: tuple = ()):
 @lru_cache(maxsize=256)
 def _model(system: str, base: tuple, params: tuple):
     module = systems.get(system)
-    return module.build_model(module.Params().replace(**dict(base)).replace(**dict(params)))
+    return systems.physics_model(
+        module, module.Params().replace(**dict(base)).replace(**dict(params))
+    )
 
 
 def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:

@@ -11,6 +11,7 @@ from scipy.signal import find_peaks
 
 from pendsim import scenarios, systems
 from pendsim.errors import InputError
+from pendsim.files import read_table
 
 PERIOD_WINDOW = 3.0  # s: the thesis compares the first seconds, before Coulomb friction shows
 # A crest must stand out by this fraction of the signal's range (quantised recordings have
@@ -83,17 +84,14 @@ def read_measured(path: str | os.PathLike, *, name: str = "measured"):
     Lines starting with ``#`` are comments; other columns (such as ``u``) are ignored.
 
     Raises:
-        InputError: naming the argument ``name``, when the file cannot be read or lacks those
+        InputError: naming the argument ``name``, when the file cannot be read, a row is not
+            all numbers (naming the row: :func:`pendsim.files.read_table`), or it lacks those
             columns.
     """
-    try:
-        with open(path, encoding="utf-8") as handle:
-            lines = [line for line in handle if line.strip() and not line.startswith("#")]
-        header = [h.strip() for h in lines[0].split(",")] if lines else []
-        data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
-    except (OSError, ValueError) as error:
-        raise InputError(f"{name} {str(path)!r} cannot be read as CSV: {error}") from None
-    if "time" not in header or data.shape[1] != len(header):
+    table = read_table(path, name=name)
+    header = table.header
+    data = np.array(table.values, dtype=float).reshape(-1, len(header))
+    if "time" not in header:
         raise InputError(
             f"{name} {str(path)!r} needs a header with time and theta1, theta2 "
             f"(or shoulder, elbow); found {', '.join(header)}"

@@ -18,6 +18,15 @@ DRAW_SEEDS = (0, 1, 2)
 DRAW_SPREAD = 0.3
 
 
+def coloured_fraction(path) -> float:
+    """The share of a PNG's pixels in colour (channels more than 0.2 apart): a figure's frame,
+    ticks and text are grey, so a figure with nothing drawn in it has none."""
+    import matplotlib.image
+
+    rgb = matplotlib.image.imread(path)[..., :3]
+    return float(np.mean(np.ptp(rgb, axis=-1) > 0.2))
+
+
 def cli_error(capsys, argv) -> str:
     """Run ``pendsim argv`` expecting bad input: exit status 2, nothing on stdout, exactly one
     line on stderr and no traceback. Returns that line."""
@@ -155,6 +164,18 @@ def state_row(state, i: int):
     if isinstance(state, tuple):
         return type(state)(*(state_row(part, i) for part in state))
     return np.asarray(state)[i]
+
+
+def step_batch_and_each(law, batch, singles: list, y, r):
+    """One step of ``law`` on the batch state and on each member's own state (``singles``,
+    updated in place), asserting each member's input and estimate are the batch's row bit
+    for bit. Returns the batch's ``(state, u, estimate)``."""
+    batch, u, estimate = law.step(batch, y, r)
+    for i in range(len(singles)):
+        singles[i], u_i, e_i = law.step(singles[i], y[i], r[i])
+        np.testing.assert_array_equal(u[i], u_i)
+        np.testing.assert_array_equal(estimate[i], e_i)
+    return batch, u, estimate
 
 
 def assert_same_state(got, want) -> None:

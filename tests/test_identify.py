@@ -19,7 +19,7 @@ from pendsim import identify, systems, validation
 from pendsim.cli import main
 from pendsim.errors import InputError
 from pendsim.mjstate import StateMap
-from tests.conftest import cli_error
+from tests.conftest import cli_error, coloured_fraction
 
 UNAM = "unam_double_pendulum"
 ROOT = Path(__file__).resolve().parent.parent
@@ -31,6 +31,9 @@ NOISE = 0.5  # counts σ before rounding (it also dithers the rounding)
 # Each reading's error: the noise plus whole-count rounding of a dithered value, uniform over
 # one count: σ² + 1/12 counts².
 READING_RMS = math.sqrt(NOISE**2 + 1 / 12)
+# A fitted residual's RMS over N readings of a sensor is that, within about 1/√(2N) of it
+# (3.5 % at N = 400, 2.2 % at 1000); ±10 % is 3 of those at the shortest recording here.
+RMS_BAND = (0.9 * READING_RMS, 1.1 * READING_RMS)
 
 
 def _script(name: str):
@@ -60,8 +63,9 @@ def test_the_fit_recovers_the_truth_within_its_95_percent_intervals_over_20_seed
             low, high = found.interval[name]
             held[name] += low <= TRUTH[name] <= high
         for sensor, rms in found.residual_rms_fitted.items():
-            assert 0.9 * READING_RMS < rms < 1.1 * READING_RMS, (seed, sensor, rms)
-            assert found.residual_rms_nominal[sensor] > 5 * READING_RMS  # the truth is far
+            assert RMS_BAND[0] < rms < RMS_BAND[1], (seed, sensor, rms)
+            # the documented rig misses the truth by many counts (13–35 on the sample)
+            assert found.residual_rms_nominal[sensor] > 5 * READING_RMS
     assert all(count >= 18 for count in held.values()), held
 
 
@@ -91,7 +95,7 @@ def test_the_cart_rigs_are_identified_the_same_way(system):
     for name, value in truth.items():
         assert abs(found.estimate[name] - value) < 5 * found.std_error[name], name
     for rms in found.residual_rms_fitted.values():
-        assert 0.9 * READING_RMS < rms < 1.1 * READING_RMS
+        assert RMS_BAND[0] < rms < RMS_BAND[1]
 
 
 def test_parameters_that_brake_the_shoulder_alike_are_reported_as_not_identifiable():
@@ -139,9 +143,10 @@ def test_identify_on_the_sample_prints_and_writes_the_same_fit(capsys, tmp_path)
         assert written["params"][name] == fit["estimate"][name]
         assert abs(fit["estimate"][name] - value) < 5 * fit["std_error"][name]
     for sensor, rms in fit["residual_rms_counts"]["fitted"].items():
-        assert 0.9 * READING_RMS < rms < 1.1 * READING_RMS
+        assert RMS_BAND[0] < rms < RMS_BAND[1]
         assert f"{sensor} {fit['residual_rms_counts']['nominal'][sensor]:.3g} nominal" in out
-    assert (tmp_path / "identify.png").stat().st_size > 10_000
+    # three coloured traces over 1000×800 px: about 1.5 % of the pixels; an empty frame, none
+    assert coloured_fraction(tmp_path / "identify.png") > 0.005
     assert sorted(p.name for p in tmp_path.iterdir()) == ["identify.png", "params.json"]
 
 
@@ -222,6 +227,13 @@ def test_bad_recordings_are_refused_in_one_line_naming_the_row(capsys, tmp_path,
     assert not out.exists()  # refused before anything was made
 
 
+def test_validate_reads_recordings_with_the_same_row_checks(capsys, tmp_path):
+    # one reader of CSV tables for both: a bad row in a --measured file is named the same way
+    bad = _rewrite(tmp_path, lambda lines: [*lines[:9], "0.02,1,x,0", *lines[10:]])
+    line = cli_error(capsys, ["validate", UNAM, "--measured", str(bad), "--out", str(tmp_path)])
+    assert f"--measured '{bad}' row 10: not a number in '0.02,1,x,0'" in line
+
+
 def test_unknown_or_unfittable_names_are_refused_in_one_line(capsys, tmp_path):
     base = ["identify", UNAM, "--measured", str(SAMPLE), "--out", str(tmp_path / "o")]
     line = cli_error(capsys, [*base, "--fit", "b1,b3"])
@@ -246,6 +258,17 @@ def test_a_recording_of_the_wrong_rig_names_its_missing_columns():
     sensors = ", ".join(systems.get("cartpole").RIG.sensors)
     with pytest.raises(InputError, match=rf"row 6: missing column\(s\) {sensors}; expected time,"):
         identify.read_recording("cartpole", SAMPLE)
+
+
+def test_a_recording_goes_through_its_file_to_the_digits_written(tmp_path):
+    recording = _synthetic(1, duration=0.2)
+    path = identify.write_recording(recording, tmp_path / "r.csv", comment="two\nlines")
+    assert path.read_text().startswith("# two\n# lines\ntime,")
+    back = identify.read_recording(UNAM, path)
+    # written with 10 significant digits: equal to 5e-10 of each value
+    np.testing.assert_allclose(back.time, recording.time, rtol=5e-10, atol=1e-15)
+    np.testing.assert_allclose(back.u, recording.u, rtol=5e-10)
+    np.testing.assert_allclose(back.matrix(), recording.matrix(), rtol=5e-10, atol=1e-15)
 
 
 def test_a_parameter_set_goes_through_its_file_unchanged(tmp_path):

@@ -10,6 +10,7 @@ import pytest
 
 from pendsim import systems
 from pendsim.assets import model_path, models_dir
+from pendsim.mjstate import get_state, set_state
 from pendsim.systems._mjcf import ASPECT, COMMON_FILES, common_includes
 from tests.conftest import SYSTEM_NAMES, param_cases, random_state
 
@@ -239,3 +240,21 @@ def test_the_swingup_video_keeps_the_pendulum_in_frame():
     result = run_scenario("cartpole", "swingup_energy", duration=25.0)
     model = module.build_model()
     assert tips_in_frame(module, model, result.trajectory.states[::20], "track") < FRAME_EDGE
+
+
+@pytest.mark.parametrize("name", SYSTEM_NAMES)
+def test_the_physics_model_steps_as_the_rig_does_without_its_textures(name):
+    # physics_model drops the sky and floor textures (drawing only): no texture left, and
+    # 200 steps from one random state and input are the full model's bit for bit.
+    module = systems.get(name)
+    full, bare = module.build_model(), systems.physics_model(module)
+    assert full.ntex > 0
+    assert bare.ntex == 0
+    x = random_state(module, full, np.random.default_rng(2))
+    runs = []
+    for model in (full, bare):
+        data = mujoco.MjData(model)
+        set_state(model, data, x, [0.3])
+        mujoco.mj_step(model, data, 200)
+        runs.append(get_state(model, data))
+    np.testing.assert_array_equal(*runs)

@@ -12,7 +12,7 @@ import pytest
 
 from pendsim import studies, systems
 from pendsim.cli import main
-from tests.conftest import cli_error
+from tests.conftest import cli_error, coloured_fraction
 
 UNAM, DESIGN = "unam_double_pendulum", "pole_placement_digital"
 
@@ -240,7 +240,7 @@ def test_sweep_writes_its_table_summary_and_picture(tmp_path, capsys):
     assert summary["runs"] == 9
     assert summary["criterion"]["duration"] == 2.0
     assert np.array(summary["map"]["success"]).shape == (3, 3)
-    assert (out / "study.png").stat().st_size > 1000
+    assert coloured_fraction(out / "study.png") > 0.1  # the map is drawn in colour: 65 %
     assert sorted(p.name for p in out.iterdir()) == ["runs.csv", "study.png", "summary.json"]
 
 

@@ -47,6 +47,18 @@ def get(name: str) -> ModuleType:
         ) from None
 
 
+def physics_model(system: ModuleType, params: object | None = None):
+    """``system.build_model(params)`` without the sky's and floor's textures: they are
+    drawing only and most of a compile (5.7 → 1.6 ms on the UNAM rig), and the dynamics are
+    the rig's to the bit. For the many models of a fit or a study, never for rendering."""
+    spec = system.build_spec(params)
+    for material in spec.materials:
+        material.textures = [""] * len(material.textures)
+    for texture in list(spec.textures):
+        spec.delete(texture)
+    return spec.compile()
+
+
 def equilibrium_state(
     system: ModuleType, name: str | None = None, *, model: object | None = None
 ) -> np.ndarray:
