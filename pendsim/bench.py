@@ -75,6 +75,7 @@ def batch_closed_loop(*, runs: int, seconds: float, threads: int | None = None) 
     import mujoco
     from mujoco import rollout
 
+    from pendsim.mjstate import StateMap
     from pendsim.simulate import Runs, _threads, simulate_batch
 
     module, law, x0 = _unam_balance()
@@ -87,8 +88,9 @@ def batch_closed_loop(*, runs: int, seconds: float, threads: int | None = None) 
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.empty((runs, mujoco.mj_stateSize(model, spec)))
     data = mujoco.MjData(model)
+    names = StateMap.of(model)
     for i, x in enumerate(starts):
-        data.qpos[:], data.qvel[:] = x[:2], x[2:]
+        names.set(data, x, np.zeros(model.nu))
         mujoco.mj_getState(model, data, state[i], spec)
     n_steps = round(seconds / model.opt.timestep)
     control = np.zeros((runs, n_steps, model.nu))

@@ -34,8 +34,8 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _params(module: ModuleType, args: argparse.Namespace) -> object:
-    # the documented set, or --params-file's, then each --param on top
+def _params(module: ModuleType, args: argparse.Namespace, *, from_file: bool = True) -> object:
+    # the documented set, or --params-file's (unless from_file is False), then each --param
     changes: dict[str, str] = {}
     for item in args.param:
         name, sep, value = item.partition("=")
@@ -43,7 +43,7 @@ def _params(module: ModuleType, args: argparse.Namespace) -> object:
             raise InputError(f"--param expects NAME=VALUE; got {item!r}")
         changes[name] = value
     base = module.Params()
-    if args.params_file:
+    if from_file and args.params_file:
         base = module.Params.read(args.params_file, system=module.NAME, name="--params-file")
     return base.replace_from_strings(changes)
 
@@ -297,7 +297,7 @@ def _cmd_validate(args: argparse.Namespace) -> None:
     module = systems.get(args.system)
     params = _params(module, args)
     # with a fitted set, the documented one (with any --param) runs beside it
-    nominal = _params(module, argparse.Namespace(param=args.param, params_file=None))
+    nominal = _params(module, args, from_file=False)
     measured = validation.read_measured(args.measured, name="--measured") if args.measured else None
     directory = prepare_directory(args.out, name="--out")
     t, angles = validation.simulated_free_response(nominal, duration=args.duration)
