@@ -10,7 +10,7 @@ import pytest
 
 from pendsim import systems
 from pendsim.designs import designs_for
-from tests.conftest import assert_same_state, state_row
+from tests.conftest import assert_same_state, state_row, step_batch_and_each
 
 BATCH = 5
 
@@ -41,10 +41,6 @@ def test_a_batch_of_runs_steps_like_its_members_one_by_one(system, name):
     for _ in range(25):
         y = y_op + rng.normal(scale=0.05, size=(BATCH, len(y_op)))
         r = rng.normal(scale=0.01, size=BATCH)
-        batch, u, estimate = law.step(batch, y, r)
-        for i in range(BATCH):
-            singles[i], u_i, e_i = law.step(singles[i], y[i], r[i])
-            np.testing.assert_array_equal(u[i], u_i)
-            np.testing.assert_array_equal(estimate[i], e_i)
+        batch, _, _ = step_batch_and_each(law, batch, singles, y, r)
     for i in range(BATCH):
         assert_same_state(state_row(batch, i), singles[i])

@@ -131,7 +131,7 @@ def test_dry_friction_holds_a_joint_at_rest_below_its_breakaway():
     set_state(model, data, np.zeros(4), [volts])
     for _ in range(1000):  # 1 s
         mujoco.mj_step(model, data)
-    # the soft constraint lets it creep (about 1 mrad in 1 s), under one 0.3° count
+    # the soft constraint lets it creep (about 2 mrad in 1 s), under one 0.3° count (5.2 mrad)
     count = module.encoder_resolutions(params)["shoulder_encoder"]
     assert abs(data.joint("shoulder").qpos[0]) < count
     free = module.build_model()

@@ -22,7 +22,7 @@ from controllers.laws import (
     simulate_linear,
 )
 from controllers.swingup import CartPendulumPlant, EnergyPump
-from tests.conftest import assert_poles_match, assert_same_state, state_row
+from tests.conftest import assert_poles_match, assert_same_state, state_row, step_batch_and_each
 
 BATCH = 7
 # Eigenvalues of a 6×6 or 9×9 real matrix: backward stable, a few ulps of its norm.
@@ -122,13 +122,9 @@ def test_a_batch_step_is_its_members_single_steps_bit_for_bit(name):
     for _ in range(40):  # long enough for the switch to catch and release some members
         y = _readings(rng, BATCH)
         r = rng.uniform(-0.1, 0.1, BATCH)
-        batch_state, u, estimate = law.step(batch_state, y, r)
+        batch_state, u, estimate = step_batch_and_each(law, batch_state, singles, y, r)
         assert u.shape == (BATCH, 1)
         assert estimate.shape == (BATCH, len(law.signals.estimates))
-        for i in range(BATCH):
-            singles[i], u_i, e_i = law.step(singles[i], y[i], r[i])
-            np.testing.assert_array_equal(u[i], u_i)
-            np.testing.assert_array_equal(estimate[i], e_i)
     for i in range(BATCH):
         assert_same_state(state_row(batch_state, i), singles[i])
 

@@ -12,6 +12,7 @@ from controllers import dkalman, dlqr, luenberger
 from controllers.exceptions import DimensionError
 from controllers.laws import CatchRegion, HysteresisSwitch, ObserverFeedback, Signals
 from controllers.tracking import TrajectoryTracker, tv_kalman, tvlqr
+from tests.conftest import step_batch_and_each
 
 N, M, P = 4, 1, 2
 SIGNALS = Signals(outputs=("y0", "y1"), inputs=("u",), estimates=("x0", "x1", "x2", "x3"))
@@ -124,10 +125,7 @@ def test_a_batch_of_trackers_equals_its_members():
     singles = [law.initial_state() for _ in range(3)]
     for k in range(10):
         y = xs @ law.C.T
-        batch_state, u_batch, _ = law.step(batch_state, y)
-        for i in range(3):
-            singles[i], u_one, _ = law.step(singles[i], y[i])
-            assert np.array_equal(u_batch[i], u_one)  # bit for bit
+        batch_state, u_batch, _ = step_batch_and_each(law, batch_state, singles, y, np.zeros(3))
         xs = xs @ a[k].T + u_batch @ law.B[k].T
 
 
