@@ -73,7 +73,9 @@ def affine_step(law: ObserverFeedback) -> AffineStep:
     )
 
 
-def _check(law) -> None:
+def check_exportable(law) -> None:
+    """Nothing if ``law`` exports (observer feedback or PID); otherwise
+    :class:`NotExportable`, one line naming the part that does not."""
     if isinstance(law, ObserverFeedback | OutputPID):
         return
     parts = [getattr(law, name, None) for name in ("first", "second")]
@@ -109,7 +111,7 @@ def c_source(law, *, name: str, comment: str) -> tuple[str, str]:
     """``(header, source)`` of the law as C99: ``<name>_state``, ``<name>_init(state)`` and
     ``float <name>_step(state, const float *y, float r)``. ``comment`` (plain text, lines)
     opens the header: what the law is, its period, units and orders."""
-    _check(law)
+    check_exportable(law)
     name = _identifier(name)
     guard = name.upper() + "_H"
     p = len(law.signals.outputs)
@@ -255,7 +257,7 @@ float {name}_step({name}_state *s, const float y[{p}], float r)
 def json_description(law) -> dict:
     """The law as plain data (float64): its kind, period, signals and every matrix, plus, for
     observer feedback, the affine sample the C runs."""
-    _check(law)
+    check_exportable(law)
     common = {
         "dt": law.dt,
         "outputs": list(law.signals.outputs),
@@ -314,4 +316,11 @@ def _finite(value: float) -> float | None:
     return float(value) if np.isfinite(value) else None
 
 
-__all__ = ["AffineStep", "NotExportable", "affine_step", "c_source", "json_description"]
+__all__ = [
+    "AffineStep",
+    "NotExportable",
+    "affine_step",
+    "c_source",
+    "check_exportable",
+    "json_description",
+]

@@ -19,9 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from controllers.export import c_source, json_description
+from controllers.export import check_exportable as check_law
 from controllers.laws import ObserverFeedback, Signals, Step
 from pendsim import systems
-from pendsim.designs import designs_for
+from pendsim.designs import runnable_law
 from pendsim.errors import InputError
 from pendsim.files import write_text
 
@@ -31,14 +32,6 @@ LANGUAGES = ("c", "json")
 def prefix(system: str, design: str) -> str:
     """The C identifier prefix and file stem: ``pendsim_<rig>_<design>``."""
     return f"pendsim_{system}_{design}"
-
-
-def _law(system: str, design: str, params=None):
-    found = designs_for(system, params)
-    if design not in found or found[design].law is None:
-        runnable = ", ".join(n for n, d in found.items() if d.law is not None)
-        raise InputError(f"unknown design {design!r} for {system}; expected one of: {runnable}")
-    return found[design].law
 
 
 def describe(system: str, design: str, law) -> str:
@@ -81,9 +74,7 @@ def _limit(law) -> float:
 
 def check_exportable(system: str, design: str, params=None) -> None:
     """``InputError`` (one line) unless ``design`` is runnable and its law exports."""
-    from controllers.export import _check
-
-    _check(_law(systems.get(system).NAME, design, params))
+    check_law(runnable_law(systems.get(system).NAME, design, params))
 
 
 def export(
@@ -94,7 +85,7 @@ def export(
     if lang not in LANGUAGES:
         raise InputError(f"lang must be one of: {', '.join(LANGUAGES)}; got {lang!r}")
     module = systems.get(system)
-    law = _law(module.NAME, design, params)
+    law = runnable_law(module.NAME, design, params)
     name = prefix(module.NAME, design)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -212,7 +203,7 @@ def time_step(system: str, design: str, *, calls: int = 1_000_000) -> float:
     """Nanoseconds per call of the exported C step on this machine (built with ``-O2``,
     readings moving by a few milliradians about the operating point)."""
     module = systems.get(system)
-    law = _law(module.NAME, design)
+    law = runnable_law(module.NAME, design)
     name = prefix(module.NAME, design)
     with tempfile.TemporaryDirectory(prefix="pendsim-time-") as scratch:
         folder = Path(scratch)
