@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from pendsim import systems
+from pendsim.encoders import quantize
 from pendsim.errors import InputError
 from pendsim.files import read_table, write_text
 from pendsim.mjstate import StateMap, steps_per_sample
@@ -190,8 +191,8 @@ def synthetic_recording(
     positions = simulate_readings(module.NAME, [params], at_rest)[0]
     steps = np.array([module.encoder_resolutions(params)[s] for s in rig.sensors])
     rng = np.random.default_rng([seed, 1])  # a stream of its own: not the input's
-    counts = np.round(positions / steps + noise * rng.standard_normal(positions.shape))
-    readings = {s: counts[:, i] * steps[i] for i, s in enumerate(rig.sensors)}
+    read = quantize(positions + noise * steps * rng.standard_normal(positions.shape), steps)
+    readings = {s: read[:, i] for i, s in enumerate(rig.sensors)}
     return Recording(module.NAME, time, readings, u)
 
 
