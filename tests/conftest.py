@@ -18,6 +18,18 @@ DRAW_SEEDS = (0, 1, 2)
 DRAW_SPREAD = 0.3
 
 
+def load_script(name: str):
+    """``scripts/<name>.py`` as a module (its ``__main__`` guard keeps it from running)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "scripts" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def coloured_fraction(path) -> float:
     """The share of a PNG's pixels in colour (channels more than 0.2 apart): a figure's frame,
     ticks and text are grey, so a figure with nothing drawn in it has none."""

@@ -5,7 +5,6 @@ line; the fitted set read back by every command through --params-file."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import re
@@ -19,7 +18,7 @@ from pendsim import identify, systems, validation
 from pendsim.cli import main
 from pendsim.errors import InputError
 from pendsim.mjstate import StateMap
-from tests.conftest import cli_error, coloured_fraction
+from tests.conftest import cli_error, coloured_fraction, load_script
 
 UNAM = "unam_double_pendulum"
 ROOT = Path(__file__).resolve().parent.parent
@@ -34,13 +33,6 @@ READING_RMS = math.sqrt(NOISE**2 + 1 / 12)
 # A fitted residual's RMS over N readings of a sensor is that, within about 1/√(2N) of it
 # (3.5 % at N = 400, 2.2 % at 1000); ±10 % is 3 of those at the shortest recording here.
 RMS_BAND = (0.9 * READING_RMS, 1.1 * READING_RMS)
-
-
-def _script(name: str):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "scripts" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _synthetic(seed: int, duration: float = 2.0) -> identify.Recording:
@@ -128,7 +120,7 @@ def test_identify_on_the_sample_prints_and_writes_the_same_fit(capsys, tmp_path)
     # One recording: its intervals are checked over 20 seeds above; here, that the printed
     # table and the file agree, that the fit is near the truth (within 5 σ: a fit that
     # misses by more is broken, not unlucky, p < 1e-6) and down to the readings' own error.
-    truth = _script("make_sample_recording").TRUTH
+    truth = load_script("make_sample_recording").TRUTH
     argv = ["identify", UNAM, "--measured", str(SAMPLE), "--fit", ",".join(truth)]
     assert main([*argv, "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
@@ -360,7 +352,7 @@ def test_validate_with_a_fitted_set_reports_its_periods_beside_the_nominal(capsy
 
 def test_the_shipped_sample_is_what_its_script_writes():
     # the CSV in the package is the script's output: regenerated, byte for byte
-    assert _script("make_sample_recording").main(["--check"]) == 0
+    assert load_script("make_sample_recording").main(["--check"]) == 0
     recording = identify.read_recording(UNAM, SAMPLE)
     assert recording.dt == pytest.approx(systems.get(UNAM).RIG.control_period)
     steps = systems.get(UNAM).encoder_resolutions(systems.get(UNAM).Params())
