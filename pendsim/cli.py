@@ -346,9 +346,10 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     )
     plan.chunks(args.chunk)  # a bad --chunk fails here too
     out = args.out or f"out/{args.system}/sweep-{args.design}-{args.study}"
-    directory = prepare_directory(out, name="--out")
+    # an unreachable scheduler fails before anything is written
     client = studies.connect(args.scheduler) if args.scheduler else None
     try:
+        directory = prepare_directory(out, name="--out")
         result = studies.run_study(plan, client=client, chunk_size=args.chunk)
     finally:
         if client is not None:
@@ -358,6 +359,8 @@ def _cmd_sweep(args: argparse.Namespace) -> None:
     print(f"{plan.system} / {plan.design}: {plan.study}, {len(plan.runs)} runs on {result.where}")
     print(f"  success       {summary['success_fraction']:.1%} ({summary['criterion']['text']})")
     print(f"  runs          {summary['runs_per_second']:.1f} per second ({result.seconds:.1f} s)")
+    if result.recomputed:
+        print(f"  recomputed    {result.recomputed} chunk(s) whose worker was lost")
     if plan.study == "robustness":
         print(f"  score         {summary['score']:.3f} (mean success over every factor's values)")
     if plan.study == "perturbed":

@@ -26,6 +26,7 @@ import importlib
 import itertools
 import math
 import time
+import uuid
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -513,6 +514,7 @@ class StudyResult:
     outcomes: tuple[dict, ...]
     seconds: float
     where: str  # "local" or the Dask scheduler's address
+    recomputed: int = 0  # chunks Dask computed again after losing the worker that had them
 
     @property
     def success(self) -> np.ndarray:
@@ -541,7 +543,7 @@ def run_study(
         total=len(plan.runs), unit="run", desc=plan.study, disable=None if progress else True
     )
     start = time.perf_counter()
-    where = "local"
+    where, recomputed = "local", 0
     try:
         if client is None and scheduler is None:
             results = []
@@ -554,37 +556,68 @@ def run_study(
                 client = own = connect(scheduler)
             where = str(client.scheduler.address)
             try:
-                results = _run_on_dask(client, chunks, bar)
+                results, recomputed = _run_on_dask(client, chunks, bar)
             finally:
                 if own is not None:
                     own.close()
     finally:
         bar.close()
     outcomes = tuple(o for chunk in results for o in chunk)
-    return StudyResult(plan, outcomes, time.perf_counter() - start, where)
+    return StudyResult(plan, outcomes, time.perf_counter() - start, where, recomputed)
+
+
+def check_address(address: str) -> str:
+    """``address`` if it names a scheduler (``tcp://HOST:PORT``, or ``HOST:PORT``); otherwise
+    ``InputError`` saying what is missing."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme in ("tcp", "tls"):
+            parse_host_port(location)
+    except ValueError as error:
+        raise InputError(
+            f"scheduler {address!r} is not an address ({error}); expected tcp://HOST:PORT"
+        ) from None
+    return address
 
 
 def connect(address: str, *, timeout: float = 5.0):
-    """A Dask client on the scheduler at ``address``; ``InputError`` if it cannot be reached."""
+    """A Dask client on the scheduler at ``address``; ``InputError`` if it is not an address
+    or cannot be reached within ``timeout`` seconds."""
     from distributed import Client
 
+    check_address(address)
     try:
         return Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError) as error:
         raise InputError(f"scheduler {address!r} cannot be reached: {error}") from None
 
 
-def _run_on_dask(client, chunks: list[Chunk], bar) -> list[list[dict]]:
+def _run_on_dask(client, chunks: list[Chunk], bar) -> tuple[list[list[dict]], int]:
+    # Each chunk a task of its own key (unique to this study run); a chunk whose worker is
+    # lost is computed again by the scheduler (retries cover a chunk that fails outright).
+    # Returns the outcomes and how many computations were repeats.
     from distributed import as_completed
 
-    # pure tasks keyed by their inputs: a lost worker's chunk is simply computed again
-    futures = client.map(run_chunk, chunks, pure=True, retries=3)
+    run = uuid.uuid4().hex
+    keys = [f"pendsim-chunk-{run}-{i}" for i in range(len(chunks))]
+    futures = client.map(run_chunk, chunks, key=keys, retries=3)
     order = {future.key: i for i, future in enumerate(futures)}
     results: list = [None] * len(futures)
-    for future in as_completed(futures):
+    # the client is not the default one (a caller's own may be): name its loop
+    for future in as_completed(futures, loop=client.loop):
         results[order[future.key]] = future.result()
         bar.update(len(chunks[order[future.key]].runs))
-    return results
+    started = client.run_on_scheduler(_times_started, keys=keys)
+    return results, int(sum(max(0, count - 1) for count in started))
+
+
+def _times_started(dask_scheduler, keys: list[str]) -> list[int]:
+    # on the scheduler: how often each task went to a worker (its transition log)
+    return [
+        sum(1 for event in dask_scheduler.story(key) if event[2] == "processing") for key in keys
+    ]
 
 
 def wilson_interval(successes: int, trials: int) -> tuple[float, float]:
@@ -671,6 +704,7 @@ def summarize(result: StudyResult) -> dict:
         "params_changed": dict(plan.base),  # from the documented rig (a fitted set, --param)
         "runs": len(plan.runs),
         "where": result.where,
+        "recomputed_chunks": result.recomputed,
         "seconds": round(result.seconds, 3),
         "runs_per_second": round(len(plan.runs) / result.seconds, 2) if result.seconds else None,
         "criterion": {

@@ -6,6 +6,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -201,29 +204,60 @@ def test_a_chunk_is_a_pure_function_of_its_inputs():
     _same(whole, pieces)
 
 
-@pytest.mark.slow
-def test_dask_gives_the_local_outcomes_even_when_a_worker_is_lost():
-    from distributed import Client, LocalCluster, as_completed
+def _sweep(out, *extra: str) -> subprocess.Popen:
+    # ``pendsim sweep`` as a user runs it: a process of its own
+    argv = ["sweep", UNAM, "--design", DESIGN, "--study", "roa", "--n", "25", "--duration", "2"]
+    return subprocess.Popen(
+        [sys.executable, "-m", "pendsim.cli", *argv, "--chunk", "1", "--out", str(out), *extra],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
-    plan = studies.plan_study(UNAM, DESIGN, "trials", n=4, seed=5)
-    local = studies.run_study(plan, progress=False)
+
+def _finished(process: subprocess.Popen) -> str:
+    out, err = process.communicate(timeout=300)
+    assert process.returncode == 0, err
+    return out
+
+
+@pytest.mark.slow
+def test_sweep_on_a_scheduler_gives_the_local_outcomes_even_when_a_worker_is_lost(tmp_path):
+    # The CLI against a real scheduler (a LocalCluster of two worker processes): the same
+    # runs.csv as the local sweep, byte for byte; then a worker killed while it computes a
+    # chunk: the scheduler computes that chunk again, the sweep says how many it recomputed,
+    # and every outcome is still there and the same.
+    from distributed import Client, LocalCluster
+
+    _finished(_sweep(tmp_path / "local"))
+    local = (tmp_path / "local" / "runs.csv").read_text()
     with (
         LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
         ) as cluster,
-        Client(cluster) as client,
+        Client(cluster) as watcher,
     ):
-        distributed = studies.run_study(plan, client=client, progress=False, chunk_size=4)
-        _same(distributed.outcomes, local.outcomes)
-        # kill one worker while its chunks are running: the scheduler computes them again
-        chunks = plan.chunks(2)
-        futures = client.map(studies.run_chunk, chunks, pure=False)
-        done = iter(as_completed(futures))
-        next(done)
-        victim = next(iter(cluster.workers.values()))
+        address = cluster.scheduler_address
+        calm = _finished(_sweep(tmp_path / "calm", "--scheduler", address))
+        assert f"25 runs on {address}" in calm
+        assert (tmp_path / "calm" / "runs.csv").read_text() == local
+        summary = json.loads((tmp_path / "calm" / "summary.json").read_text())
+        assert (summary["where"], summary["recomputed_chunks"]) == (address, 0)
+
+        lossy = _sweep(tmp_path / "lossy", "--scheduler", address)
+        deadline = time.monotonic() + 120
+        victim = None
+        while victim is None and time.monotonic() < deadline:
+            busy = {w for w, keys in watcher.processing().items() if keys}
+            victim = next((w for w in cluster.workers.values() if w.worker_address in busy), None)
+            time.sleep(0.05)
+        assert victim is not None, "no worker ever computed a chunk"
         victim.process.process.kill()
-        results = client.gather(futures)
-    _same([o for r in results for o in r], local.outcomes)
+        printed = _finished(lossy)
+    summary = json.loads((tmp_path / "lossy" / "summary.json").read_text())
+    assert summary["recomputed_chunks"] >= 1
+    assert f"recomputed    {summary['recomputed_chunks']} chunk(s)" in printed
+    assert (tmp_path / "lossy" / "runs.csv").read_text() == local
 
 
 def test_sweep_writes_its_table_summary_and_picture(tmp_path, capsys):
@@ -275,7 +309,16 @@ def test_sweep_unreachable_scheduler_is_one_line(tmp_path, capsys):
     argv = ["sweep", UNAM, "--design", DESIGN, "--study", "roa", "--n", "9", "--out", str(out)]
     line = cli_error(capsys, [*argv, "--scheduler", "tcp://127.0.0.1:9"])
     assert "scheduler 'tcp://127.0.0.1:9' cannot be reached" in line
-    assert not any(out.iterdir())  # no partial output
+    assert not out.exists()  # refused before anything is written
+
+
+def test_sweep_scheduler_without_a_port_is_one_line_and_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["sweep", UNAM, "--design", DESIGN, "--study", "roa", "--n", "9", "--out", str(out)]
+    line = cli_error(capsys, [*argv, "--scheduler", "localhost"])
+    assert "scheduler 'localhost' is not an address (missing port number" in line
+    assert "expected tcp://HOST:PORT" in line
+    assert not out.exists()
 
 
 @pytest.mark.slow
