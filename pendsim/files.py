@@ -36,6 +36,25 @@ def prepare_directory(directory: str | os.PathLike, *, name: str = "directory") 
 
 
 @contextlib.contextmanager
+def output_directory(directory: str | os.PathLike, *, name: str = "directory") -> Iterator[Path]:
+    """:func:`prepare_directory`, for a body that writes into it: if the body fails, the
+    folders this call made are removed again as long as they are still empty, so a command
+    refused halfway (a plan that cannot be found, say) leaves nothing behind."""
+    path = Path(directory)
+    made = [p for p in (path, *path.parents) if not p.exists()]  # deepest first
+    prepared = prepare_directory(path, name=name)
+    try:
+        yield prepared
+    except BaseException:
+        for folder in made:
+            try:
+                folder.rmdir()  # only an empty folder goes
+            except OSError:
+                break
+        raise
+
+
+@contextlib.contextmanager
 def atomic_path(target: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``target``; rename it onto ``target`` on success, delete
     it if the body raises."""

@@ -158,6 +158,8 @@ def plan_spec(
         x_max = known.x_max
     if not np.isfinite(horizon) or horizon <= 0:
         raise InputError(f"horizon must be a positive number of seconds; got {horizon}")
+    if not np.isfinite(interval) or interval <= 0:
+        raise InputError(f"interval must be a positive number of seconds; got {interval}")
     per_interval = round(interval / dt)
     if per_interval < 1 or abs(per_interval * dt - interval) > 1e-9:
         raise InputError(f"interval must be a whole number of {dt:g} s periods; got {interval}")

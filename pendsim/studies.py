@@ -257,12 +257,13 @@ def plan_study(
         raise InputError(f"n must be a whole number of runs >= 1; got {n}")
     duration = rig_setup.duration if duration is None else float(duration)
     band = rig_setup.settle_band if settle_band is None else float(settle_band)
-    if not duration > rig_setup.hold:
+    if not (math.isfinite(duration) and duration > rig_setup.hold):
         raise InputError(
-            f"duration must be longer than the {rig_setup.hold:g} s hold; got {duration}"
+            f"duration must be a finite number of seconds longer than the {rig_setup.hold:g} s "
+            f"hold; got {duration}"
         )
-    if not band > 0:
-        raise InputError(f"settle_band must be > 0; got {band}")
+    if not (math.isfinite(band) and band > 0):
+        raise InputError(f"settle_band must be a finite number > 0; got {band}")
     target = module.to_report(systems.equilibrium_state(module, equilibrium))
     names = module.RIG.report_map.state_names
     if span is not None:

@@ -18,6 +18,22 @@ DRAW_SEEDS = (0, 1, 2)
 DRAW_SPREAD = 0.3
 
 
+def require_tool(name: str) -> str:
+    """The path of the command ``name``; a test needing it skips where it is missing, except
+    in CI (``CI`` set), where a missing tool is a failure: CI installs every tool the suite
+    uses."""
+    import os
+    import shutil
+
+    found = shutil.which(name)
+    if found is None:
+        message = f"{name} is not on PATH"
+        if os.environ.get("CI"):
+            pytest.fail(f"{message}; CI must install it")
+        pytest.skip(message)
+    return found
+
+
 def load_script(name: str):
     """``scripts/<name>.py`` as a module (its ``__main__`` guard keeps it from running)."""
     import importlib.util

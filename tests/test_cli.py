@@ -149,16 +149,38 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, message):
     assert re.search(message, line), line
 
 
-@pytest.mark.parametrize("command", [[], ["linearize"], ["analyze"], ["params"], ["gains"]])
-def test_help_on_every_subcommand(command):
+def test_every_command_has_a_module_and_help_that_names_its_flags(capsys):
+    # Each command's flags are declared beside its handler; its --help lists every one of
+    # them (a flag added to the parser but left out of the help, or the reverse, shows here).
+    from pendsim.cli import COMMANDS, build_parser
+
+    commands = build_parser()._subparsers._group_actions[0].choices
+    assert list(commands) == [c.NAME for c in COMMANDS]
+    for command in COMMANDS:
+        assert command.__name__ == f"pendsim.cli.{command.NAME}"
+        with pytest.raises(SystemExit) as exited:
+            main([command.NAME, "--help"])
+        assert exited.value.code == 0
+        text = capsys.readouterr().out
+        assert text.startswith(f"usage: pendsim {command.NAME}")
+        assert command.DESCRIPTION.split()[0] in text
+        for flag in commands[command.NAME]._option_string_actions:
+            assert flag in text, (command.NAME, flag)
+
+
+def test_help_as_a_whole_process():
     result = subprocess.run(
-        [sys.executable, "-m", "pendsim.cli", *command, "--help"],
+        [sys.executable, "-m", "pendsim.cli", "--help"],
         capture_output=True,
         text=True,
         check=False,
     )
     assert result.returncode == 0
     assert "usage: pendsim" in result.stdout
+    from pendsim.cli import COMMANDS
+
+    for command in COMMANDS:
+        assert command.NAME in result.stdout
 
 
 def test_console_script_bad_system_has_no_traceback():
@@ -240,11 +262,12 @@ def test_a_bug_is_not_reported_as_bad_input(monkeypatch):
     # Only InputError is a usage error; anything else raised inside a command is a bug and
     # must keep its traceback (here: propagate out of main).
     from pendsim import cli
+    from pendsim.cli import params
 
     def broken(_args):
         raise ValueError("an internal inconsistency")
 
-    monkeypatch.setattr(cli, "_cmd_params", broken)
+    monkeypatch.setattr(params, "run", broken)
     with pytest.raises(ValueError, match="an internal inconsistency"):
         cli.main(["params", "cartpole"])
 

@@ -6,7 +6,6 @@ the JSON's arithmetic; the designs that do not export, refused in one line."""
 from __future__ import annotations
 
 import json
-import shutil
 
 import numpy as np
 import pytest
@@ -18,7 +17,7 @@ from pendsim import export, systems
 from pendsim.cli import main
 from pendsim.designs import designs_for
 from pendsim.simulate import simulate
-from tests.conftest import cli_error, quantisation_bound
+from tests.conftest import cli_error, quantisation_bound, require_tool
 
 EXPORTABLE = {
     "cartpole": {"pid", "pole_placement", "lqr", "servo", "observer", "kalman", "lqg"},
@@ -35,7 +34,11 @@ IDS = [f"{s}-{d}" for s, d in CASES]
 EPS = 2.0**-24  # float32's unit roundoff
 START_OFFSET = 0.03  # rad on the first pendulum joint: a small start the designs catch
 
-pytestmark = pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler")
+
+@pytest.fixture(scope="module")
+def cc():
+    """The C compiler the C tests build with (a missing one fails in CI)."""
+    return require_tool("cc")
 
 
 def _gamma(k: int) -> float:
@@ -52,7 +55,7 @@ def test_exactly_the_linear_designs_export_and_the_rest_are_refused():
 
 
 @pytest.fixture(scope="module")
-def compiled(tmp_path_factory):
+def compiled(tmp_path_factory, cc):
     # every exportable design written and built once (cc -std=c99 -Wall -Wextra -Werror
     # -pedantic): {(system, design): CompiledLaw}
     folder = tmp_path_factory.mktemp("c")
@@ -225,7 +228,7 @@ def test_json_describes_the_arithmetic_the_law_runs(tmp_path):
     assert pid["gains"] == {"kp": -571.1, "ki": -9031.0, "kd": -8.698, "tf": 0.001082}
 
 
-def test_pendsim_export_writes_c_and_times_it(tmp_path, capsys):
+def test_pendsim_export_writes_c_and_times_it(tmp_path, capsys, cc):
     out = tmp_path / "c"
     argv = ["export", "cartpole", "--design", "lqg", "--out", str(out), "--time"]
     assert main(argv) == 0
@@ -259,4 +262,15 @@ def test_what_does_not_export_is_one_line_and_writes_nothing(tmp_path, capsys, a
     out = tmp_path / "out"
     line = cli_error(capsys, ["export", "cartpole", *argv, "--out", str(out)])
     assert re.search(message, line), line
+    assert not out.exists()
+
+
+def test_export_time_without_a_compiler_is_one_line_and_writes_nothing(
+    tmp_path, capsys, monkeypatch
+):
+    monkeypatch.setenv("PATH", str(tmp_path / "bin"))  # no cc on it
+    out = tmp_path / "out"
+    argv = ["export", "cartpole", "--design", "lqg", "--time", "--out", str(out)]
+    line = cli_error(capsys, argv)
+    assert line == "pendsim export: error: no C compiler: cc is not on PATH"
     assert not out.exists()

@@ -184,6 +184,8 @@ def _data_row(lines, k):  # (index into lines, the file's 1-based row) of data r
         ("backwards", "does not increase"),
         ("period", "a sample period of 0.01 s; the rig runs at 0.005 s"),
         ("nan", "shoulder_encoder is NaN or infinite"),
+        ("nan_u", "u is NaN or infinite"),
+        ("short", "has 9 rows; at least 10 needed"),
     ],
 )
 def test_bad_recordings_are_refused_in_one_line_naming_the_row(capsys, tmp_path, case, expected):
@@ -197,9 +199,11 @@ def test_bad_recordings_are_refused_in_one_line_naming_the_row(capsys, tmp_path,
             lines[index], lines[index + 1] = lines[index + 1], lines[index]
         elif case == "period":
             del lines[index]
+        elif case == "short":  # nine rows of data
+            lines = lines[: _data_row(lines, 9)[0]]
         else:
             cells = lines[index].split(",")
-            cells[1] = "nan"
+            cells[1 if case == "nan" else -1] = "nan"
             lines[index] = ",".join(cells)
         return lines
 
@@ -213,9 +217,13 @@ def test_bad_recordings_are_refused_in_one_line_naming_the_row(capsys, tmp_path,
     assert str(bad) in line
     header_row = _data_row(lines, 0)[1] - 1
     row = {"missing": header_row, "nan": _data_row(lines, 7)[1]}.get(case)
-    if row is None:  # the first row whose time step is wrong: the swapped or the next one
-        row = _data_row(lines, 8 if case == "backwards" else 7)[1]
-    assert f"row {row}:" in line
+    row = _data_row(lines, 7)[1] if case == "nan_u" else row
+    if case == "short":  # the whole file's fault: no row is named
+        assert " row " not in line.split(str(bad))[1]
+    else:
+        if row is None:  # the first row whose time step is wrong: the swapped or the next one
+            row = _data_row(lines, 8 if case == "backwards" else 7)[1]
+        assert f"row {row}:" in line
     assert not out.exists()  # refused before anything was made
 
 
@@ -234,6 +242,9 @@ def test_unknown_or_unfittable_names_are_refused_in_one_line(capsys, tmp_path):
     assert "I_stall cannot be fitted" in line
     line = cli_error(capsys, [*base, "--fit", "encoder_cpr"])  # a count, not a real
     assert "encoder_cpr cannot be fitted" in line
+    for empty in ("", ",", " , "):  # nothing named
+        line = cli_error(capsys, [*base, "--fit", empty])
+        assert "--fit needs at least one parameter; expected some of: m1," in line
     assert not (tmp_path / "o").exists()
 
 

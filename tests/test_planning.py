@@ -173,7 +173,8 @@ def test_tracking_gains_come_from_a_linearisation_the_twin_confirms(system):
 UNAM_UP = ["plan", "unam_double_pendulum", "--from", "down_down", "--to", "up_up"]
 
 
-def test_plan_requests_that_cannot_be_met_get_one_line(capsys):
+def test_plan_requests_that_cannot_be_met_get_one_line(capsys, tmp_path):
+    out = ["--out", str(tmp_path / "deep" / "plan")]
     line = cli_error(capsys, ["plan", "unam_double_pendulum", "--from", "down_down", "--to", "up"])
     assert "unknown equilibrium 'up'" in line
     assert "down_down, up_up, down_up, up_down" in line
@@ -181,10 +182,15 @@ def test_plan_requests_that_cannot_be_met_get_one_line(capsys):
     assert "inside the rail's ±0.16 m" in line
     line = cli_error(capsys, [*UNAM_UP, "--interval", "0.007"])
     assert "whole number of 0.005 s periods" in line
-    # a horizon the ±24 V cannot meet: the solver's verdict, in one line (a solve of ~2 s)
-    line = cli_error(capsys, [*UNAM_UP, "--horizon", "0.3"])
+    for flag in ("--interval", "--horizon"):
+        line = cli_error(capsys, [*UNAM_UP, flag, "inf"])
+        assert f"{flag.removeprefix('--')} must be a positive number of seconds; got inf" in line
+    # a horizon the ±24 V cannot meet: the solver's verdict, in one line (a solve of ~2 s);
+    # the output folder, made before the solve, is gone again with the folder above it
+    line = cli_error(capsys, [*UNAM_UP, "--horizon", "0.3", *out])
     assert line.startswith("pendsim plan: error: no plan from down_down to up_up in 0.3 s")
     assert "IPOPT Infeasible_Problem_Detected" in line
+    assert list(tmp_path.iterdir()) == []
 
 
 @pytest.mark.slow

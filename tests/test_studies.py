@@ -287,8 +287,10 @@ def test_sweep_writes_its_table_summary_and_picture(tmp_path, capsys):
         ),
         (["--study", "roa", "--n", "0"], r"n must be a whole number of runs >= 1; got 0"),
         (["--study", "roa", "--chunk", "0"], r"chunk size must be a whole number of runs >= 1"),
-        (["--study", "roa", "--duration", "0.5"], r"duration must be longer than the 1 s hold"),
-        (["--study", "roa", "--band", "-1"], r"settle_band must be > 0"),
+        (["--study", "roa", "--duration", "0.5"], r"longer than the 1 s hold"),
+        (["--study", "roa", "--band", "-1"], r"settle_band must be a finite number > 0"),
+        (["--study", "roa", "--band", "inf"], r"settle_band must be a finite number > 0"),
+        (["--study", "roa", "--duration", "inf"], r"duration must be a finite number of"),
     ],
 )
 def test_sweep_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, extra, message):

@@ -1,0 +1,89 @@
+"""What the commands share: the one-line-error parser, the rig and parameter flags, checks of
+numbers given as flags, and the tables they print."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Sequence
+from types import ModuleType
+from typing import TYPE_CHECKING
+
+from pendsim import systems
+from pendsim.errors import InputError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+
+class Parser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line: ``pendsim <cmd>: error: ...``."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def add_system(
+    parser: argparse.ArgumentParser, *, optional: bool = False, help_text: str | None = None
+) -> None:
+    """The positional SYSTEM: one of the registered rigs."""
+    choices = list(systems.SYSTEMS)
+    parser.add_argument(
+        "system",
+        nargs="?" if optional else None,
+        choices=choices,
+        metavar="SYSTEM",
+        help=help_text or f"one of: {', '.join(choices)}",
+    )
+
+
+def add_params(
+    parser: argparse.ArgumentParser, help_text: str = "change a parameter of the rig (repeatable)"
+) -> None:
+    """``--param NAME=VALUE`` (repeatable) and ``--params-file FILE``."""
+    parser.add_argument(
+        "--param", metavar="NAME=VALUE", action="append", default=[], help=help_text
+    )
+    parser.add_argument(
+        "--params-file",
+        metavar="FILE",
+        default=None,
+        help="start from this parameter set (JSON, as pendsim identify writes) instead of "
+        "the documented one; --param changes apply on top",
+    )
+
+
+def params_from(module: ModuleType, args: argparse.Namespace, *, from_file: bool = True):
+    """The documented set, or ``--params-file``'s (unless ``from_file`` is False), then each
+    ``--param`` on top."""
+    changes: dict[str, str] = {}
+    for item in args.param:
+        name, sep, value = item.partition("=")
+        if not sep or not name or not value:
+            raise InputError(f"--param expects NAME=VALUE; got {item!r}")
+        changes[name] = value
+    base = module.Params()
+    if from_file and args.params_file:
+        base = module.Params.read(args.params_file, system=module.NAME, name="--params-file")
+    return base.replace_from_strings(changes)
+
+
+def positive(value: float | None, flag: str, *, unit: str = "seconds") -> None:
+    """``InputError`` naming ``flag`` unless ``value`` is None or a finite number > 0."""
+    if value is not None and not (math.isfinite(value) and value > 0):
+        raise InputError(f"{flag} must be a positive number of {unit}; got {value}")
+
+
+def format_matrix(name: str, matrix: np.ndarray, rows: Sequence[str], cols: Sequence[str]) -> str:
+    """``matrix`` as a table with named rows and columns."""
+    width = max(12, *(len(c) + 2 for c in cols))
+    label = max(len(r) for r in rows) + 2
+    lines = [f"{name} =", " " * label + "".join(f"{c:>{width}}" for c in cols)]
+    for r, row in zip(rows, matrix, strict=True):
+        lines.append(f"{r:<{label}}" + "".join(f"{v:>{width}.6g}" for v in row))
+    return "\n".join(lines)
+
+
+def complex_list(values: np.ndarray) -> str:
+    """Complex numbers as ``a+bj`` (real ones plain), comma-separated."""
+    return ", ".join(f"{v.real:.6g}{v.imag:+.6g}j" if v.imag else f"{v.real:.6g}" for v in values)

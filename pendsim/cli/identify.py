@@ -1,0 +1,100 @@
+"""``pendsim identify``: a rig's parameters fitted to a recording of its encoders and input."""
+
+from __future__ import annotations
+
+import argparse
+
+from pendsim import systems
+from pendsim.cli.common import add_params, add_system, params_from
+
+NAME = "identify"
+HELP = "fit a rig's parameters to a recording of its encoders and input"
+DESCRIPTION = (
+    "Least squares of the named parameters: the MJCF simulated with the recorded input from "
+    "rest at the first readings, its encoder readings against the recorded ones in counts. "
+    "Prints each estimate with its 95 % interval, which the recording cannot tell apart, and "
+    "the residual RMS in counts; writes DIR/identify.png (recorded, nominal, fitted) and "
+    "DIR/params.json for --params-file. Recording format: docs/identification.md."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_system(parser)
+    parser.add_argument(
+        "--measured", metavar="FILE.csv", required=True, help="time, each encoder, u (CSV)"
+    )
+    parser.add_argument(
+        "--fit", metavar="NAME[,NAME…]", required=True, help="the parameters to estimate"
+    )
+    add_params(parser, "hold a parameter at this value, fitted or not (repeatable)")
+    parser.add_argument(
+        "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/identify)"
+    )
+
+
+def run(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    import numpy as np
+
+    from pendsim import identify, plots
+    from pendsim.files import output_directory
+
+    module = systems.get(args.system)
+    params = params_from(module, args)
+    names = identify.check_names(module.NAME, args.fit.split(","), params)
+    recording = identify.read_recording(module.NAME, args.measured, name="--measured")
+    out = args.out or f"out/{module.NAME}/identify"
+    rig = module.RIG
+    with output_directory(out, name="--out") as directory:  # every bad input has failed by now
+        found = identify.fit(module.NAME, recording, names, params=params)
+        first = recording.matrix()[0]
+        start = np.array([found.start[s] for s in rig.sensors])
+        nominal, fitted = identify.simulate_readings(
+            module.NAME, [params, found.params], recording, offsets=[0 * first, start - first]
+        )
+        units = {j.sensor: "m" if j.kind == "slide" else "rad" for j in rig.joints}
+        plot = plots.plot_identification(
+            recording.time,
+            recording.readings,
+            dict(zip(rig.sensors, nominal.T, strict=True)),
+            dict(zip(rig.sensors, fitted.T, strict=True)),
+            recording.u,
+            directory / "identify.png",
+            units=units,
+            input_unit=rig.input_unit,
+            title=f"{module.NAME}: {Path(args.measured).name}, nominal and fitted model",
+        )
+        note = {"fit": {"recording": str(args.measured), **found.summary()}}
+        written = found.params.write(directory / "params.json", system=module.NAME, note=note)
+    duration = recording.time[-1] + recording.dt
+    print(
+        f"{module.NAME}: {', '.join(names)} fitted to {args.measured} "
+        f"({found.samples} samples, {duration:g} s; {found.evaluations} simulations)"
+    )
+    print(f"  {'parameter':<11}{'nominal':>12}{'estimate':>12}   {'95 % interval':<26}unit")
+    for n in names:
+        low, high = found.interval[n]
+        interval = "—" if n in found.no_effect else f"[{low:.5g}, {high:.5g}]"
+        print(
+            f"  {n:<11}{found.nominal[n]:>12.4g}{found.estimate[n]:>12.4g}   {interval:<26}"
+            f"{module.Params.unit(n)}"
+        )
+    rms = "; ".join(
+        f"{s} {found.residual_rms_nominal[s]:.3g} nominal → "
+        f"{found.residual_rms_fitted[s]:.3g} fitted"
+        for s in rig.sensors
+    )
+    print(f"  residual RMS in counts: {rms} (rounding alone gives 0.289)")
+    for a, b, r in found.confounded:
+        print(
+            f"  not identifiable from this recording: {a} and {b} (correlation {r:+.3f}); "
+            f"hold one with --param and fit the other, or record a richer input"
+        )
+    for n in found.no_effect:
+        print(
+            f"  not identifiable: {n} does not move the readings of this recording "
+            f"(held at {found.nominal[n]:g})"
+        )
+    print(f"  wrote {plot}")
+    print(f"  wrote {written} (read it back with --params-file)")

@@ -1,0 +1,108 @@
+"""``pendsim sweep``: a Monte Carlo study of a design, here or on a Dask scheduler."""
+
+from __future__ import annotations
+
+import argparse
+
+from pendsim import systems
+from pendsim.cli.common import add_params, add_system, params_from
+
+NAME = "sweep"
+HELP = "a Monte Carlo study of a design: roa, robustness, trials or perturbed"
+DESCRIPTION = (
+    "Run many closed loops of one design, batched (here, or on a Dask scheduler): roa maps "
+    "success over a grid of initial deviations beside the design's linear estimate; "
+    "robustness perturbs the plant one factor at a time, 21 values each, and scores the mean "
+    "success; trials gives success with a 95 % interval against the size of random initial "
+    "perturbations; perturbed draws every model factor at once within ±10 %, with noisy "
+    "encoders and the input a sample late. Writes DIR/runs.csv, summary.json, study.png."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_system(parser)
+    parser.add_argument("--design", metavar="NAME", required=True, help="a runnable design")
+    parser.add_argument(
+        "--study", metavar="STUDY", required=True, help="roa, robustness, trials or perturbed"
+    )
+    parser.add_argument(
+        "--n",
+        type=int,
+        default=None,
+        metavar="N",
+        help="roa: map points (441); robustness: repeats per value (1); trials: runs per "
+        "size (100); perturbed: runs (100)",
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    parser.add_argument(
+        "--out",
+        metavar="DIR",
+        default=None,
+        help="output directory (out/SYSTEM/sweep-DESIGN-STUDY)",
+    )
+    parser.add_argument(
+        "--scheduler", metavar="ADDRESS", default=None, help="a Dask scheduler (tcp://host:port)"
+    )
+    parser.add_argument("--duration", type=float, default=None, metavar="S", help="seconds per run")
+    parser.add_argument(
+        "--band",
+        type=float,
+        default=None,
+        metavar="RAD",
+        help="success: every pendulum joint within this of the target over the last second",
+    )
+    parser.add_argument(
+        "--chunk", type=int, default=64, metavar="RUNS", help="runs per chunk of work (64)"
+    )
+    add_params(parser, "study a changed rig: the design is computed for it (repeatable)")
+
+
+def run(args: argparse.Namespace) -> None:
+    from pendsim import studies
+    from pendsim.files import output_directory
+
+    module = systems.get(args.system)
+    changed = args.param or args.params_file
+    plan = studies.plan_study(  # every bad name or number fails here, before any work
+        args.system,
+        args.design,
+        args.study,
+        n=args.n,
+        seed=args.seed,
+        duration=args.duration,
+        settle_band=args.band,
+        params=params_from(module, args) if changed else None,
+    )
+    plan.chunks(args.chunk)  # a bad --chunk fails here too
+    out = args.out or f"out/{args.system}/sweep-{args.design}-{args.study}"
+    # an unreachable scheduler fails before anything is written
+    client = studies.connect(args.scheduler) if args.scheduler else None
+    try:
+        with output_directory(out, name="--out") as directory:
+            result = studies.run_study(plan, client=client, chunk_size=args.chunk)
+            written = studies.write_study(result, directory)
+    finally:
+        if client is not None:
+            client.close()
+    summary = written["summary"]
+    print(f"{plan.system} / {plan.design}: {plan.study}, {len(plan.runs)} runs on {result.where}")
+    print(f"  success       {summary['success_fraction']:.1%} ({summary['criterion']['text']})")
+    print(f"  runs          {summary['runs_per_second']:.1f} per second ({result.seconds:.1f} s)")
+    if result.recomputed:
+        print(f"  recomputed    {result.recomputed} chunk(s) whose worker was lost")
+    if plan.study == "robustness":
+        print(f"  score         {summary['score']:.3f} (mean success over every factor's values)")
+    if plan.study == "perturbed":
+        low, high = summary["ci95"]
+        print(f"  95 % interval {low:.1%}–{high:.1%}; {summary['perturbation']}")
+    if plan.study == "trials":
+        for point in summary["curve"]:
+            low, high = point["ci95"]
+            print(
+                f"  size {point['size']:<8.4g}{point['success_fraction']:>6.1%} "
+                f"(95 % {low:.1%}–{high:.1%}, {point['trials']} trials)"
+            )
+        crossing = summary["size_at_70_percent"]
+        print("  70 % at size  " + ("never crossed" if crossing is None else f"{crossing:.4g}"))
+    for kind in ("csv", "json", "png"):
+        print(f"  wrote         {written[kind]}")
