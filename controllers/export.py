@@ -1,14 +1,15 @@
 """A discrete law as code for a rig's own computer: dependency-free C99 in float32 (what an
 Arduino Uno computes in), or a JSON description for any other host. No MuJoCo here.
 
-What exports: :class:`~controllers.laws.ObserverFeedback` (either estimator form, with or
-without integral action) and :class:`~controllers.laws.OutputPID`. A law whose parts are not
-both of those (a swing-up's plan tracker is time-varying; the energy pump is nonlinear) is
-refused with :class:`NotExportable`, naming the part.
+What exports: a linear law (``law.linear()`` is not None), written from the exact arithmetic
+of its sample (``linear.sample()``): an affine sample (observer feedback, either estimator
+form, with or without integral action) or a PID on one output. A law that is not linear (a
+swing-up's plan tracker is time-varying; the energy pump is nonlinear; a switch is two laws)
+is refused with :class:`NotExportable`.
 
-The observer-feedback law runs in C as the affine map the Python law runs (see
-``ObserverFeedback._affine``), written on deviations so that float32 never subtracts two
-large absolute numbers: with ``v = [z; y − y_op; r]``,
+The affine sample runs in C as the Python law runs it (:mod:`controllers.affine`), written on
+deviations so that float32 never subtracts two large absolute numbers: with
+``v = [z; y − y_op; r]``,
 
     u_raw = o_u + M_u·v,   u = clip(u_raw, ±u_max),   z⁺ = o_z + M_z·v + G·(u − u_raw).
 
@@ -23,8 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from controllers.affine import AffineSample
 from controllers.exceptions import InputError
-from controllers.laws import ObserverFeedback, OutputPID
+from controllers.laws import Law, LinearLaw
+from controllers.pid import PIDSample
 
 C_FLOAT = np.float32
 
@@ -51,45 +54,77 @@ class AffineStep:
         return len(self.offset_z)
 
 
-def affine_step(law: ObserverFeedback) -> AffineStep:
-    """The observer-feedback law's sample as :class:`AffineStep` (float64)."""
-    matrix, offset, correction = law._affine()
-    m, nz = len(law.signals.inputs), law.n_states
+def affine_step(sample: AffineSample, y_op: np.ndarray) -> AffineStep:
+    """An affine sample on ``v = [z; y − y_op; r]`` (float64): the readings as deviations
+    from ``y_op``."""
+    m, nz = sample.n_inputs, sample.n_states
     if m != 1:
         raise NotExportable(f"the C step returns one input; this law drives {m}")
-    p = len(law.signals.outputs)
-    y_op = np.asarray(law.y_op, dtype=float)
-    rows = matrix[: m + nz]
+    p = sample.n_outputs
+    y_op = np.asarray(y_op, dtype=float)
+    rows = np.asarray(sample.matrix, dtype=float)[: m + nz]
     # v = [z; y; r] → [z; y − y_op; r]: the offset takes M_y·y_op
-    shifted = offset[: m + nz] + rows[:, nz : nz + p] @ y_op
+    shifted = np.asarray(sample.offset, dtype=float)[: m + nz] + rows[:, nz : nz + p] @ y_op
     return AffineStep(
         y_op=y_op,
         matrix_u=rows[0],
         offset_u=float(shifted[0]),
         matrix_z=rows[1:],
         offset_z=shifted[1:],
-        correction=np.asarray(correction, dtype=float)[:, 0],
-        u_max=float(law.u_max),
+        correction=np.asarray(sample.correction, dtype=float)[:, 0],
+        u_max=float(sample.u_max),
     )
 
 
-def check_exportable(law) -> None:
-    """Nothing if ``law`` exports (observer feedback or PID); otherwise
-    :class:`NotExportable`, one line naming the part that does not."""
-    if isinstance(law, ObserverFeedback | OutputPID):
-        return
-    parts = [getattr(law, name, None) for name in ("first", "second")]
-    if all(part is not None for part in parts):
-        for which, part in zip(("first", "second"), parts, strict=True):
-            if not isinstance(part, ObserverFeedback | OutputPID):
-                raise NotExportable(
-                    f"a switch whose {which} law is a {type(part).__name__} does not export "
-                    "(time-varying or nonlinear); export its balance design instead"
-                )
-        raise NotExportable("a switch of two linear laws does not export yet; export each law")
-    raise NotExportable(
-        f"a {type(law).__name__} does not export; expected ObserverFeedback or OutputPID"
-    )
+def exportable(law: Law) -> LinearLaw:
+    """``law`` as the linear law that exports; otherwise :class:`NotExportable`, one line."""
+    linear = law.linear()
+    if linear is None:
+        raise NotExportable(
+            f"a {type(law).__name__} is not a linear law (time-varying, nonlinear or switched) "
+            "and does not export; export the balance design it hands over to"
+        )
+    return linear
+
+
+def check_exportable(law: Law) -> None:
+    """Nothing if ``law`` exports; otherwise :class:`NotExportable`, one line."""
+    exportable(law)
+
+
+def state_lines(linear: LinearLaw) -> list[str]:
+    """What the exported state holds and what ``r`` means, as lines of the header comment."""
+    signals = linear.signals
+    match linear.sample():
+        case AffineSample() as sample:
+            plant = linear.design_model()
+            n_plant = 0 if plant is None else plant.A.shape[0]
+            n_int = sample.n_states - n_plant
+            x_op = [] if plant is None else np.asarray(plant.x_op, dtype=float)
+            return [
+                f"State z: the estimate minus the operating point ({', '.join(signals.estimates)})"
+                + (f", then {n_int} integrator(s)" if n_int else "")
+                + ".",
+                "Operating point x_op = "
+                + ", ".join(f"{v:.9g}" for v in x_op)
+                + f"; u_op = {float(linear.linear_controller().u_op[0]):.9g}.",
+                "r: the reference of the integral action (the cart's set point, m)"
+                if n_int
+                else "r: not used.",
+            ]
+        case PIDSample() as sample:
+            output = signals.outputs[sample.index]
+            return [
+                f"A PID on {output}: e = r − ({output} − {sample.y_op:.9g}); state: its "
+                "integrator and derivative filter."
+            ]
+        case other:
+            raise _unknown(other)
+
+
+def _unknown(sample: object) -> NotExportable:
+    # a linear law whose sample is of a form this module does not write
+    return NotExportable(f"no C is written for a sample of the form {type(sample).__name__}")
 
 
 def _literal(value: float) -> str:
@@ -107,24 +142,28 @@ def _identifier(name: str) -> str:
     return name
 
 
-def c_source(law, *, name: str, comment: str) -> tuple[str, str]:
+def c_source(law: Law, *, name: str, comment: str) -> tuple[str, str]:
     """``(header, source)`` of the law as C99: ``<name>_state``, ``<name>_init(state)`` and
     ``float <name>_step(state, const float *y, float r)``. ``comment`` (plain text, lines)
     opens the header: what the law is, its period, units and orders."""
-    check_exportable(law)
+    linear = exportable(law)
     name = _identifier(name)
     guard = name.upper() + "_H"
     p = len(law.signals.outputs)
     banner = "\n".join(f" * {line}".rstrip() for line in comment.splitlines())
-    if isinstance(law, ObserverFeedback):
-        nz, body = law.n_states, _observer_body(affine_step(law), name, p)
-        fields = f"    float z[{nz}];  /* the law's state, deviations: see above */"
-    else:
-        nz, body = 2, _pid_body(law, name, p)
-        fields = (
-            "    float integral;  /* the integrator's state */\n"
-            "    float filtered;  /* the derivative filter's state */"
-        )
+    match linear.sample():
+        case AffineSample() as sample:
+            step = affine_step(sample, linear.linear_controller().y_op)
+            nz, body = step.n_state, _observer_body(step, name, p)
+            fields = f"    float z[{nz}];  /* the law's state, deviations: see above */"
+        case PIDSample() as sample:
+            nz, body = 2, _pid_body(sample, name, p)
+            fields = (
+                "    float integral;  /* the integrator's state */\n"
+                "    float filtered;  /* the derivative filter's state */"
+            )
+        case other:
+            raise _unknown(other)
     header = f"""/*
 {banner}
  *
@@ -215,9 +254,8 @@ float {name}_step({name}_state *s, const float y[{p}], float r)
 """
 
 
-def _pid_body(law: OutputPID, name: str, p: int) -> str:
-    pid = law.pid
-    index = law.signals.outputs.index(law.output)
+def _pid_body(sample: PIDSample, name: str, p: int) -> str:
+    pid, index = sample.pid, sample.index
     limit = pid.u_max
     clip = (
         f"    u = raw > {_literal(limit)} ? {_literal(limit)} : "
@@ -238,7 +276,7 @@ void {name}_init({name}_state *s)
 
 float {name}_step({name}_state *s, const float y[{p}], float r)
 {{
-    const float e = r - (y[{index}] - {_literal(law.y_op)});
+    const float e = r - (y[{index}] - {_literal(sample.y_op)});
     const float derivative = (e - s->filtered) / {_literal(pid.tf)};
     const float raw = {_literal(pid.kp)} * e + {_literal(pid.ki)} * s->integral
         + {_literal(pid.kd)} * derivative;
@@ -254,58 +292,71 @@ float {name}_step({name}_state *s, const float y[{p}], float r)
 """
 
 
-def json_description(law) -> dict:
+def json_description(law: Law) -> dict:
     """The law as plain data (float64): its kind, period, signals and every matrix, plus, for
-    observer feedback, the affine sample the C runs."""
-    check_exportable(law)
+    an affine sample, the arithmetic the C runs."""
+    linear = exportable(law)
     common = {
         "dt": law.dt,
         "outputs": list(law.signals.outputs),
         "inputs": list(law.signals.inputs),
     }
-    if isinstance(law, OutputPID):
-        pid = law.pid
-        return {
-            "kind": "output_pid",
-            **common,
-            "output": law.output,
-            "y_op": law.y_op,
-            "gains": {"kp": pid.kp, "ki": pid.ki, "kd": pid.kd, "tf": pid.tf},
-            "u_max": _finite(pid.u_max),
-            "state": ["integral", "filtered"],
-            "step": "e = r − (y[output] − y_op); D = (e − w)/tf; u = clip(kp·e + ki·I + kd·D); "
-            "I += dt·e unless saturated the way ki·e pushes; w += (dt/tf)·(e − w)",
-        }
-    step = affine_step(law)
-    n_int = law.n_states - law.n_plant
-    return {
-        "kind": "observer_feedback",
+    match linear.sample():
+        case PIDSample() as sample:
+            pid = sample.pid
+            return {
+                "kind": "output_pid",
+                **common,
+                "output": law.signals.outputs[sample.index],
+                "y_op": sample.y_op,
+                "gains": {"kp": pid.kp, "ki": pid.ki, "kd": pid.kd, "tf": pid.tf},
+                "u_max": _finite(pid.u_max),
+                "state": ["integral", "filtered"],
+                "step": "e = r − (y[output] − y_op); D = (e − w)/tf; u = clip(kp·e + ki·I + "
+                "kd·D); I += dt·e unless saturated the way ki·e pushes; w += (dt/tf)·(e − w)",
+            }
+        case AffineSample() as sample:
+            pass
+        case other:
+            raise _unknown(other)
+    plant, feedback = linear.design_model(), linear.state_feedback()
+    controller = linear.linear_controller()
+    step = affine_step(sample, controller.y_op)
+    n_plant = 0 if plant is None else plant.A.shape[0]
+    n_int = sample.n_states - n_plant
+    description = {
+        "kind": "affine_sample",
         **common,
         "estimates": list(law.signals.estimates),
         "state": [f"{e} − x_op" for e in law.signals.estimates]
         + [f"integral_{i}" for i in range(n_int)],
-        "form": law.form,
-        "u_max": _finite(law.u_max),
-        "A": _list(law.A),
-        "B": _list(law.B),
-        "C": _list(law.C),
-        "K": _list(law.K),
-        "L": _list(law.L),
-        "Ci": None if law.Ci is None else _list(law.Ci),
-        "x_op": _list(law.x_op),
-        "y_op": _list(law.y_op),
-        "u_op": _list(law.u_op),
-        "affine_step": {
-            "v": "[z; y − y_op; r]",
-            "matrix_u": _list(step.matrix_u),
-            "offset_u": step.offset_u,
-            "matrix_z": _list(step.matrix_z),
-            "offset_z": _list(step.offset_z),
-            "correction": _list(step.correction),
-            "rule": "u_raw = offset_u + matrix_u·v; u = clip(u_raw); "
-            "z⁺ = offset_z + matrix_z·v + correction·(u − u_raw)",
-        },
+        "u_max": _finite(linear.u_max),
+        "y_op": _list(controller.y_op),
+        "u_op": _list(controller.u_op),
     }
+    if plant is not None:
+        description |= {
+            "A": _list(plant.A),
+            "B": _list(plant.B),
+            "C": _list(plant.C),
+            "x_op": _list(plant.x_op),
+        }
+    if feedback is not None:
+        description |= {
+            "K": _list(feedback.K),
+            "Ci": None if feedback.Ci is None else _list(feedback.Ci),
+        }
+    description["affine_step"] = {
+        "v": "[z; y − y_op; r]",
+        "matrix_u": _list(step.matrix_u),
+        "offset_u": step.offset_u,
+        "matrix_z": _list(step.matrix_z),
+        "offset_z": _list(step.offset_z),
+        "correction": _list(step.correction),
+        "rule": "u_raw = offset_u + matrix_u·v; u = clip(u_raw); "
+        "z⁺ = offset_z + matrix_z·v + correction·(u − u_raw)",
+    }
+    return description
 
 
 def _list(values) -> list:
@@ -322,5 +373,7 @@ __all__ = [
     "affine_step",
     "c_source",
     "check_exportable",
+    "exportable",
     "json_description",
+    "state_lines",
 ]

@@ -112,6 +112,10 @@ class EnergyPump:
                 f"signals.estimates must name (x, θ, ẋ, θ̇); got {self.signals.estimates}"
             )
 
+    def linear(self) -> None:
+        """Energy pumping is not a linear law."""
+        return
+
     def initial_state(self, batch: int | None = None) -> PumpState:
         """No reading seen yet; pushing towards +x first."""
         shape = () if batch is None else (batch,)

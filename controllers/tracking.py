@@ -118,6 +118,10 @@ class TrajectoryTracker:
             raise DimensionError("signals must name every estimated state and every reading")
         object.__setattr__(self, "_readings", self.states @ np.asarray(self.C, float).T)
 
+    def linear(self) -> None:
+        """Following a plan is time-varying: not one linear law."""
+        return
+
     @property
     def samples(self) -> int:
         """Samples in the plan (the last one is the goal)."""

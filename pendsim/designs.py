@@ -17,7 +17,8 @@ from types import ModuleType
 
 import numpy as np
 
-from controllers.laws import Law, ObserverFeedback, Signals
+from controllers.laws import Law, Signals
+from controllers.observer import ObserverFeedback
 from pendsim import systems
 from pendsim.errors import InputError
 from pendsim.linearization import Linearization

@@ -18,9 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.export import c_source, json_description
-from controllers.export import check_exportable as check_law
-from controllers.laws import ObserverFeedback, Signals, Step
+from controllers.export import c_source, exportable, json_description, state_lines
+from controllers.laws import Law, Signals, Step
 from pendsim import systems
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
@@ -34,10 +33,11 @@ def prefix(system: str, design: str) -> str:
     return f"pendsim_{system}_{design}"
 
 
-def describe(system: str, design: str, law) -> str:
+def describe(system: str, design: str, law: Law) -> str:
     """The header comment: what the law is, its period, units and the orders of its arrays."""
     module = systems.get(system)
     rig = module.RIG
+    linear = exportable(law)
     units = {j.sensor: j.unit for j in rig.joints}
     lines = [
         f"{system} / {design}: {rig.title}",
@@ -45,36 +45,14 @@ def describe(system: str, design: str, law) -> str:
         "Readings y, in this order (absolute, as the encoders count from the rig's zero):",
         *(f"  y[{i}] = {s} ({units.get(s, '')})" for i, s in enumerate(law.signals.outputs)),
         f"Output: {law.signals.inputs[0]} in {rig.input_unit}, saturated at "
-        f"±{_limit(law):g} {rig.input_unit}.",
+        f"±{linear.u_max:g} {rig.input_unit}.",
     ]
-    if isinstance(law, ObserverFeedback):
-        n_int = law.n_states - law.n_plant
-        lines += [
-            f"State z: the estimate minus the operating point ({', '.join(law.signals.estimates)})"
-            + (f", then {n_int} integrator(s)" if n_int else "")
-            + f"; {law.form} estimator.",
-            "Operating point x_op = "
-            + ", ".join(f"{v:.9g}" for v in np.asarray(law.x_op, dtype=float))
-            + f"; u_op = {float(np.asarray(law.u_op)[0]):.9g}.",
-            "r: the reference of the integral action (the cart's set point, m)"
-            if n_int
-            else "r: not used.",
-        ]
-    else:
-        lines += [
-            f"A PID on {law.output}: e = r − ({law.output} − {law.y_op:.9g}); state: its "
-            "integrator and derivative filter."
-        ]
-    return "\n".join(lines)
-
-
-def _limit(law) -> float:
-    return float(law.u_max if isinstance(law, ObserverFeedback) else law.pid.u_max)
+    return "\n".join([*lines, *state_lines(linear)])
 
 
 def check_exportable(system: str, design: str, params=None) -> None:
     """``InputError`` (one line) unless ``design`` is runnable and its law exports."""
-    check_law(runnable_law(systems.get(system).NAME, design, params))
+    exportable(runnable_law(systems.get(system).NAME, design, params))
 
 
 def export(
@@ -135,7 +113,7 @@ class CompiledLaw:
     def load(cls, library: Path, name: str, law) -> CompiledLaw:
         """The library built from ``name``'s source, for ``law`` (its period and signals)."""
         lib = ctypes.CDLL(str(library))
-        n_state = law.n_states if isinstance(law, ObserverFeedback) else 2
+        n_state = len(np.asarray(law.initial_state()))  # what the C struct holds
         getattr(lib, f"{name}_step").restype = ctypes.c_float
         getattr(lib, f"{name}_step").argtypes = [
             ctypes.c_void_p,
@@ -161,6 +139,10 @@ class CompiledLaw:
     def seeded_state(self, estimate: np.ndarray) -> np.ndarray:
         """A fresh state."""
         return self.initial_state()
+
+    def linear(self) -> None:
+        """Compiled code is not described as a linear system here."""
+        return
 
     def step(self, state: np.ndarray, y, r: float = 0.0) -> Step:
         """One call of the C step."""
@@ -224,12 +206,8 @@ def time_step(system: str, design: str, *, calls: int = 1_000_000) -> float:
         return float(run.stdout.strip())
 
 
-def _operating_readings(law) -> np.ndarray:
-    if isinstance(law, ObserverFeedback):
-        return np.asarray(law.y_op, dtype=float)
-    readings = np.zeros(len(law.signals.outputs))
-    readings[law.signals.outputs.index(law.output)] = law.y_op
-    return readings
+def _operating_readings(law: Law) -> np.ndarray:
+    return np.asarray(exportable(law).linear_controller().y_op, dtype=float)
 
 
 __all__ = ["LANGUAGES", "CompiledLaw", "compile_library", "export", "prefix", "time_step"]

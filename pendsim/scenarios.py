@@ -15,7 +15,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from controllers.angles import wrap_angle
-from controllers.laws import Law, ObserverFeedback, OpenLoop, simulate_linear
+from controllers.laws import Law, LinearPlant, simulate_linear
+from controllers.openloop import OpenLoop
 from pendsim import systems
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
@@ -112,9 +113,11 @@ def run_scenario(
     else:
         law = runnable_law(module.NAME, scenario.design, design_params)
         if not scenario.feedback:
-            if not isinstance(law, ObserverFeedback):
+            linear = law.linear()
+            estimator = linear.estimator() if linear is not None else None
+            if estimator is None:
                 raise InputError(f"design {scenario.design!r} has no observer to run alone")
-            law = law.without_feedback()
+            law = estimator
     x0 = module.from_report(scenario.start)
     disturb: Callable[[float], float] | None = None
     if scenario.input_step is not None:
@@ -133,9 +136,11 @@ def run_scenario(
         seed=seed,
     )
     if scenario.linear_twin:
-        if not isinstance(law, ObserverFeedback):
+        linear = law.linear()
+        plant = linear.design_model() if linear is not None else None
+        if plant is None:
             raise InputError(f"design {scenario.design!r} has no linear model to run")
-        trajectory = _with_linear_twin(trajectory, law, x0)
+        trajectory = _with_linear_twin(trajectory, law, plant, x0)
     target = systems.equilibrium_state(module, scenario.equilibrium, model=model)
     limit = float(np.max(np.abs(model.actuator(module.RIG.actuator).ctrlrange)))
     return Result(
@@ -147,9 +152,11 @@ def run_scenario(
     )
 
 
-def _with_linear_twin(trajectory: Trajectory, law: ObserverFeedback, x0: np.ndarray) -> Trajectory:
+def _with_linear_twin(
+    trajectory: Trajectory, law: Law, plant: LinearPlant, x0: np.ndarray
+) -> Trajectory:
     # The same law on its own linear sampled model, fed unquantised outputs.
-    states = simulate_linear(law, law.design_model(), x0, len(trajectory.data))
+    states = simulate_linear(law, plant, x0, len(trajectory.data))
     names = tuple(f"{s}_linear" for s in trajectory.state_names)
     return replace(
         trajectory, columns=trajectory.columns + names, data=np.hstack([trajectory.data, states])

@@ -534,7 +534,8 @@ def _run_one(
     pushes = [(int(model.joint(d.joint).dofadr[0]), d) for d in runs.disturbances[0]]
     r_const = float(runs.reference[0])
     state = law.initial_state()
-    floats = getattr(law, "step_floats", None)  # a law's own float path, where it has one
+    linear = law.linear()  # a linear law's sample runs on Python floats
+    floats = linear.sample().step_floats if linear is not None else None
     if floats is not None:
         state = np.asarray(state, dtype=float).tolist()
     rows, peak, saturated = [], 0.0, 0

@@ -648,36 +648,28 @@ def linear_estimate(
     """
     import scipy.linalg
 
-    from controllers.laws import ObserverFeedback, closed_loop_matrix
+    from controllers.laws import closed_loop_matrix
 
     module = systems.get(plan.system)
-    law = _law(plan.system, plan.design, plan.base)
-    if not hasattr(law, "linear_controller") or not hasattr(law, "design_model"):
-        return None
-    plant = law.design_model()
+    linear = _law(plan.system, plan.design, plan.base).linear()
+    plant = linear.design_model() if linear is not None else None
+    if linear is None or plant is None:
+        return None  # not linear (a swing-up), or no plant model to close the loop on (a PID)
     n, p = plant.A.shape[0], plant.C.shape[0]
+    feedback = linear.state_feedback()
     if observer:
-        ctrl = law.linear_controller()
+        ctrl = linear.linear_controller()
         loop = closed_loop_matrix(plant, ctrl)
         gain = np.hstack([ctrl.D[:, :p] @ plant.C, ctrl.C])[0]  # u − u_op on [x − x_op; z]
-    elif isinstance(law, ObserverFeedback):
-        k = np.atleast_2d(np.asarray(law.K, dtype=float))
-        if law.Ci is None:
-            loop = plant.A - plant.B @ k
-        else:
-            ci = np.atleast_2d(np.asarray(law.Ci, dtype=float))
-            augmented_a = np.block(
-                [[plant.A, np.zeros((n, len(ci)))], [-law.dt * ci, np.eye(len(ci))]]
-            )
-            augmented_b = np.vstack([plant.B, np.zeros((len(ci), plant.B.shape[1]))])
-            loop = augmented_a - augmented_b @ k
-        gain = -k[0]
+    elif feedback is not None:
+        loop = feedback.loop(plant)
+        gain = -feedback.K[0]
     else:
         return None
     if np.max(np.abs(np.linalg.eigvals(loop))) >= 1:
         return None
     p_matrix = scipy.linalg.solve_discrete_lyapunov(loop.T, np.eye(len(loop)))
-    limit = float(module.Params().replace(**dict(plan.base)).u_max) - float(plant.u_op[0])
+    limit = float(linear.u_max) - float(plant.u_op[0])
     level = limit**2 / float(gain @ np.linalg.solve(p_matrix, gain))
     inverse = np.linalg.inv(module.RIG.report_map.matrix)
     names = module.RIG.report_map.state_names

@@ -14,7 +14,8 @@ from types import ModuleType
 import numpy as np
 
 from controllers.angles import wrap_angle
-from controllers.laws import CatchRegion, HysteresisSwitch, ObserverFeedback
+from controllers.observer import ObserverFeedback
+from controllers.switch import CatchRegion, HysteresisSwitch
 from controllers.tracking import TrajectoryTracker, tv_kalman, tvlqr
 from pendsim import systems
 from pendsim.designs import Design, law_signals, report_weights

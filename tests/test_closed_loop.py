@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from controllers.laws import OpenLoop, Signals
+from controllers.laws import Signals
+from controllers.openloop import OpenLoop
 from pendsim import linearize_system, systems
 from pendsim.designs import designs_for
 from pendsim.errors import InputError

@@ -10,9 +10,9 @@ import json
 import numpy as np
 import pytest
 
+from controllers.affine import AffineSample
 from controllers.angles import wrap_angle
 from controllers.export import affine_step
-from controllers.laws import ObserverFeedback
 from pendsim import export, systems
 from pendsim.cli import main
 from pendsim.designs import designs_for
@@ -80,8 +80,9 @@ def _start(system: str, law) -> np.ndarray:
 
 def _operating_state(system: str, law) -> np.ndarray:
     module = systems.get(system)
-    if isinstance(law, ObserverFeedback):
-        return np.asarray(law.x_op, dtype=float)
+    plant = law.linear().design_model()
+    if plant is not None:
+        return np.asarray(plant.x_op, dtype=float)
     return systems.equilibrium_state(module)
 
 
@@ -125,15 +126,14 @@ def _observer_bound(step, z, y, r) -> tuple[float, np.ndarray]:
     return float(d_raw), d_z
 
 
-def _pid_bound(law, state, y, r) -> tuple[float, np.ndarray, bool]:
+def _pid_bound(sample, state, y, r) -> tuple[float, np.ndarray, bool]:
     # The same reasoning for the PID's own realisation; also whether the conditional
     # integration could be decided either way within that error.
-    pid = law.pid
+    pid, index = sample.pid, sample.index
     i_, w = state
-    index = law.signals.outputs.index(law.output)
-    dev = y[index] - law.y_op
+    dev = y[index] - sample.y_op
     e = r - dev
-    d_e = EPS * (abs(y[index]) + abs(law.y_op) + 2 * abs(dev) + abs(r) + abs(e))
+    d_e = EPS * (abs(y[index]) + abs(sample.y_op) + 2 * abs(dev) + abs(r) + abs(e))
     d = (e - w) / pid.tf
     d_d = (d_e + EPS * (abs(w) + abs(e - w))) / pid.tf + 2 * EPS * abs(d)
     terms = abs(pid.kp * e) + abs(pid.ki * i_) + abs(pid.kd * d)
@@ -163,11 +163,13 @@ def test_the_c_step_is_the_python_step_to_float32_at_every_sample(compiled, syst
     for k in range(len(readings)):
         y, r = readings[k], float(run["r"][k])
         c_state, c_u, _ = c_law.step(np.float32(state), np.float32(y), np.float32(r))
-        if isinstance(law, ObserverFeedback):
-            bound_u, bound_z = _observer_bound(affine_step(law), state, y, r)
+        sample = law.linear().sample()
+        if isinstance(sample, AffineSample):
+            step = affine_step(sample, law.linear().linear_controller().y_op)
+            bound_u, bound_z = _observer_bound(step, state, y, r)
             ambiguous = False
         else:
-            bound_u, bound_z, ambiguous = _pid_bound(law, state, y, r)
+            bound_u, bound_z, ambiguous = _pid_bound(sample, state, y, r)
         state, u, _ = law.step(state, y, r)
         assert u[0] == pytest.approx(run["u_cmd"][k], abs=1e-12)  # the recording's own law
         gap_u = abs(float(c_u[0]) - float(u[0]))
@@ -191,7 +193,7 @@ def test_the_compiled_c_closes_the_loop_on_mujoco_where_python_does(compiled, sy
     target = _operating_state(system, law)
     late = c_run["time"] >= 3.0
     c_worst = _worst(module, c_run.states[late], target)
-    if isinstance(law, ObserverFeedback):
+    if law.linear().design_model() is not None:
         # inside what the readings' rounding alone allows the linear loop (1.5× as the
         # balanced scenarios), or the Python run's own excursion over the same window
         bound = 1.5 * quantisation_bound(system, law, at=_equilibrium_name(system, law))
@@ -250,8 +252,8 @@ def test_pendsim_export_writes_c_and_times_it(tmp_path, capsys, cc):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--design", "swingup"], r"TrajectoryTracker does not export"),
-        (["--design", "swingup_energy"], r"EnergyPump does not export"),
+        (["--design", "swingup"], r"a HysteresisSwitch is not a linear law .* does not export"),
+        (["--design", "swingup_energy"], r"a HysteresisSwitch is not a linear law"),
         (["--design", "mpc"], r"unknown design 'mpc' for cartpole; expected one of"),
         (["--design", "lqg", "--lang", "rust"], r"--lang must be one of: c, json; got 'rust'"),
     ],

@@ -12,16 +12,15 @@ from controllers import PID, InputError, dkalman, dlqr, luenberger
 from controllers.angles import wrap_angle
 from controllers.exceptions import DimensionError
 from controllers.laws import (
-    CatchRegion,
-    HysteresisSwitch,
-    ObserverFeedback,
-    OpenLoop,
-    OutputPID,
     Signals,
     closed_loop_matrix,
     simulate_linear,
 )
+from controllers.observer import ObserverFeedback
+from controllers.openloop import OpenLoop
+from controllers.pid import OutputPID
 from controllers.swingup import CartPendulumPlant, EnergyPump
+from controllers.switch import CatchRegion, HysteresisSwitch
 from tests.conftest import assert_poles_match, assert_same_state, state_row, step_batch_and_each
 
 BATCH = 7
@@ -127,6 +126,84 @@ def test_a_batch_step_is_its_members_single_steps_bit_for_bit(name):
         assert estimate.shape == (BATCH, len(law.signals.estimates))
     for i in range(BATCH):
         assert_same_state(state_row(batch_state, i), singles[i])
+
+
+LINEAR = ("observer_predictor", "observer_current", "servo_current", "servo_predictor", "pid")
+
+
+@pytest.mark.parametrize("name", list(LAWS))
+def test_a_law_declares_whether_it_is_linear(name):
+    # Observer feedback and the PID are linear laws and say so; a schedule in time, the pump
+    # and the switch are not. What a caller reads (no caller asks for the class).
+    law = LAWS[name]()
+    linear = law.linear()
+    if name not in LINEAR:
+        assert linear is None
+        return
+    assert linear.u_max == 2.0 if name != "pid" else linear.u_max == 12.0
+    plant, feedback, estimator = (
+        linear.design_model(),
+        linear.state_feedback(),
+        linear.estimator(),
+    )
+    if name == "pid":  # output feedback: no model, no state gain, nothing estimated
+        assert (plant, feedback, estimator) == (None, None, None)
+    else:
+        np.testing.assert_array_equal(feedback.K, np.atleast_2d(law.K))
+        assert (feedback.Ci is None) == name.startswith("observer")
+        # the estimator alone holds the input at u_op whatever it reads
+        state = estimator.initial_state()
+        for y in ([0.3, -0.1], [-0.2, 0.4]):
+            state, u, _ = estimator.step(state, np.array(y), 0.1)
+            np.testing.assert_array_equal(u, law.u_op)
+
+
+@pytest.mark.parametrize("name", LINEAR)
+def test_one_runs_float_sample_is_the_laws_step_bit_for_bit(name):
+    # What the runner steps one run with (the sample on Python floats) against the law's own
+    # step on arrays: the same IEEE operations, so the same numbers, saturated samples too.
+    law = LAWS[name]()
+    sample = law.linear().sample()
+    rng = np.random.default_rng(4)
+    state, floats = law.initial_state(), law.initial_state().tolist()
+    clipped = 0
+    for _ in range(60):
+        y = rng.uniform(-0.5, 0.5, 2) * np.array([1.0, 40.0])  # large enough to saturate
+        r = float(rng.uniform(-0.1, 0.1))
+        state, u, estimate = law.step(state, y, r)
+        floats, u_floats, e_floats = sample.step_floats(floats, y.tolist(), r)
+        np.testing.assert_array_equal(np.array(floats), state)
+        np.testing.assert_array_equal(np.array(u_floats), u)
+        np.testing.assert_array_equal(np.array(e_floats), estimate)
+        clipped += abs(u[0]) == law.linear().u_max
+    assert clipped > 5, "the comparison crossed the clip"
+
+
+def test_an_affine_samples_code_is_kept_readable_and_pickles_as_data():
+    import linecache
+    import pickle
+    import traceback
+
+    law = observer_law("current", integral=True)
+    sample = law.sample()
+    source = sample.source(floats=True)
+    assert source.startswith("def observer_feedback_floats(z0, z1, z2, z3, z4, y0, y1, r):")
+    assert "if u0 > 2.0:" in source  # the clip, then the state's correction
+    # a traceback points into the generated code, and shows its line
+    try:
+        sample.step_floats([0.0] * 5, ["not a reading", 0.0], 0.0)
+    except TypeError:
+        frame = traceback.extract_tb(__import__("sys").exc_info()[2])[-1]
+    assert frame.filename.startswith("<pendsim observer_feedback_floats ")
+    assert frame.line == linecache.getline(frame.filename, frame.lineno).strip()
+    assert frame.line in source
+    # pickled as its arrays (a Dask worker writes the code again) and the same law after
+    again = pickle.loads(pickle.dumps(law))
+    y, r = np.array([0.3, -0.4]), 0.05
+    for got, want in zip(
+        again.step(law.initial_state(), y, r), law.step(law.initial_state(), y, r), strict=True
+    ):
+        np.testing.assert_array_equal(got, want)
 
 
 def test_the_switch_batch_really_mixed_its_modes():

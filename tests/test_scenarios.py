@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from controllers.angles import wrap_angle
-from controllers.laws import HysteresisSwitch, simulate_linear
+from controllers.laws import simulate_linear
+from controllers.switch import HysteresisSwitch
 from pendsim import scenarios, systems
 from pendsim.cli import main
 from pendsim.designs import runnable_law

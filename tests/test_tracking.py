@@ -10,7 +10,9 @@ import pytest
 
 from controllers import dkalman, dlqr, luenberger
 from controllers.exceptions import DimensionError
-from controllers.laws import CatchRegion, HysteresisSwitch, ObserverFeedback, Signals
+from controllers.laws import Signals
+from controllers.observer import ObserverFeedback
+from controllers.switch import CatchRegion, HysteresisSwitch
 from controllers.tracking import TrajectoryTracker, tv_kalman, tvlqr
 from tests.conftest import step_batch_and_each
 

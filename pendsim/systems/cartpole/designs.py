@@ -13,14 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 import controllers as ctl
-from controllers.laws import (
-    CatchRegion,
-    HysteresisSwitch,
-    OutputPID,
-    Signals,
-    closed_loop_matrix,
-)
+from controllers.laws import Signals, closed_loop_matrix
+from controllers.pid import OutputPID
 from controllers.swingup import CartPendulumPlant, EnergyPump
+from controllers.switch import CatchRegion, HysteresisSwitch
 from pendsim.designs import (
     Design,
     law_signals,

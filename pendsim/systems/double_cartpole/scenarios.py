@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from controllers.laws import OpenLoop
+from controllers.openloop import OpenLoop
 from pendsim.scenarios import Scenario
 from pendsim.studies import StudySetup
 from pendsim.systems.double_cartpole import RIG

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from controllers.laws import OpenLoop
+from controllers.openloop import OpenLoop
 from pendsim.scenarios import Scenario
 from pendsim.simulate import Sensing
 from pendsim.studies import StudySetup
