@@ -1,6 +1,6 @@
 <!--
   pendsim · cartpole — belt-driven cart-pole (Arduino rig).
-  Generated from pendsim.systems.cartpole.Params by scripts/generate_models.py; do not edit.
+  Generated from pendsim.rigs.cartpole.Params by scripts/generate_models.py; do not edit.
   Where each number comes from: models/README.md; the rig itself: docs/rigs.md.
 
   State, MuJoCo order: qpos = [slider, hinge], qvel = [slider_dot, hinge_dot].
@@ -9,11 +9,11 @@
     hinge   pendulum angle θ in rad; 0 = upright; positive rotation about +y, so the
             point mass sits at (x + l·sin θ, l·cos θ), as the report writes it
             (the cameras look along +y: positive θ leans the pole to +x).
-  Report state order (x, ẋ, θ, θ̇): pendsim.systems.cartpole.to_report.
+  Report state order (x, ẋ, θ, θ̇): pendsim.rigs.cartpole.RIG.to_report.
 
   Actuator `motor`: input the motor voltage V in volts, ctrlrange ±12 V (the supply).
     The report's drive law F = c_u·V − c_v·ẋ, with c_u = 3.7049999999999996 N/V and
-    c_v = 53.60279999999999 N·s/m from pendsim.systems.cartpole.drive_constants, is
+    c_v = 53.60279999999999 N·s/m from pendsim.rigs.cartpole.model.drive_constants, is
     a native dcmotor with K = c_v/c_u = 14.467692307692307 and R' = c_v/c_u² = 3.904910204505346,
     since dcmotor gives F = (K/R')·(V − K·ẋ).
 

@@ -1,6 +1,6 @@
 <!--
   pendsim · double_cartpole — double inverted pendulum on a cart.
-  Generated from pendsim.systems.double_cartpole.Params by scripts/generate_models.py; do not
+  Generated from pendsim.rigs.double_cartpole.Params by scripts/generate_models.py; do not
   edit. Where each number comes from: models/README.md; the rig itself: docs/rigs.md.
 
   State, MuJoCo order: qpos = [slider, hinge_1, hinge_2], qvel = [slider_dot, hinge_1_dot,
@@ -10,7 +10,7 @@
     hinge_1  lower pole θ1 in rad from the upward vertical, positive about +y (leaning to +x).
     hinge_2  φ = θ2 − θ1 in rad: the upper pole relative to the lower (what the middle
              encoder measures); θ2, the report's absolute angle, is θ1 + φ.
-  Report state order (x, θ1, θ2, ẋ, θ̇1, θ̇2): pendsim.systems.double_cartpole.to_report.
+  Report state order (x, θ1, θ2, ẋ, θ̇1, θ̇2): pendsim.rigs.double_cartpole.RIG.to_report.
 
   Actuator `force`: a horizontal force u on the cart in N (gear 1), ctrlrange ±20 N
     (pendsim's choice, a bench belt drive; the report gives no limit). No friction anywhere.

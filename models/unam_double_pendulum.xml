@@ -1,6 +1,6 @@
 <!--
   pendsim · unam_double_pendulum — UNAM's arm-driven double pendulum.
-  Generated from pendsim.systems.unam_double_pendulum.Params by scripts/generate_models.py;
+  Generated from pendsim.rigs.unam_double_pendulum.Params by scripts/generate_models.py;
   do not edit. Where each number comes from: models/README.md; the rig itself: docs/rigs.md.
 
   State, MuJoCo order: qpos = [shoulder, elbow], qvel = [shoulder_dot, elbow_dot].
@@ -10,7 +10,7 @@
     elbow     γ = θ2 − θ1 in rad, link 2 relative to link 1 (what the elbow encoder measures);
               link 2's centre of mass is at (l1·sin θ1 + l2·sin θ2, −l1·cos θ1 − l2·cos θ2).
   qpos = 0 is both links hanging straight down. Thesis state order (θ1, θ̇1, θ2, θ̇2), θ2
-  absolute: pendsim.systems.unam_double_pendulum.to_report.
+  absolute: pendsim.rigs.unam_double_pendulum.RIG.to_report.
 
   Actuator `motor`: input the motor voltage V in volts, ctrlrange ±24 V (the power
     stage). The thesis's law τ = (ka/R)·V − (ka·kb/R)·θ̇1, with ka/R = 0.004691210655274235 N·m/V and

@@ -1,8 +1,8 @@
-"""pendsim: three real pendulum rigs in MuJoCo, their analytic twins and their linear models.
+"""pendsim: real pendulum rigs in MuJoCo, their analytic twins and their linear models.
 
->>> from pendsim import systems, linearize_system
->>> lin = linearize_system("cartpole", at="up")          # continuous A, B, C, D from MuJoCo
->>> model = systems.unam_double_pendulum.build_model()   # with documented parameters
+>>> from pendsim import rigs, linearize_rig
+>>> lin = linearize_rig("cartpole", at="up")          # continuous A, B, C, D from MuJoCo
+>>> model = rigs.get("unam_double_pendulum").build_model()   # with documented parameters
 
 Importing pendsim is cheap: the names below load MuJoCo, sympy or python-control only when
 first used. It registers every task as a Gymnasium environment (``pendsim/<rig>-<task>-v0``);
@@ -21,7 +21,7 @@ from typing import Any
 if "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
     os.environ["MUJOCO_GL"] = "egl"
 
-from pendsim import gymnasium_envs, systems
+from pendsim import gymnasium_envs, rigs
 
 __version__ = "0.1.0"
 
@@ -30,7 +30,7 @@ GYMNASIUM_IDS = gymnasium_envs.register_all()
 _LAZY = {
     "Linearization": "pendsim.linearization",
     "linearize": "pendsim.linearization",
-    "linearize_system": "pendsim.linearization",
+    "linearize_rig": "pendsim.linearization",
     "NotAnEquilibriumError": "pendsim.errors",
     "InputError": "pendsim.errors",
 }
@@ -39,7 +39,7 @@ _LAZY = {
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         return getattr(importlib.import_module(_LAZY[name]), name)
-    if name in ("suite", "designs", "scenarios", "simulate", "policies"):
+    if name in ("suite", "designs", "scenarios", "simulate", "policies", "studies"):
         return importlib.import_module(f"pendsim.{name}")
     raise AttributeError(f"module 'pendsim' has no attribute {name!r}")
 
@@ -50,6 +50,6 @@ __all__ = [
     "Linearization",
     "NotAnEquilibriumError",
     "linearize",
-    "linearize_system",
-    "systems",
+    "linearize_rig",
+    "rigs",
 ]

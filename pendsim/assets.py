@@ -1,12 +1,21 @@
-"""Where the rigs' MJCF files are, in a checkout, an editable install or an installed wheel.
+"""Where the rigs' MJCF files are, in a checkout, an editable install or an installed wheel,
+and a rig's MJCF text compiled with the shared files it includes.
 
 The files live in ``models/`` at the top of the repository; the wheel carries them as
-``pendsim/models/``. Nothing here reads or parses them.
+``pendsim/models/``. MuJoCo is imported only to compile.
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import mujoco
+
+# The files every rig includes, relative to models/.
+COMMON_FILES = ("common/visual.xml", "common/assets.xml", "common/scene.xml")
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
 # First the wheel's copy, then the checkout's (also what an editable install sees).
@@ -33,3 +42,17 @@ def model_path(filename: str) -> Path:
         available = ", ".join(sorted(p.name for p in models_dir().glob("*.xml")))
         raise FileNotFoundError(f"model file {filename!r} not found; available: {available}")
     return path
+
+
+@lru_cache(maxsize=1)
+def common_includes() -> dict[str, bytes]:
+    """The shared files' contents, by the name the rigs include them under."""
+    root = models_dir()
+    return {name: (root / name).read_bytes() for name in COMMON_FILES}
+
+
+def spec_from_text(xml: str) -> mujoco.MjSpec:
+    """An ``MjSpec`` from a rig's MJCF text, its shared includes resolved."""
+    import mujoco
+
+    return mujoco.MjSpec.from_string(xml, include=common_includes())

@@ -1,18 +1,20 @@
 """``pendsim bench``: the speed figures that keep pendsim fast, as ratios measured in one run.
 
 This machine is shared and noisy, so every figure is a ratio of two timings taken back to
-back in this process (alternated, the median kept), or a time against a stated target; no
-test asserts any of them. The figures and their targets:
+back in this process, alternated (A B A B …) over at least five repeats and reported as min /
+median / max, the target judged on the median; or a time against a stated target, likewise.
+No test asserts any of them. The figures and their targets:
 
 - ``single_closed_loop``: bare ``mj_step`` loop ÷ :func:`pendsim.simulate.simulate` on the UNAM
   ``balance`` scenario (observer, 0.3° encoders, 5 ms control, 1 ms RK4), the same number of
   physics steps; target ≥ 0.85.
 - ``batch_closed_loop``: open-loop ``mujoco.rollout`` of the same steps on the same threads ÷
-  the batched runner, 1000 runs × 5 s of that scenario; target ≥ 0.9.
+  the batched runner, 500 runs × 2 s of that scenario; target ≥ 0.9.
 - ``sweep``: runs per second of a ``roa`` sweep, here and on a 2-worker Dask ``LocalCluster``.
 - ``linearize``: milliseconds per call of the continuous and the 5 ms sampled linearisation of
-  a compiled model; target ≤ 2 ms.
-- ``cli``: ``pendsim --help`` as a whole process, seconds; target ≤ 0.5 s.
+  a compiled model; target ≤ 2 ms (the slower of the two).
+- ``cli``: ``pendsim --help`` as a whole process, seconds; target ≤ 0.5 s (and its ratio to a
+  bare ``python -c pass``).
 """
 
 from __future__ import annotations
@@ -21,9 +23,11 @@ import statistics
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 
 import numpy as np
 
+REPEATS = 5  # alternated repeats of every figure, at least
 TARGETS = {
     "single_closed_loop": (">=", 0.85),
     "batch_closed_loop": (">=", 0.9),
@@ -32,20 +36,40 @@ TARGETS = {
 }
 
 
-def _clock(function) -> float:
+def _clock(function: Callable[[], object]) -> float:
     start = time.perf_counter()
     function()
     return time.perf_counter() - start
 
 
-def _unam_balance():
-    from pendsim import systems
-    from pendsim.designs import runnable_law
-    from pendsim.scenarios import get
+def spread(values: list[float]) -> dict:
+    """``{"min", "median", "max", "values"}`` of a figure's repeats."""
+    return {
+        "min": float(min(values)),
+        "median": float(statistics.median(values)),
+        "max": float(max(values)),
+        "values": [float(v) for v in values],
+    }
 
-    module = systems.unam_double_pendulum
-    scenario = get("unam_double_pendulum", "balance")
-    return module, runnable_law(module.NAME, scenario.design), module.from_report(scenario.start)
+
+def alternated(
+    first: Callable[[], object], second: Callable[[], object], repeats: int
+) -> list[float]:
+    """``time(first) / time(second)`` for each of ``repeats`` pairs, run A B A B …"""
+    ratios = []
+    for _ in range(repeats):
+        a = _clock(first)
+        ratios.append(a / _clock(second))
+    return ratios
+
+
+def _unam_balance():
+    from pendsim import rigs
+    from pendsim.scenarios import scenario_law
+
+    rig = rigs.get("unam_double_pendulum")
+    scenario = rig.scenario("balance")
+    return rig, scenario_law(rig, scenario), rig.from_report(scenario.start)
 
 
 def single_closed_loop(*, seconds: float, repeats: int) -> dict:
@@ -54,8 +78,8 @@ def single_closed_loop(*, seconds: float, repeats: int) -> dict:
 
     from pendsim.simulate import simulate
 
-    module, law, x0 = _unam_balance()
-    model = module.build_model()
+    rig, law, x0 = _unam_balance()
+    model = rig.build_model()
     data = mujoco.MjData(model)
     steps = round(seconds / model.opt.timestep)
 
@@ -63,28 +87,27 @@ def single_closed_loop(*, seconds: float, repeats: int) -> dict:
         for _ in range(steps):
             mujoco.mj_step(model, data)
 
-    ratios = []
-    for _ in range(repeats):
-        closed = _clock(lambda: simulate(model, law, x0, duration=seconds))
-        ratios.append(_clock(bare) / closed)
-    return {"ratio": statistics.median(ratios), "ratios": ratios, "seconds": seconds}
+    ratios = alternated(bare, lambda: simulate(model, law, x0, duration=seconds), repeats)
+    return {"ratio": spread(ratios), "seconds": seconds}
 
 
-def batch_closed_loop(*, runs: int, seconds: float, threads: int | None = None) -> dict:
+def batch_closed_loop(
+    *, runs: int, seconds: float, repeats: int, threads: int | None = None
+) -> dict:
     """The batched runner against an open-loop rollout of the same steps and threads."""
     import mujoco
     from mujoco import rollout
 
     from pendsim.mjstate import StateMap
-    from pendsim.simulate import Runs, _threads, simulate_batch
+    from pendsim.physics import threads as threads_for
+    from pendsim.simulate import Runs, simulate_batch
 
-    module, law, x0 = _unam_balance()
-    model = module.build_model()
-    threads = _threads(threads)
+    rig, law, x0 = _unam_balance()
+    model = rig.build_model()
+    threads = threads_for(threads)
     rng = np.random.default_rng(0)
     starts = x0 + np.concatenate([rng.uniform(-0.02, 0.02, (runs, 2)), np.zeros((runs, 2))], 1)
     batch = Runs.of(model, starts)
-    closed = _clock(lambda: simulate_batch(batch, law, duration=seconds, threads=threads))
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state = np.empty((runs, mujoco.mj_stateSize(model, spec)))
     data = mujoco.MjData(model)
@@ -98,19 +121,17 @@ def batch_closed_loop(*, runs: int, seconds: float, threads: int | None = None) 
     out = np.empty((runs, n_steps, state.shape[1]))
     sensors = np.empty((runs, n_steps, model.nsensordata))
     with rollout.Rollout(nthread=threads) as pool:
-        open_loop = _clock(
-            lambda: pool.rollout(
+
+        def open_loop() -> None:
+            pool.rollout(
                 [model] * runs, datas, state, control, nstep=n_steps, state=out, sensordata=sensors
             )
-        )
-    return {
-        "ratio": open_loop / closed,
-        "runs": runs,
-        "seconds": seconds,
-        "threads": threads,
-        "closed_loop_s": closed,
-        "open_loop_s": open_loop,
-    }
+
+        def closed() -> None:
+            simulate_batch(batch, law, duration=seconds, threads=threads)
+
+        ratios = alternated(open_loop, closed, repeats)
+    return {"ratio": spread(ratios), "runs": runs, "seconds": seconds, "threads": threads}
 
 
 def sweep(*, n: int, workers: int = 2) -> dict:
@@ -127,10 +148,9 @@ def sweep(*, n: int, workers: int = 2) -> dict:
         ) as cluster,
         Client(cluster) as client,
     ):
-        run_study(plan, client=client, progress=False, chunk_size=max(1, len(plan.runs) // 8))
-        distributed = run_study(
-            plan, client=client, progress=False, chunk_size=max(1, len(plan.runs) // 8)
-        )
+        chunk = max(1, len(plan.runs) // 8)
+        run_study(plan, client=client, progress=False, chunk_size=chunk)  # the workers warm up
+        distributed = run_study(plan, client=client, progress=False, chunk_size=chunk)
     same = [o["success"] for o in local.outcomes] == [o["success"] for o in distributed.outcomes]
     return {
         "runs": len(plan.runs),
@@ -141,82 +161,103 @@ def sweep(*, n: int, workers: int = 2) -> dict:
     }
 
 
-def linearize(*, calls: int) -> dict:
+def linearize(*, calls: int, repeats: int) -> dict:
     """Milliseconds per call, continuous and sampled at 5 ms, about up-up."""
-    from pendsim import systems
+    from pendsim import rigs
     from pendsim.linearization import linearize as linearise
 
-    module = systems.unam_double_pendulum
-    model = module.build_model()
-    x0 = systems.equilibrium_state(module, model=model)
-    continuous = _clock(lambda: [linearise(model, x0) for _ in range(calls)]) / calls
-    sampled = _clock(lambda: [linearise(model, x0, dt=0.005) for _ in range(calls)]) / calls
-    return {"continuous_ms": 1e3 * continuous, "sampled_ms": 1e3 * sampled}
+    rig = rigs.get("unam_double_pendulum")
+    model = rig.build_model()
+    x0 = rig.equilibrium_state()
+    continuous, sampled = [], []
+    for _ in range(repeats):
+        continuous.append(
+            1e3 * _clock(lambda: [linearise(model, x0) for _ in range(calls)]) / calls
+        )
+        sampled.append(
+            1e3 * _clock(lambda: [linearise(model, x0, dt=0.005) for _ in range(calls)]) / calls
+        )
+    return {"continuous_ms": spread(continuous), "sampled_ms": spread(sampled)}
 
 
 def cli(*, repeats: int) -> dict:
-    """``pendsim --help`` as a whole process, seconds (median)."""
+    """``pendsim --help`` as a whole process, seconds, alternated with a bare interpreter."""
     command = [sys.executable, "-m", "pendsim.cli", "--help"]
-    times = [
-        _clock(lambda: subprocess.run(command, capture_output=True, check=True))
-        for _ in range(repeats)
-    ]
-    return {"seconds": statistics.median(times), "times": times}
+    bare = [sys.executable, "-c", "pass"]
+    helps, ratios = [], []
+    for _ in range(repeats):
+        seconds = _clock(lambda: subprocess.run(command, capture_output=True, check=True))
+        baseline = _clock(lambda: subprocess.run(bare, capture_output=True, check=True))
+        helps.append(seconds)
+        ratios.append(seconds / baseline)
+    return {"seconds": spread(helps), "ratio_to_bare_python": spread(ratios)}
 
 
 def run(*, quick: bool = False) -> dict:
     """Every figure, with its target (``--quick``: tiny sizes, only to see that it works)."""
-    figures = {
-        "single_closed_loop": single_closed_loop(
-            seconds=0.5 if quick else 5.0, repeats=2 if quick else 7
-        ),
+    repeats = REPEATS
+    figures: dict = {
+        "single_closed_loop": single_closed_loop(seconds=0.5 if quick else 5.0, repeats=repeats),
         "batch_closed_loop": batch_closed_loop(
-            runs=20 if quick else 1000, seconds=0.5 if quick else 5.0
+            runs=20 if quick else 500, seconds=0.5 if quick else 2.0, repeats=repeats
         ),
         "sweep": sweep(n=9 if quick else 441),
-        "linearize": linearize(calls=3 if quick else 50),
-        "cli": cli(repeats=2 if quick else 7),
+        "linearize": linearize(calls=3 if quick else 50, repeats=repeats),
+        "cli": cli(repeats=repeats),
         "quick": quick,
     }
     for name, (sense, target) in TARGETS.items():
-        value = _headline(figures, name)
+        value = headline(figures, name)["median"]
         figures[name]["target"] = f"{sense} {target:g}"
         figures[name]["meets_target"] = bool(value >= target if sense == ">=" else value <= target)
     return figures
 
 
-def _headline(figures: dict, name: str) -> float:
+def headline(figures: dict, name: str) -> dict:
+    """The spread a figure's target is judged on (its median)."""
     if name == "linearize":
-        return max(figures[name]["continuous_ms"], figures[name]["sampled_ms"])
+        lin = figures[name]
+        return max(lin["continuous_ms"], lin["sampled_ms"], key=lambda s: s["median"])
     if name == "cli":
         return figures[name]["seconds"]
     return figures[name]["ratio"]
 
 
+def _spread_text(values: dict, digits: int = 2) -> str:
+    return (
+        f"{values['median']:.{digits}f} (min {values['min']:.{digits}f}, max "
+        f"{values['max']:.{digits}f})"
+    )
+
+
 def report(figures: dict) -> str:
-    """The figures as a few lines of text, each with its target."""
+    """The figures as a few lines of text, each with its target: the median of the alternated
+    repeats, with their min and max."""
 
     def verdict(name: str) -> str:
         return "meets" if figures[name]["meets_target"] else "misses"
 
     single, batch = figures["single_closed_loop"], figures["batch_closed_loop"]
     sweep_, lin, cli_ = figures["sweep"], figures["linearize"], figures["cli"]
+    n = len(single["ratio"]["values"])
     lines = [
         "pendsim bench"
-        + (" (quick: sizes too small for the figures to mean much)" if figures["quick"] else ""),
-        f"  single closed loop   {single['ratio']:.2f} × bare mj_step speed "
-        f"(UNAM balance, median of {len(single['ratios'])}; target {single['target']}: "
+        + (" (quick: sizes too small for the figures to mean much)" if figures["quick"] else "")
+        + f"; medians of {n} alternated repeats (min, max)",
+        f"  single closed loop   {_spread_text(single['ratio'])} × bare mj_step speed "
+        f"(UNAM balance, {single['seconds']:g} s; target {single['target']}: "
         f"{verdict('single_closed_loop')})",
-        f"  batch closed loop    {batch['ratio']:.2f} × open-loop rollout speed "
+        f"  batch closed loop    {_spread_text(batch['ratio'])} × open-loop rollout speed "
         f"({batch['runs']} runs × {batch['seconds']:g} s, {batch['threads']} threads; "
         f"target {batch['target']}: {verdict('batch_closed_loop')})",
         f"  roa sweep            {sweep_['local_runs_per_s']:.0f} runs/s here, "
         f"{sweep_['dask_runs_per_s']:.0f} runs/s on {sweep_['dask_workers']} Dask workers "
         f"({sweep_['runs']} runs; same outcomes: {'yes' if sweep_['same_outcomes'] else 'NO'})",
-        f"  linearize            {lin['continuous_ms']:.2f} ms continuous, "
-        f"{lin['sampled_ms']:.2f} ms sampled at 5 ms (target {lin['target']} ms: "
+        f"  linearize            {_spread_text(lin['continuous_ms'])} ms continuous, "
+        f"{_spread_text(lin['sampled_ms'])} ms sampled at 5 ms (target {lin['target']} ms: "
         f"{verdict('linearize')})",
-        f"  pendsim --help       {cli_['seconds']:.3f} s as a whole process "
+        f"  pendsim --help       {_spread_text(cli_['seconds'], 3)} s as a whole process, "
+        f"{_spread_text(cli_['ratio_to_bare_python'], 1)} × a bare python "
         f"(target {cli_['target']} s: {verdict('cli')})",
     ]
     return "\n".join(lines)

@@ -1,30 +1,55 @@
-"""The documented controller designs, and the parts every rig's ``designs.py`` builds them from.
+"""A rig's designs computed from what it declares: gains, laws and closed-loop poles on the MuJoCo
+linearisation.
 
-Each rig package has a ``designs.py`` whose ``designs(params)`` returns its documented designs
-by name, computed from the MuJoCo linearisation. Every gain is for ``u = −K·(x − x_op)`` with
-``x`` MuJoCo's state ``[qpos; qvel]`` (the order ``state_names`` gives); weights a report states
-in its own coordinates are carried over with the rig's report map ``T``
-(``Q_mujoco = Tᵀ·Q_report·T``). A design that runs in closed loop carries its discrete law.
+Each rig declares its designs as recipes (:mod:`pendsim.declarations`: a balance design's
+linear model, gain and estimator; a PID; a planned or an energy swing-up handing over to a
+balance design); :func:`designs_for` computes every one. Every gain is for
+``u = −K·(x − x_op)`` with ``x`` MuJoCo's state ``[qpos; qvel]`` (the order ``state_names``
+gives); weights declared on the report's state are carried over with the rig's report map
+``T`` (``Q_mujoco = Tᵀ·Q_report·T``). A design that runs in closed loop carries its discrete
+law.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from types import ModuleType
 
 import numpy as np
 
-from controllers.laws import Law, Signals
+import controllers as ctl
+from controllers.angles import wrap_angle
+from controllers.laws import Law, LinearPlant, Signals, closed_loop_matrix
 from controllers.observer import ObserverFeedback
-from pendsim import systems
+from controllers.pid import OutputPID
+from controllers.swingup import EnergyPump
+from controllers.switch import CatchRegion, HysteresisSwitch
+from pendsim import rigs
+from pendsim.declarations import (
+    LQI,
+    LQR,
+    Balance,
+    DesignSpec,
+    EnergySwingup,
+    Kalman,
+    LinearModel,
+    Luenberger,
+    PIDDesign,
+    Placement,
+    PlannedSwingup,
+)
 from pendsim.errors import InputError
-from pendsim.linearization import Linearization
+from pendsim.linearization import Linearization, linearize_rig
+from pendsim.params import RigParams
+from pendsim.planning import read_plan
+from pendsim.rig import Rig
+from pendsim.tracking import trajectory_tracker
+
+CATCH_LEAD = 0.2  # s: a planned swing-up's catch is armed this long before the plan enters
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, eq=False)
 class Design:
     """One design: gains, where they live, and the closed-loop poles they give.
 
@@ -53,8 +78,7 @@ class Design:
             "dt": self.dt,
             "discretization": self.discretization,
         }
-        for key in ("K", "L", "L_filter"):
-            value = getattr(self, key)
+        for key, value in (("K", self.K), ("L", self.L), ("L_filter", self.L_filter)):
             if value is not None:
                 out[key] = np.asarray(value).tolist()
         if self.gains is not None:
@@ -63,39 +87,293 @@ class Design:
         return out
 
 
-def designs_for(system: str | ModuleType, params: object | None = None) -> dict[str, Design]:
-    """Every documented design of ``system`` (designed on ``params``, default documented).
+def designs_for(rig: str | Rig, params: RigParams | None = None) -> dict[str, Design]:
+    """Every declared design of ``rig``, computed on ``params`` (default documented), in the
+    order declared.
 
     Designs are values: the last few parameter sets' designs are kept, so asking again
     costs nothing (a swing-up linearises MuJoCo at every sample of its plan).
     """
-    module = systems.get(system) if isinstance(system, str) else system
-    return dict(_designs(module.NAME, params))
+    return dict(_designs(rigs.get(rig), params))
+
+
+def runnable_law(rig: str | Rig, name: str, params: RigParams | None = None) -> Law:
+    """The discrete law of one design; ``InputError`` naming the runnable ones otherwise."""
+    rig = rigs.get(rig)
+    rig.runnable(name)  # an unknown or continuous-time design fails here, naming the others
+    return _law_of(designs_for(rig, params)[name])
+
+
+def _law_of(design: Design) -> Law:
+    if design.law is None:  # the declaration said it runs; its recipe gave no law
+        raise InputError(f"design {design.name!r} has no discrete law")
+    return design.law
 
 
 @lru_cache(maxsize=8)
-def _designs(name: str, params: object | None) -> dict[str, Design]:
-    module = systems.get(name)
-    return importlib.import_module(f"{module.__name__}.designs").designs(params)
+def _designs(rig: Rig, params: RigParams | None) -> dict[str, Design]:
+    params = rig.Params() if params is None else params
+    models: dict[tuple[str, str | None], _Model] = {}
+    built: dict[str, Design] = {}
+    for spec in rig.designs:
+        built[spec.name] = _design(rig, spec, params, models, built)
+    return built
 
 
-def runnable_law(system: str, name: str, params: object | None = None) -> Law:
-    """The discrete law of one design; ``InputError`` naming the runnable ones otherwise."""
-    found = designs_for(system, params)
-    if name not in found or found[name].law is None:
-        runnable = ", ".join(n for n, d in found.items() if d.law is not None)
-        raise InputError(f"unknown design {name!r} for {system}; expected one of: {runnable}")
-    return found[name].law
+@dataclass(frozen=True)
+class _Model:
+    # a linear model a design is computed on: MuJoCo's linearisation and the (A, B, C) used
+    lin: Linearization
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    dt: float | None
+
+
+def _model(rig: Rig, model: LinearModel, params: RigParams, cache: dict) -> _Model:
+    key = (model.at, model.discretization)
+    if key not in cache:
+        dt = rig.control_period
+        if model.discretization == "zoh":
+            lin = linearize_rig(rig, at=model.at, params=params, dt=dt)
+            cache[key] = _Model(lin, lin.A, lin.B, lin.C, dt)
+        else:
+            lin = linearize_rig(rig, at=model.at, params=params)
+            if model.discretization is None:
+                cache[key] = _Model(lin, lin.A, lin.B, lin.C, None)
+            else:  # the continuous model mapped bilinearly, the feed-through ignored
+                a, b, c, _ = ctl.c2d(lin.A, lin.B, lin.C, lin.D, dt=dt, method="tustin")
+                cache[key] = _Model(lin, a, b, c, dt)
+    return cache[key]
+
+
+def _design(
+    rig: Rig, spec: DesignSpec, params: RigParams, models: dict, built: dict[str, Design]
+) -> Design:
+    match spec:
+        case Balance():
+            return _balance(rig, spec, params, _model(rig, spec.model, params, models))
+        case PIDDesign():
+            return _pid(rig, spec, params, _model(rig, spec.model, params, models))
+        case PlannedSwingup():
+            return _planned_swingup(rig, spec, params, built[spec.balance])
+        case EnergySwingup():
+            return _energy_swingup(rig, spec, params, built[spec.balance])
+    raise InputError(f"{rig.name}: design {spec.name!r} is of no kind pendsim computes")
+
+
+def _gain(rig: Rig, gain: Placement | LQR | LQI, m: _Model) -> tuple[ctl.Gain, np.ndarray | None]:
+    # the state feedback and, for integral action, the output it integrates (Ci)
+    dt = m.dt
+    match gain:
+        case Placement():
+            poles = gain.poles if dt is None else ctl.map_poles(gain.poles, dt=dt)
+            return ctl.acker(m.a, m.b, poles, dt=dt), None
+        case LQR():
+            q = rig.report_weights(np.diag(gain.q))
+            if dt is None:
+                return ctl.lqr(m.a, m.b, q, [[gain.r]]), None
+            return ctl.dlqr(m.a, m.b, q, [[gain.r]], dt=dt), None
+        case LQI():
+            if dt is None:
+                raise InputError(f"{rig.name}: integral action is designed in discrete time")
+            n = m.a.shape[0]
+            q = np.zeros((n + 1, n + 1))
+            q[:n, :n] = rig.report_weights(np.diag(gain.q))
+            q[n, n] = gain.q_integral
+            ci = np.array([[1.0 if s == gain.integrate else 0.0 for s in m.lin.state_names]])
+            return ctl.dlqi(m.a, m.b, ci, q, [[gain.r]], dt=dt), ci
+
+
+def _estimator(
+    estimator: Luenberger | Kalman, m: _Model
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, str]:
+    # (the gain the law runs, the predictor gain whose poles are the observer's, the filter
+    # gain if any, the estimator form)
+    dt = m.dt
+    match estimator:
+        case Luenberger():
+            poles = estimator.poles if dt is None else ctl.map_poles(estimator.poles, dt=dt)
+            gain = ctl.luenberger(m.a, m.c, poles)
+            return gain, gain, None, "predictor"
+        case Kalman():
+            if dt is None:
+                raise InputError("the steady-state Kalman filter is designed in discrete time")
+            p = m.c.shape[0]
+            found = ctl.dkalman(
+                m.a,
+                m.b,
+                m.c,
+                [[estimator.process_noise]],
+                estimator.measurement_noise * np.eye(p),
+                dt=dt,
+            )
+            return found.L_filter, found.L_predictor, found.L_filter, "current"
+
+
+def _balance(rig: Rig, spec: Balance, params: RigParams, m: _Model) -> Design:
+    names = m.lin.state_names
+    gain = ci = None
+    if spec.gain is not None:
+        gain, ci = _gain(rig, spec.gain, m)
+    estimate = _estimator(spec.estimator, m) if spec.estimator is not None else None
+    law = None
+    if spec.runs and gain is not None and estimate is not None:
+        law = observer_feedback(
+            m.lin,
+            K=gain.K,
+            L=estimate[0],
+            u_max=float(params.u_max),
+            model=(m.a, m.b, m.c),
+            dt=m.dt,
+            form=estimate[3],
+            Ci=ci,
+        )
+    poles = []
+    shows_gain = spec.shows in ("gain", "both") and gain is not None
+    shows_estimator = spec.shows in ("estimator", "both") and estimate is not None
+    if shows_gain:
+        poles.append(gain.poles)
+    if shows_estimator:
+        poles.append(observer_poles(m.a, estimate[1], m.c))
+    state_names = (*names, "integral") if ci is not None and shows_gain else names
+    return Design(
+        name=spec.name,
+        kind=spec.kind,
+        state_names=state_names,
+        dt=m.dt,
+        discretization=spec.model.discretization,
+        closed_loop_poles=np.concatenate(poles) if poles else np.zeros(0),
+        K=gain.K if shows_gain else None,
+        L=estimate[1] if shows_estimator else None,
+        L_filter=estimate[2] if shows_estimator else None,
+        law=law,
+    )
+
+
+def _pid(rig: Rig, spec: PIDDesign, params: RigParams, m: _Model) -> Design:
+    if m.dt is None:
+        raise InputError(f"{rig.name}: a PID is designed in discrete time")
+    gains = dict(spec.gains)
+    sensor = rig.joint(spec.output).sensor
+    lin = m.lin
+    _, y_op = operating_point(lin)
+    law = OutputPID(
+        pid=ctl.PID(dt=m.dt, u_max=float(params.u_max), **gains),
+        output=sensor,
+        signals=Signals(outputs=lin.output_names, inputs=lin.input_names),
+        y_op=float(y_op[lin.output_names.index(sensor)]),
+    )
+    x_op, y_op = operating_point(lin)
+    plant = LinearPlant(A=m.a, B=m.b, C=m.c, dt=m.dt, x_op=x_op, y_op=y_op, u_op=lin.u0)
+    return Design(
+        name=spec.name,
+        kind=spec.kind,
+        state_names=(spec.output,),
+        dt=m.dt,
+        discretization=spec.model.discretization,
+        closed_loop_poles=np.linalg.eigvals(closed_loop_matrix(plant, law.linear_controller())),
+        law=law,
+        gains=gains,
+    )
+
+
+def _catch(rig: Rig, goal: str, catch: float, release: float, *, states: bool) -> CatchRegion:
+    # the pendulum encoders within ``catch`` of the goal hand the run over
+    x_goal = rig.equilibrium_state(goal)
+    sensors = tuple(j.sensor for j in rig.pendulum_joints)
+    centre = tuple(float(x_goal[rig.joint_names.index(j.name)]) for j in rig.pendulum_joints)
+    return CatchRegion(
+        outputs=sensors,
+        center=centre,
+        catch=(catch,) * len(sensors),
+        release=(release,) * len(sensors),
+        wrap=(True,) * len(sensors),
+        states=tuple(j.name for j in rig.pendulum_joints) if states else (),
+    )
+
+
+def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
+    route = read_plan(rig, spec.plan)
+    tracker = trajectory_tracker(rig, route, params=params)
+    region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
+    columns = [rig.joint_names.index(j.name) for j in rig.pendulum_joints]
+    # armed CATCH_LEAD s before the plan enters the catch zone for good, so a fast pass
+    # through the zone on the way up is not caught
+    outside = np.any(
+        np.abs(wrap_angle(route.states[:, columns] - np.array(region.center))) >= spec.catch,
+        axis=1,
+    )
+    entered = float(route.time[np.flatnonzero(outside)[-1] + 1]) if outside.any() else 0.0
+    switch = HysteresisSwitch(
+        first=tracker,
+        second=_law_of(balance),
+        region=region,
+        catch_after=max(entered - CATCH_LEAD, 0.0),
+    )
+    return Design(
+        name=spec.name,
+        kind=spec.kind,
+        state_names=tracker.signals.estimates,
+        dt=rig.control_period,
+        discretization="zoh",
+        closed_loop_poles=np.linalg.eigvals(tracker.A[-1] - tracker.B[-1] @ tracker.gains[-1]),
+        K=tracker.gains[0],
+        law=switch,
+        gains={
+            "horizon": float(route.spec.horizon),
+            "samples": len(route.time),
+            "catch_angle": spec.catch,
+            "catch_after": switch.catch_after,
+            "release_angle": spec.release,
+            "peak_planned_input": float(np.max(np.abs(route.inputs))),
+        },
+    )
+
+
+def _energy_swingup(rig: Rig, spec: EnergySwingup, params: RigParams, balance: Design) -> Design:
+    cart = rig.cart
+    hinges = rig.pendulum_joints
+    if cart is None or len(hinges) != 1:
+        raise InputError(f"{rig.name}: energy pumping swings one pendulum on a cart")
+    lin = linearize_rig(rig, at=spec.goal, params=params)
+    pump = EnergyPump(
+        plant=spec.plant(params),
+        dt=rig.control_period,
+        u_max=float(params.u_max),
+        signals=lin.signals,
+        x_output=cart.sensor,
+        theta_output=hinges[0].sensor,
+    )
+    switch = HysteresisSwitch(
+        first=pump,
+        second=_law_of(balance),
+        region=_catch(rig, spec.goal, spec.catch, spec.release, states=False),
+    )
+    return Design(
+        name=spec.name,
+        kind=spec.kind,
+        # it hands over to the balance design: its gains are the balance design's
+        state_names=balance.state_names,
+        dt=balance.dt,
+        discretization=balance.discretization,
+        closed_loop_poles=balance.closed_loop_poles,
+        K=balance.K,
+        L=balance.L,
+        L_filter=balance.L_filter,
+        law=switch,
+        gains={
+            "a_max": pump.a_max,
+            "travel": pump.travel,
+            "catch_angle": spec.catch,
+            "release_angle": spec.release,
+        },
+    )
 
 
 def operating_point(lin: Linearization) -> tuple[np.ndarray, np.ndarray]:
     """``(x_op, y_op)``: the linearisation's state and the outputs there."""
     return lin.x0, lin.C @ lin.x0 + lin.D @ lin.u0
-
-
-def law_signals(lin: Linearization) -> Signals:
-    """A state-estimating law's signals on ``lin``'s rig: its sensors, actuator and states."""
-    return Signals(outputs=lin.output_names, inputs=lin.input_names, estimates=lin.state_names)
 
 
 def observer_feedback(
@@ -129,19 +407,24 @@ def observer_feedback(
         x_op=x_op,
         y_op=y_op,
         u_op=lin.u0,
-        signals=law_signals(lin),
+        signals=lin.signals,
         u_max=u_max,
         form=form,
         Ci=Ci,
     )
 
 
-def report_weights(module: ModuleType, q_report: np.ndarray) -> np.ndarray:
-    """A weight on the report's state, carried over to MuJoCo's: ``Tᵀ·Q·T``."""
-    t = module.RIG.report_map.matrix
-    return t.T @ np.asarray(q_report, dtype=float) @ t
-
-
 def observer_poles(a: np.ndarray, l_gain: np.ndarray, c: np.ndarray) -> np.ndarray:
     """The eigenvalues of ``A − L·C``."""
     return np.linalg.eigvals(a - l_gain @ c)
+
+
+__all__ = [
+    "CATCH_LEAD",
+    "Design",
+    "designs_for",
+    "observer_feedback",
+    "observer_poles",
+    "operating_point",
+    "runnable_law",
+]

@@ -20,27 +20,27 @@ import numpy as np
 
 from controllers.export import c_source, exportable, json_description, state_lines
 from controllers.laws import Law, Signals, Step
-from pendsim import systems
+from pendsim import rigs
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
 from pendsim.files import write_text
+from pendsim.params import RigParams
+from pendsim.rig import Rig
 
 LANGUAGES = ("c", "json")
 
 
-def prefix(system: str, design: str) -> str:
+def prefix(rig: str | Rig, design: str) -> str:
     """The C identifier prefix and file stem: ``pendsim_<rig>_<design>``."""
-    return f"pendsim_{system}_{design}"
+    return f"pendsim_{rigs.get(rig).name}_{design}"
 
 
-def describe(system: str, design: str, law: Law) -> str:
+def describe(rig: Rig, design: str, law: Law) -> str:
     """The header comment: what the law is, its period, units and the orders of its arrays."""
-    module = systems.get(system)
-    rig = module.RIG
     linear = exportable(law)
     units = {j.sensor: j.unit for j in rig.joints}
     lines = [
-        f"{system} / {design}: {rig.title}",
+        f"{rig.name} / {design}: {rig.title}",
         f"Sample period {law.dt:g} s; call step once per period, hold its output until the next.",
         "Readings y, in this order (absolute, as the encoders count from the rig's zero):",
         *(f"  y[{i}] = {s} ({units.get(s, '')})" for i, s in enumerate(law.signals.outputs)),
@@ -50,28 +50,33 @@ def describe(system: str, design: str, law: Law) -> str:
     return "\n".join([*lines, *state_lines(linear)])
 
 
-def check_exportable(system: str, design: str, params=None) -> None:
+def check_exportable(rig: str | Rig, design: str, params: RigParams | None = None) -> None:
     """``InputError`` (one line) unless ``design`` is runnable and its law exports."""
-    exportable(runnable_law(systems.get(system).NAME, design, params))
+    exportable(runnable_law(rig, design, params))
 
 
 def export(
-    system: str, design: str, lang: str, directory: str | Path, *, params=None
+    rig: str | Rig,
+    design: str,
+    lang: str,
+    directory: str | Path,
+    *,
+    params: RigParams | None = None,
 ) -> list[Path]:
     """Write ``design``'s law as ``lang`` (``c``: ``.h`` and ``.c``; ``json``) into
     ``directory``, each file atomically; returns the paths."""
     if lang not in LANGUAGES:
         raise InputError(f"lang must be one of: {', '.join(LANGUAGES)}; got {lang!r}")
-    module = systems.get(system)
-    law = runnable_law(module.NAME, design, params)
-    name = prefix(module.NAME, design)
+    rig = rigs.get(rig)
+    law = runnable_law(rig, design, params)
+    name = prefix(rig, design)
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     if lang == "json":
-        payload = {"system": module.NAME, "design": design, **json_description(law)}
-        payload["input_unit"] = module.RIG.input_unit
+        payload = {"rig": rig.name, "design": design, **json_description(law)}
+        payload["input_unit"] = rig.input_unit
         return [write_text(directory / f"{name}.json", json.dumps(payload, indent=1) + "\n")]
-    header, source = c_source(law, name=name, comment=describe(module.NAME, design, law))
+    header, source = c_source(law, name=name, comment=describe(rig, design, law))
     return [
         write_text(directory / f"{name}.h", header),
         write_text(directory / f"{name}.c", source),
@@ -181,15 +186,15 @@ int main(void)
 """
 
 
-def time_step(system: str, design: str, *, calls: int = 1_000_000) -> float:
+def time_step(rig: str | Rig, design: str, *, calls: int = 1_000_000) -> float:
     """Nanoseconds per call of the exported C step on this machine (built with ``-O2``,
     readings moving by a few milliradians about the operating point)."""
-    module = systems.get(system)
-    law = runnable_law(module.NAME, design)
-    name = prefix(module.NAME, design)
+    rig = rigs.get(rig)
+    law = runnable_law(rig, design)
+    name = prefix(rig, design)
     with tempfile.TemporaryDirectory(prefix="pendsim-time-") as scratch:
         folder = Path(scratch)
-        export(module.NAME, design, "c", folder)
+        export(rig, design, "c", folder)
         y_op = _operating_readings(law)
         values = "{" + ", ".join(f"{v:.9e}f" for v in y_op) + "}"
         main = TIMING_MAIN.format(

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import gymnasium
 
-from pendsim import systems
+from pendsim import rigs
 
 NAMESPACE = "pendsim"
 
@@ -45,8 +45,8 @@ def register_all() -> tuple[str, ...]:
     """Register every rig's tasks (from the rigs' declarations); IDs already registered are
     left alone. Returns the IDs."""
     ids = []
-    for name, module in systems.SYSTEMS.items():
-        for task in module.RIG.tasks:
+    for name, rig in rigs.RIGS.items():
+        for task in rig.tasks:
             identifier = env_id(name, task.name)
             if identifier not in gymnasium.registry:
                 gymnasium.register(

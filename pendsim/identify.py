@@ -1,7 +1,8 @@
 """A rig's parameters from its recordings (``pendsim identify``): least squares of the MJCF's
 encoder readings, simulated with the recorded input, against the recorded ones.
 
-A recording (:func:`read_recording`, format in ``docs/identification.md``) holds the time,
+A recording (:func:`pendsim.recordings.read_recording`, format in
+``docs/identification.md``) holds the time,
 every encoder reading and the input applied from each sample on. The rig starts at rest at
 its first readings; where exactly within their counts is fitted too (a nuisance, reported
 as ``Fit.start``). The error model is the encoders': each reading is the joint's position
@@ -19,19 +20,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from dataclasses import dataclass
 from functools import lru_cache
-from pathlib import Path
 
-import mujoco
 import numpy as np
 
-from pendsim import systems
-from pendsim.encoders import quantize
+from pendsim import rigs
 from pendsim.errors import InputError
-from pendsim.files import read_table, write_text
-from pendsim.mjstate import StateMap, steps_per_sample
+from pendsim.params import RigParams
+from pendsim.recordings import Recording, simulate_readings
+from pendsim.rig import Rig
 
 CORRELATED = 0.95  # |correlation| beyond which two estimates are not told apart
 NO_EFFECT = 1e-9  # a parameter moving the readings by less than this share of the largest one's
@@ -42,164 +40,6 @@ STEP = 1e-4  # forward-difference step on each scaled variable
 # Residuals whose sample-to-sample correlation exceeds this many standard errors (1/√N) are
 # taken as correlated: then the intervals sum the scores' covariances over lags as well.
 CORRELATED_RESIDUALS = 3.0
-MIN_ROWS = 10
-
-
-@dataclass(frozen=True)
-class Recording:
-    """``time (N,)``, ``readings {sensor: (N,)}`` (the encoders' values, rad or m) and the input
-    ``u (N,)`` held from each sample to the next, of one rig."""
-
-    system: str
-    time: np.ndarray
-    readings: dict
-    u: np.ndarray
-
-    @property
-    def dt(self) -> float:
-        """The sample period, s."""
-        return float(self.time[1] - self.time[0])
-
-    def matrix(self) -> np.ndarray:
-        """The readings as ``(N, p)`` in the rig's sensor order."""
-        sensors = systems.get(self.system).RIG.sensors
-        return np.column_stack([self.readings[s] for s in sensors])
-
-
-def columns(system: str) -> list[str]:
-    """A recording's columns for ``system``: ``time``, each encoder, ``u``."""
-    return ["time", *systems.get(system).RIG.sensors, "u"]
-
-
-def read_recording(system: str, path: str | os.PathLike, *, name: str = "--measured") -> Recording:
-    """A recording of ``system`` from CSV (header ``time,<sensors>,u``; ``#`` lines are
-    comments).
-
-    Raises:
-        InputError: one line, naming ``name`` and, where it is one row's fault, the row (the
-            file's line, comments counted): unreadable, a row not of numbers
-            (:func:`pendsim.files.read_table`), missing columns, fewer than ten rows, time not
-            increasing, or a sample period that is not the rig's control period.
-    """
-    module = systems.get(system)
-    rig = module.RIG
-    expected = columns(module.NAME)
-    table = read_table(path, name=name)
-    header, rows = table.header, table.lines
-    missing = [c for c in expected if c not in header]
-    if missing:
-        raise InputError(
-            f"{name} {str(path)!r} row {rows[0]}: missing column(s) {', '.join(missing)}; "
-            f"expected {','.join(expected)}"
-        )
-    data = np.array(table.values, dtype=float).reshape(-1, len(header))
-    if len(data) < MIN_ROWS:
-        raise InputError(f"{name} {str(path)!r} has {len(data)} rows; at least {MIN_ROWS} needed")
-    time = data[:, header.index("time")]
-    dt = rig.control_period
-    gaps = np.diff(time)
-    for k in np.flatnonzero(gaps <= 0)[:1]:
-        raise InputError(
-            f"{name} {str(path)!r} row {rows[k + 2]}: time {time[k + 1]:g} s does not increase"
-        )
-    for k in np.flatnonzero(np.abs(gaps - dt) > 1e-6 * dt + 1e-9)[:1]:
-        raise InputError(
-            f"{name} {str(path)!r} row {rows[k + 2]}: a sample period of {gaps[k]:g} s; "
-            f"the rig runs at {dt:g} s"
-        )
-    readings = {s: data[:, header.index(s)] for s in rig.sensors}
-    return Recording(module.NAME, time - time[0], readings, data[:, header.index("u")])
-
-
-def recording_text(recording: Recording, *, comment: str = "") -> str:
-    """``recording`` as the CSV :func:`read_recording` reads, ``comment`` lines first."""
-    lines = [f"# {line}" for line in comment.splitlines()]
-    lines.append(",".join(columns(recording.system)))
-    values = np.column_stack([recording.time, recording.matrix(), recording.u])
-    lines += [",".join(f"{v:.10g}" for v in row) for row in values]
-    return "\n".join(lines) + "\n"
-
-
-def write_recording(recording: Recording, path: str | os.PathLike, *, comment: str = "") -> Path:
-    """``recording`` as CSV, written atomically."""
-    return write_text(path, recording_text(recording, comment=comment))
-
-
-def simulate_readings(
-    system: str,
-    params_list,
-    recording: Recording,
-    *,
-    offsets: np.ndarray | None = None,
-    threads: int | None = None,
-) -> np.ndarray:
-    """Each parameter set's encoder positions (unrounded) at every sample of ``recording``,
-    its input held over each period, from rest at the first readings plus ``offsets``
-    (``(B, p)``, rad or m; default none): ``(B, N, p)``."""
-    from pendsim.simulate import _RolloutPhysics, _threads
-
-    module = systems.get(system)
-    joints = len(module.RIG.joints)
-    models = [_model(module.NAME, p) for p in params_list]
-    n_steps = steps_per_sample(models[0], module.RIG.control_period)
-    first = recording.matrix()[0] + (0.0 if offsets is None else np.asarray(offsets))
-    first = np.broadcast_to(first, (len(models), joints))
-    # encoders read joint positions; the rig is at rest; the batched runner's physics
-    physics = _RolloutPhysics(
-        models, np.hstack([first, np.zeros_like(first)]), StateMap.of(models[0]), _threads(threads)
-    )
-    positions = np.empty((len(models), len(recording.time), joints))
-    positions[:, 0] = first
-    held = np.broadcast_to(recording.u[None, :-1, None], (len(models), len(recording.u) - 1, 1))
-    try:
-        positions[:, 1:] = physics.run_held(held, n_steps)[:, :, :joints]
-    finally:
-        physics.close()
-    return positions
-
-
-def random_steps(
-    duration: float, dt: float, *, amplitude: float, hold=(0.1, 0.3), seed: int = 0
-) -> np.ndarray:
-    """An identification input: levels uniform in ±``amplitude``, each held a time uniform in
-    ``hold`` (s), sampled every ``dt`` over ``duration``."""
-    rng = np.random.default_rng([seed, 0])  # a stream of its own: not the noise's
-    count = round(duration / dt)
-    u = np.empty(count)
-    k = 0
-    while k < count:
-        length = max(1, round(rng.uniform(*hold) / dt))
-        u[k : k + length] = rng.uniform(-amplitude, amplitude)
-        k += length
-    return u
-
-
-def synthetic_recording(
-    system: str, params, u, *, noise: float = 0.5, seed: int = 0, start=None
-) -> Recording:
-    """What ``system`` with ``params`` would record under the input ``u`` (one value per
-    sample) from rest at ``start`` (joint positions; default all 0): each encoder reads its
-    joint plus Gaussian noise of ``noise`` counts σ, rounded to a whole count."""
-    module = systems.get(system)
-    rig = module.RIG
-    u = np.asarray(u, dtype=float)
-    time = np.arange(len(u)) * rig.control_period
-    x0 = np.zeros(len(rig.sensors)) if start is None else np.asarray(start, dtype=float)
-    at_rest = Recording(
-        module.NAME, time, {s: np.full(len(u), x0[i]) for i, s in enumerate(rig.sensors)}, u
-    )
-    positions = simulate_readings(module.NAME, [params], at_rest)[0]
-    steps = np.array([module.encoder_resolutions(params)[s] for s in rig.sensors])
-    rng = np.random.default_rng([seed, 1])  # a stream of its own: not the input's
-    read = quantize(positions + noise * steps * rng.standard_normal(positions.shape), steps)
-    readings = {s: read[:, i] for i, s in enumerate(rig.sensors)}
-    return Recording(module.NAME, time, readings, u)
-
-
-@lru_cache(maxsize=64)
-def _model(system: str, params) -> mujoco.MjModel:
-    # a fit asks for the same parameter set again (the Jacobian's base point)
-    return systems.physics_model(systems.get(system), params)
 
 
 @dataclass(frozen=True)
@@ -215,7 +55,7 @@ class Fit:
     them as correlated (:func:`residual_lag`). ``start`` is where the fit puts each joint
     at the first sample (rad or m; the first reading is rounded like any other)."""
 
-    system: str
+    rig: str
     names: tuple[str, ...]
     nominal: dict
     estimate: dict
@@ -255,28 +95,27 @@ class Fit:
 
 
 @lru_cache(maxsize=16)
-def fittable(system: str, params=None) -> tuple[str, ...]:
-    """The parameters of ``system`` a fit may name: the real-valued ones that change its
-    MJCF (a drawing-only length still changes it; the fit then finds it moves nothing)."""
-    module = systems.get(system)
-    base = module.Params() if params is None else params
-    model = module.build_spec(base).to_xml()
+def fittable(rig: Rig, params: RigParams | None = None) -> tuple[str, ...]:
+    """The parameters of ``rig`` a fit may name: the real-valued ones that change its MJCF
+    (a drawing-only length still changes it; the fit then finds it moves nothing)."""
+    base = rig.Params() if params is None else params
+    model = rig.mjcf(base)
     names = []
     for f in dataclasses.fields(base):
         value = getattr(base, f.name)
         if not isinstance(value, float):
             continue
         moved = base.replace(**{f.name: value * 1.1 if value else 1e-3})
-        if module.build_spec(moved).to_xml() != model:
+        if rig.mjcf(moved) != model:
             names.append(f.name)
     return tuple(names)
 
 
-def check_names(system: str, names, params=None) -> tuple[str, ...]:
+def check_names(rig: str | Rig, names, params: RigParams | None = None) -> tuple[str, ...]:
     """``names`` (stripped, deduplicated) if each is :func:`fittable`; otherwise one line
     naming those that are not, with what may be fitted."""
-    module = systems.get(system)
-    allowed = fittable(module.NAME, params)
+    rig = rigs.get(rig)
+    allowed = fittable(rig, params)
     names = tuple(dict.fromkeys(n.strip() for n in names if n.strip()))
     if not names:
         raise InputError(
@@ -285,7 +124,7 @@ def check_names(system: str, names, params=None) -> tuple[str, ...]:
     unknown = [n for n in names if n not in allowed]
     if unknown:
         raise InputError(
-            f"--fit: {', '.join(unknown)} cannot be fitted on {module.NAME}; "
+            f"--fit: {', '.join(unknown)} cannot be fitted on {rig.name}; "
             f"expected some of: {', '.join(allowed)}"
         )
     return names
@@ -306,7 +145,7 @@ def _fit_variables(base, names):
 
 
 def fit(
-    system: str,
+    rig: str | Rig,
     recording: Recording,
     names,
     *,
@@ -319,13 +158,13 @@ def fit(
     from scipy.optimize import least_squares
     from scipy.stats import t as student
 
-    module = systems.get(system)
-    if recording.system != module.NAME:
-        raise InputError(f"the recording is of {recording.system}, not {module.NAME}")
-    base = module.Params() if params is None else params
-    names = check_names(module.NAME, names, base)
+    rig = rigs.get(rig)
+    if recording.rig is not rig:
+        raise InputError(f"the recording is of {recording.rig.name}, not {rig.name}")
+    base = rig.Params() if params is None else params
+    names = check_names(rig, names, base)
     scales, lower = _fit_variables(base, names)
-    steps = np.array([module.encoder_resolutions(base)[s] for s in module.RIG.sensors])
+    steps = np.array([rig.encoder_resolutions(base)[s] for s in rig.sensors])
     measured = recording.matrix()
     k, p = len(names), len(steps)
     evaluations = [0]
@@ -342,7 +181,7 @@ def fit(
     def residuals_of(batch):
         evaluations[0] += len(batch)
         sim = simulate_readings(
-            module.NAME,
+            rig,
             [params_of(t) for t in batch],
             recording,
             offsets=np.array([t[k:] for t in batch]) * steps,
@@ -420,9 +259,9 @@ def fit(
                 confounded.append((names[i], names[j], float(correlation[i, j])))
     nominal_rms = _rms(residuals_of([theta0])[0], len(steps))
     fitted_rms = _rms(residual, len(steps))
-    sensors = module.RIG.sensors
+    sensors = rig.sensors
     return Fit(
-        system=module.NAME,
+        rig=rig.name,
         names=names,
         nominal={n: float(getattr(base, n)) for n in names},
         estimate={n: float(v * s) for n, v, s in zip(names, theta, scales, strict=False)},
@@ -490,17 +329,4 @@ def _rms(residual: np.ndarray, p: int) -> list[float]:
     return [float(v) for v in np.sqrt(np.mean(per**2, axis=0))]
 
 
-__all__ = [
-    "Fit",
-    "Recording",
-    "check_names",
-    "columns",
-    "fit",
-    "fittable",
-    "random_steps",
-    "read_recording",
-    "recording_text",
-    "simulate_readings",
-    "synthetic_recording",
-    "write_recording",
-]
+__all__ = ["Fit", "check_names", "fit", "fittable", "residual_lag"]

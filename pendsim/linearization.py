@@ -20,14 +20,16 @@ from __future__ import annotations
 import copy
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
-from types import ModuleType
 
 import mujoco
 import numpy as np
 
-from pendsim import systems
+from controllers.laws import Signals
+from pendsim import rigs
 from pendsim.errors import InputError, NotAnEquilibriumError
 from pendsim.mjstate import StateMap, steps_per_sample
+from pendsim.params import RigParams
+from pendsim.rig import Rig
 
 EPS = 1e-6
 # |f(x0, u0)| above this (in the units of ẋ) is a drift, not an equilibrium's rounding:
@@ -59,13 +61,21 @@ class Linearization:
     state_names: tuple[str, ...]
     input_names: tuple[str, ...]
     output_names: tuple[str, ...]
-    system: str | None = None
+    rig: str | None = None
     equilibrium: str | None = None
 
     @property
     def is_equilibrium(self) -> bool:
         """Whether ``x0, u0`` is a rest point to within :data:`EQUILIBRIUM_TOL`."""
         return _drift_size(self.drift) <= EQUILIBRIUM_TOL
+
+    @property
+    def signals(self) -> Signals:
+        """What a state-estimating law on this model reads, drives and estimates: its
+        sensors, its actuators and its states."""
+        return Signals(
+            outputs=self.output_names, inputs=self.input_names, estimates=self.state_names
+        )
 
 
 def _check_vector(value: Sequence[float] | None, size: int, name: str) -> np.ndarray:
@@ -203,21 +213,21 @@ def linearize_along(
     return a, b
 
 
-def linearize_system(
-    system: str | ModuleType,
+def linearize_rig(
+    rig: str | Rig,
     *,
     at: str | None = None,
-    params: object | None = None,
+    params: RigParams | None = None,
     dt: float | None = None,
 ) -> Linearization:
-    """Linearise a named rig about one of its named equilibria (default: the rig's
-    ``default_equilibrium``), read from the model's keyframes.
+    """Linearise a rig (or the rig of that name) about one of its named equilibria (default:
+    the rig's ``default_equilibrium``), continuous or sampled at ``dt``.
 
     ``params`` is the rig's ``Params`` (default: the documented values).
     """
-    module = systems.get(system) if isinstance(system, str) else system
-    model = module.build_model(params)
-    name = at or module.RIG.default_equilibrium
-    x0 = systems.equilibrium_state(module, name, model=model)
+    rig = rigs.get(rig)
+    model = rig.build_model(params)
+    name = at or rig.default_equilibrium
+    x0 = rig.equilibrium_state(name)
     result = linearize(model, x0, np.zeros(model.nu), dt=dt)
-    return replace(result, system=module.NAME, equilibrium=name)
+    return replace(result, rig=rig.name, equilibrium=name)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pendsim import plots, render, systems
+from pendsim import plots, render
 from pendsim.files import atomic_path
 from pendsim.simulate import Trajectory
 
@@ -40,11 +40,9 @@ def write_run(
     """Write a scenario result's ``trajectory.csv``, ``plot.png`` and ``video.mp4`` into
     ``directory`` (each atomically); returns the paths written by kind."""
     directory = Path(directory)
-    scenario = result.scenario
-    module = systems.get(scenario.system)
-    rig = module.RIG
-    model = module.build_model(result.plant_params)
-    title = f"{scenario.system} / {scenario.name}"
+    scenario, rig = result.scenario, result.rig
+    model = rig.build_model(result.plant_params)
+    title = f"{rig.name} / {scenario.name}"
     written = {"csv": write_csv(result.trajectory, directory / "trajectory.csv")}
     if plot:
         limit = float(np.max(np.abs(model.actuator(rig.actuator).ctrlrange)))

@@ -11,12 +11,13 @@ included, as the twin models it) and, on a cart rig, the rail less a margin.
 A plan is checked twice: each interval re-integrated from its start with the input held by a
 stiff solver (scipy's Radau) must land on the next knot (``Plan.defect``); and the MuJoCo
 closed loop of the plan with tracking feedback must reach the target (the swing-up
-scenarios). Plans the scenarios use ship with each rig (``pendsim/systems/<rig>/plans/``),
+scenarios). Plans the scenarios use ship with each rig (``pendsim/rigs/<rig>/plans/``),
 written by ``scripts/generate_plans.py``.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import time
 from dataclasses import dataclass
@@ -24,8 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
-from pendsim import systems
+from pendsim import rigs
+from pendsim.declarations import PlanSpec
 from pendsim.errors import InputError
+from pendsim.files import write_text
+from pendsim.params import RigParams
+from pendsim.rig import Rig
 
 DEGREE = 5  # Radau collocation points per interval
 TOLERANCE = 1e-9  # IPOPT's tolerance
@@ -36,34 +41,13 @@ TOLERANCE = 1e-9  # IPOPT's tolerance
 PLAN_TOLERANCE = 1e-6
 
 
-@dataclass(frozen=True, kw_only=True)
-class PlanSpec:
-    """A transition a rig plans (each rig's ``designs.PLANS``): from and to equilibria, the
-    horizon (s), the collocation interval (s, a whole number of control periods) and, on a
-    cart rig, the largest cart excursion allowed (m)."""
-
-    start: str
-    goal: str
-    horizon: float
-    interval: float
-    x_max: float | None = None
-    # easier problems solved first, each one's solution the next one's starting guess:
-    # (horizon, x_max) pairs, the last one this spec's own
-    stages: tuple[tuple[float, float | None], ...] = ()
-
-    @property
-    def name(self) -> str:
-        """``<start>-<goal>``, the plan's file name."""
-        return f"{self.start}-{self.goal}"
-
-
 @dataclass(frozen=True)
 class Plan:
-    """A planned trajectory at the control period: ``time (K+1,)``, MuJoCo states
-    ``states (K+1, n)`` and the input ``inputs (K+1,)`` to hold from each sample (the last
-    one is the goal's, zero); ``stats``: the solve's figures."""
+    """A planned trajectory of rig ``rig`` (its name) at the control period: ``time (K+1,)``,
+    MuJoCo states ``states (K+1, n)`` and the input ``inputs (K+1,)`` to hold from each sample
+    (the last one is the goal's, zero); ``stats``: the solve's figures."""
 
-    system: str
+    rig: str
     spec: PlanSpec
     time: np.ndarray
     states: np.ndarray
@@ -76,12 +60,12 @@ class Plan:
         return float(self.time[1] - self.time[0])
 
 
-def _casadi_dynamics(module, params=None):
+def _casadi_dynamics(rig: Rig, params: RigParams):
     # ẋ = f(x, u) of the analytic twin in the report's coordinates, as a casadi Function
     import casadi as ca
     import sympy as sp
 
-    model = module.analytic_model(params)
+    model = rig.analytic_model(params)
     q_s, qd_s, u_s, p_s, mass, forcing = model.lagrangian.symbolic
 
     def matrix(rows):
@@ -125,7 +109,7 @@ def _radau_matrices(degree: int):
 
 
 def plan_spec(
-    system: str,
+    rig: str | Rig,
     start: str,
     goal: str,
     *,
@@ -133,24 +117,19 @@ def plan_spec(
     interval: float | None = None,
     x_max: float | None = None,
 ) -> PlanSpec:
-    """The transition :func:`plan` would solve, checked: the rig's ``designs.PLANS`` entry
-    for it where there is one, with any of ``horizon``, ``interval``, ``x_max`` replaced.
+    """The transition :func:`plan` would solve, checked: the rig's declared plan for it where
+    there is one, with any of ``horizon``, ``interval``, ``x_max`` replaced.
 
     Raises:
         InputError: an unknown equilibrium, or a horizon or interval that is not a whole
             number of control periods and intervals.
     """
-    module = systems.get(system)
-    rig = module.RIG
+    rig = rigs.get(rig)
     for name in (start, goal):
-        if name not in rig.equilibria:
-            raise InputError(
-                f"unknown equilibrium {name!r} for {system}; expected one of: "
-                f"{', '.join(rig.equilibria)}"
-            )
+        rig.equilibrium_state(name)  # an unknown one fails here, listing the rig's
     if start == goal:
         raise InputError(f"start and goal are both {start!r}; a plan needs two equilibria")
-    known = {p.name: p for p in shipped_specs(system)}.get(f"{start}-{goal}")
+    known = rig.plan_spec(start, goal)
     dt = rig.control_period
     horizon = horizon if horizon is not None else (known.horizon if known else 3.0)
     interval = interval if interval is not None else (known.interval if known else 5 * dt)
@@ -170,8 +149,8 @@ def plan_spec(
         )
     if x_max is not None:
         if rig.cart is None:
-            raise InputError(f"x_max applies to a cart rig; {system} has no cart")
-        half = float(module.Params().travel) / 2
+            raise InputError(f"x_max applies to a cart rig; {rig.name} has no cart")
+        half = float(rig.Params().travel) / 2
         if not np.isfinite(x_max) or x_max <= 0 or x_max >= half:
             raise InputError(
                 f"x_max must be a positive distance inside the rail's ±{half:g} m; got {x_max}"
@@ -184,36 +163,35 @@ def plan_spec(
 
 
 def plan(
-    system: str,
+    rig: str | Rig,
     start: str,
     goal: str,
     *,
     horizon: float | None = None,
     interval: float | None = None,
     x_max: float | None = None,
-    params=None,
+    params: RigParams | None = None,
 ) -> Plan:
     """The minimum-effort plan (∫u² dt) from equilibrium ``start`` to ``goal``.
 
-    Defaults come from the rig's ``designs.PLANS`` entry for this transition where there is
-    one (:func:`plan_spec`). Every angle of the goal may be reached modulo a whole turn: each
+    Defaults come from the rig's declared plan for this transition where there is one
+    (:func:`plan_spec`). Every angle of the goal may be reached modulo a whole turn: each
     combination within half a turn of the start is tried and the cheapest solution kept.
 
     Raises:
         InputError: an unknown equilibrium, a bad horizon or interval, or no plan found (the
             solver's status is in the message).
     """
-    spec = plan_spec(system, start, goal, horizon=horizon, interval=interval, x_max=x_max)
-    module = systems.get(system)
-    rig = module.RIG
+    rig = rigs.get(rig)
+    spec = plan_spec(rig, start, goal, horizon=horizon, interval=interval, x_max=x_max)
     dt = rig.control_period
     horizon, interval, x_max, stages = spec.horizon, spec.interval, spec.x_max, spec.stages
     per_interval = round(interval / dt)
-    params = module.Params() if params is None else params
-    dynamics, twin = _casadi_dynamics(module, params)
+    params = rig.Params() if params is None else params
+    dynamics, twin = _casadi_dynamics(rig, params)
     report = rig.report_map
-    x0 = module.to_report(systems.equilibrium_state(module, start))
-    xg = module.to_report(systems.equilibrium_state(module, goal))
+    x0 = rig.to_report(rig.equilibrium_state(start))
+    xg = rig.to_report(rig.equilibrium_state(goal))
     cart = report.state_names.index("x") if rig.cart is not None else None
     angles = [report.order.index(i) for i, joint in enumerate(rig.joints) if joint.kind == "hinge"]
     steps = (*stages, (horizon, x_max))
@@ -260,7 +238,7 @@ def plan(
             f"no plan from {start} to {goal} in {horizon:g} s within ±{params.u_max:g} "
             f"{rig.input_unit}: IPOPT {', '.join(sorted(set(tried)))}"
         )
-    times, states, inputs = _sample(best, module, twin, per_interval, dt)
+    times, states, inputs = _sample(best, rig, per_interval, dt)
     stats = {
         "status": best["status"],
         "iterations": best["iterations"],
@@ -270,9 +248,9 @@ def plan(
         "tried": len(tried),
         "peak_input": float(np.max(np.abs(inputs))),
         "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
-        "defect": float(defect(module, twin, best, interval)),
+        "defect": float(defect(twin, best, interval)),
     }
-    return Plan(system=system, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
+    return Plan(rig=rig.name, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
 
 
 def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) -> dict:
@@ -348,7 +326,7 @@ def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) ->
     }
 
 
-def _sample(solved: dict, module, twin, per_interval: int, dt: float):
+def _sample(solved: dict, rig: Rig, per_interval: int, dt: float):
     # states at every control sample from each interval's collocation polynomial; the input
     # held over the interval
     _, _, _, polynomials = _radau_matrices(DEGREE)
@@ -364,12 +342,12 @@ def _sample(solved: dict, module, twin, per_interval: int, dt: float):
             inputs.append(u[k])
     report_states.append(knots[:, -1])
     inputs.append(0.0)
-    states = np.array([module.from_report(x) for x in report_states])
+    states = np.array([rig.from_report(x) for x in report_states])
     times = np.arange(len(states)) * dt
     return times, states, np.array(inputs)
 
 
-def defect(module, twin, solved: dict, interval: float) -> float:
+def defect(twin, solved: dict, interval: float) -> float:
     """The largest gap, over the intervals, between the next knot and the twin integrated
     from this knot with the input held (scipy's Radau, 1e-11): how well the collocation
     resolves the dynamics (report units)."""
@@ -390,32 +368,14 @@ def defect(module, twin, solved: dict, interval: float) -> float:
     return worst
 
 
-def shipped_specs(system: str) -> tuple[PlanSpec, ...]:
-    """The transitions a rig ships plans for (its ``designs.PLANS``)."""
-    import importlib
-
-    module = systems.get(system)
-    designs = importlib.import_module(f"{module.__name__}.designs")
-    return tuple(getattr(designs, "PLANS", ()))
-
-
-def plans_dir(system: str) -> Path:
-    """Where a rig's shipped plans live: ``pendsim/systems/<rig>/plans/``."""
-    return Path(systems.get(system).__file__).parent / "plans"
-
-
 PLAN_HEADER = "time"
 
 
 def write_plan(plan: Plan, directory: str | Path) -> Path:
     """``directory/<start>-<goal>.csv``: time, the MuJoCo states by name, u; then, as a
     comment line, the spec and the solve's statistics (JSON). Written atomically."""
-    import json
-
-    from pendsim.files import write_text
-    from pendsim.mjstate import state_names
-
-    names = state_names(systems.get(plan.system).build_model())
+    rig = rigs.get(plan.rig)
+    names = (*rig.joint_names, *(f"{j}_dot" for j in rig.joint_names))
     lines = ["# " + json.dumps({"spec": plan.spec.__dict__, "stats": plan.stats})]
     lines.append(",".join(["time", *names, "u"]))
     for t, x, u in zip(plan.time, plan.states, plan.inputs, strict=True):
@@ -424,21 +384,20 @@ def write_plan(plan: Plan, directory: str | Path) -> Path:
     return write_text(Path(directory) / f"{plan.spec.name}.csv", "\n".join(lines) + "\n")
 
 
-def read_plan(system: str, name: str, directory: str | Path | None = None) -> Plan:
+def read_plan(rig: str | Rig, name: str, directory: str | Path | None = None) -> Plan:
     """A plan written by :func:`write_plan` (default: the rig's shipped one)."""
-    import json
-
-    path = Path(directory or plans_dir(system)) / f"{name}.csv"
+    rig = rigs.get(rig)
+    path = Path(directory or rig.plans_dir) / f"{name}.csv"
     if not path.is_file():
         known = sorted(p.stem for p in path.parent.glob("*.csv"))
-        raise InputError(f"no plan {name!r} for {system}; shipped: {', '.join(known) or 'none'}")
+        raise InputError(f"no plan {name!r} for {rig.name}; shipped: {', '.join(known) or 'none'}")
     with open(path, encoding="utf-8") as handle:
         meta = json.loads(handle.readline().removeprefix("# "))
         header = handle.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", comments="#", skiprows=2, ndmin=2)
     spec = PlanSpec(**(meta["spec"] | {"stages": tuple(map(tuple, meta["spec"]["stages"]))}))
     return Plan(
-        system=system,
+        rig=rig.name,
         spec=spec,
         time=data[:, 0],
         states=data[:, 1 : len(header) - 1],

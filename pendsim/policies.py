@@ -11,9 +11,11 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.laws import Law
-from pendsim import systems
+from pendsim import rigs
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
+from pendsim.params import RigParams
+from pendsim.rig import Rig
 
 
 class DesignPolicy:
@@ -44,23 +46,29 @@ class DesignPolicy:
         return np.asarray(u, dtype=float).reshape(1)
 
 
-def policy(domain: str, task: str, *, design: str | None = None, params=None) -> DesignPolicy:
-    """The policy for ``domain/task``: its task's default design, or ``design`` by name."""
-    rig = systems.get(domain).RIG
+def policy(
+    rig: str | Rig,
+    task: str,
+    *,
+    design: str | None = None,
+    params: RigParams | None = None,
+) -> DesignPolicy:
+    """The policy for ``rig/task``: its task's default design, or ``design`` by name."""
+    rig = rigs.get(rig)
     spec = rig.task(task)
     if design is None:
         if spec.policy is None:
             known = ", ".join(
                 f"{name}/{t.name}"
-                for name, module in systems.SYSTEMS.items()
-                for t in module.RIG.tasks
+                for name, other in rigs.RIGS.items()
+                for t in other.tasks
                 if t.policy is not None
             )
             raise InputError(
-                f"no documented design for {domain}/{task}; policies exist for: {known}"
+                f"no documented design for {rig.name}/{task}; policies exist for: {known}"
             )
         design = spec.policy
-    return DesignPolicy(runnable_law(domain, design, params))
+    return DesignPolicy(runnable_law(rig, design, params))
 
 
 def check_timestep(env, policy_: DesignPolicy) -> None:

@@ -1,129 +1,95 @@
-"""The reports' experiments as named scenarios: a design, a start, what disturbs it, how long.
+"""The reports' experiments, run: a rig's declared scenarios (:class:`pendsim.declarations.
+Scenario`) in closed loop on MuJoCo, with their one-screen figures.
 
-Each rig package has a ``scenarios.py`` holding ``SCENARIOS``, a tuple of :class:`Scenario`.
-``run_scenario(system, name)`` designs on the nominal parameters (``design_params``) and
+``run_scenario(rig, name)`` designs on the nominal parameters (``design_params``) and
 simulates on ``plant_params`` (default the same), so a parameter change between design and
 plant is one argument. Starts are written in the report's coordinates and mapped to MuJoCo's.
 """
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from controllers.angles import wrap_angle
 from controllers.laws import Law, LinearPlant, simulate_linear
 from controllers.openloop import OpenLoop
-from pendsim import systems
+from pendsim import rigs
+from pendsim.declarations import Scenario
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
-from pendsim.simulate import Disturbance, Sensing, Trajectory, saturated_samples, simulate
-
-
-@dataclass(frozen=True, kw_only=True)
-class Scenario:
-    """One documented experiment.
-
-    ``design`` names the law (None: open loop with ``open_loop``'s schedule). ``start`` is in
-    the report's coordinates and order. The run settles once every joint of ``settle_joints``
-    stays within ``band`` (m or rad) of its target (the ``equilibrium``, with the cart at
-    ``reference`` when there is one). ``feedback=False`` runs the design's observer with its
-    input held at the operating point; ``linear_twin`` also runs the law on its own linear
-    model, recorded as ``<state>_linear`` columns.
-    """
-
-    system: str
-    name: str
-    summary: str
-    start: tuple[float, ...]
-    duration: float  # s
-    design: str | None = None
-    open_loop: OpenLoop | None = None
-    disturbances: tuple[Disturbance, ...] = ()
-    reference: float = 0.0
-    input_step: tuple[float, float] | None = None  # (time s, value) added to the input
-    sensing: Sensing = field(default_factory=Sensing)
-    linear_twin: bool = False
-    settle_joints: tuple[str, ...] = ()
-    band: float = 0.01
-    feedback: bool = True
-    equilibrium: str | None = None  # the target (default: the rig's default equilibrium)
-
-    def __post_init__(self) -> None:
-        if (self.design is None) == (self.open_loop is None):
-            raise InputError(f"scenario {self.name!r} needs exactly one of design or open_loop")
-
-
-def scenarios_of(system: str) -> dict[str, Scenario]:
-    """A rig's scenarios by name."""
-    module = systems.get(system)
-    found = importlib.import_module(f"{module.__name__}.scenarios").SCENARIOS
-    return {s.name: s for s in found}
+from pendsim.params import RigParams
+from pendsim.rig import Rig
+from pendsim.simulate import Trajectory, saturated_samples, simulate
 
 
 def all_scenarios() -> dict[str, dict[str, Scenario]]:
     """Every rig's scenarios, by rig and name."""
-    return {name: scenarios_of(name) for name in systems.SYSTEMS}
-
-
-def get(system: str, name: str) -> Scenario:
-    """A scenario by rig and name; ``InputError`` listing the rig's scenarios otherwise."""
-    known = scenarios_of(system)
-    if name not in known:
-        raise InputError(
-            f"unknown scenario {name!r} for {system}; expected one of: {', '.join(known)}"
-        )
-    return known[name]
+    return {name: {s.name: s for s in rig.scenarios} for name, rig in rigs.RIGS.items()}
 
 
 @dataclass(frozen=True, kw_only=True)
 class Result:
     """A scenario's trajectory and its one-screen figures."""
 
+    rig: Rig
     scenario: Scenario
     trajectory: Trajectory
     settling_time: float | None  # s; None if it never settles (or open loop)
     peak_input: float  # the largest |u| applied
     final_error: float  # the largest position deviation from target at the end (m or rad)
     saturated_samples: int  # samples at which the law asked for its whole authority
-    plant_params: object | None = None  # what the rig was simulated with (None: documented)
+    plant_params: RigParams | None = None  # what the rig was simulated with (None: documented)
+
+
+def scenario_law(rig: Rig, scenario: Scenario, params: RigParams | None = None) -> Law:
+    """The law a scenario runs: its design's (its estimator alone with ``feedback=False``),
+    or its open-loop schedule."""
+    if scenario.open_loop is not None:
+        schedule = scenario.open_loop
+        return OpenLoop(
+            dt=rig.control_period,
+            signals=rig.signals,
+            level=schedule.level,
+            start=schedule.start,
+            stop=schedule.stop,
+        )
+    if scenario.design is None:  # the declaration holds exactly one of the two
+        raise InputError(f"scenario {scenario.name!r} has neither a design nor a schedule")
+    law = runnable_law(rig, scenario.design, params)
+    if scenario.feedback:
+        return law
+    linear = law.linear()
+    estimator = linear.estimator() if linear is not None else None
+    if estimator is None:
+        raise InputError(f"design {scenario.design!r} has no observer to run alone")
+    return estimator
 
 
 def run_scenario(
-    system: str,
+    rig: str | Rig,
     name: str,
     *,
     duration: float | None = None,
     seed: int = 0,
-    design_params: object | None = None,
-    plant_params: object | None = None,
+    design_params: RigParams | None = None,
+    plant_params: RigParams | None = None,
 ) -> Result:
     """Design on ``design_params``, simulate on ``plant_params`` (defaults: documented)."""
-    scenario = get(system, name)
-    module = systems.get(scenario.system)
+    rig = rigs.get(rig)
+    scenario = rig.scenario(name)
     duration = scenario.duration if duration is None else duration
     if not np.isfinite(duration) or duration <= 0:
         raise InputError(f"duration must be a positive number of seconds; got {duration}")
-    law: Law
-    if scenario.open_loop is not None:
-        law = scenario.open_loop
-    else:
-        law = runnable_law(module.NAME, scenario.design, design_params)
-        if not scenario.feedback:
-            linear = law.linear()
-            estimator = linear.estimator() if linear is not None else None
-            if estimator is None:
-                raise InputError(f"design {scenario.design!r} has no observer to run alone")
-            law = estimator
-    x0 = module.from_report(scenario.start)
+    law = scenario_law(rig, scenario, design_params)
+    x0 = rig.from_report(scenario.start)
     disturb: Callable[[float], float] | None = None
     if scenario.input_step is not None:
         at, value = scenario.input_step
         disturb = lambda t: value if t >= at else 0.0  # noqa: E731
-    model = module.build_model(plant_params)
+    model = rig.build_model(plant_params)
     trajectory = simulate(
         model,
         law,
@@ -141,12 +107,13 @@ def run_scenario(
         if plant is None:
             raise InputError(f"design {scenario.design!r} has no linear model to run")
         trajectory = _with_linear_twin(trajectory, law, plant, x0)
-    target = systems.equilibrium_state(module, scenario.equilibrium, model=model)
-    limit = float(np.max(np.abs(model.actuator(module.RIG.actuator).ctrlrange)))
+    target = rig.equilibrium_state(scenario.equilibrium)
+    limit = float(np.max(np.abs(model.actuator(rig.actuator).ctrlrange)))
     return Result(
+        rig=rig,
         scenario=scenario,
         trajectory=trajectory,
-        **_performance(scenario, module.RIG, trajectory, target),
+        **_performance(scenario, rig, trajectory, target),
         saturated_samples=int(saturated_samples(trajectory, limit).size),
         plant_params=plant_params,
     )
@@ -163,7 +130,7 @@ def _with_linear_twin(
     )
 
 
-def _performance(scenario: Scenario, rig, run: Trajectory, x_target: np.ndarray) -> dict:
+def _performance(scenario: Scenario, rig: Rig, run: Trajectory, x_target: np.ndarray) -> dict:
     # settling time, peak input and final error, in the joints' own units
     target = dict(zip(run.state_names, x_target, strict=True))
     if scenario.reference and rig.cart is not None:
@@ -187,3 +154,6 @@ def _performance(scenario: Scenario, rig, run: Trajectory, x_target: np.ndarray)
         "peak_input": float(np.max(np.abs(run["u"]))),
         "final_error": final_error,
     }
+
+
+__all__ = ["Result", "all_scenarios", "run_scenario", "scenario_law"]

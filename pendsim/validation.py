@@ -1,5 +1,7 @@
-"""The thesis's free-response check: simulate the release from θ1 = 30°, θ2 = 0 and compare
-oscillation periods crest to crest with a recording of the real rig."""
+"""The free-response check (``pendsim validate``): a rig released at rest as it declares
+(``RIG.free_response``: the UNAM thesis's release of link 1 from 30°; a cart rig's pendulums
+swinging with the cart held), its oscillation periods compared crest to crest with a recording
+of the real rig."""
 
 from __future__ import annotations
 
@@ -9,9 +11,18 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.signal import find_peaks
 
-from pendsim import scenarios, systems
+from controllers.openloop import OpenLoop
+from pendsim import rigs
+from pendsim.declarations import FreeResponse, Sensing
 from pendsim.errors import InputError
 from pendsim.files import read_table
+from pendsim.params import RigParams
+from pendsim.rig import Rig
+
+# A held joint is pinned by an equality constraint this stiff (s, damping ratio): 2 ms, the
+# shortest MuJoCo keeps stable at its 1 ms step; a pendulum's pull on a held cart then moves
+# it by ~10 µm.
+HOLD_SOLREF = (0.002, 1.0)
 
 PERIOD_WINDOW = 3.0  # s: the thesis compares the first seconds, before Coulomb friction shows
 # A crest must stand out by this fraction of the signal's range (quantised recordings have
@@ -62,51 +73,88 @@ def crests(t: np.ndarray, angle: np.ndarray, *, window: float = PERIOD_WINDOW) -
     return Crests(times=found, periods=np.diff(found))
 
 
-def simulated_free_response(params=None, *, duration: float = 15.0):
-    """``(t, {"theta1": …, "theta2": …})``: MuJoCo's free response, absolute angles (rad)."""
-    result = scenarios.run_scenario(
-        "unam_double_pendulum", "free_response", duration=duration, plant_params=params
-    )
-    report_map = systems.unam_double_pendulum.RIG.report_map
-    report = result.trajectory.states @ report_map.matrix.T
-    names = report_map.state_names
-    t = result.trajectory["time"]
-    return t, {
-        "theta1": report[:, names.index("theta1")],
-        "theta2": report[:, names.index("theta2")],
-    }
+def free_response(rig: Rig) -> FreeResponse:
+    """The rig's declared free response; ``InputError`` naming the rigs that have one."""
+    if rig.free_response is None:
+        having = ", ".join(n for n, r in rigs.RIGS.items() if r.free_response is not None)
+        raise InputError(f"{rig.name} declares no free response; validate runs on: {having}")
+    return rig.free_response
 
 
-def read_measured(path: str | os.PathLike, *, name: str = "measured"):
-    """A recording as CSV with a header: ``time`` and either ``theta1, theta2`` (absolute, rad,
-    the thesis's) or ``shoulder, elbow`` (the encoders': elbow relative; also as
-    ``shoulder_encoder, elbow_encoder``, the columns of ``pendsim identify``'s recordings).
-    Lines starting with ``#`` are comments; other columns (such as ``u``) are ignored.
+def simulated_free_response(
+    rig: str | Rig, params: RigParams | None = None, *, duration: float | None = None
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """``(t, {angle: …})``: MuJoCo's free response of the rig (released at rest as it
+    declares, no input, its held joints pinned where they start), the report's absolute
+    angles it compares (rad) at every control sample."""
+    import mujoco
+
+    from pendsim.simulate import simulate
+
+    rig = rigs.get(rig)
+    spec = free_response(rig)
+    duration = spec.duration if duration is None else duration
+    x0 = rig.from_report(spec.start)
+    built = rig.build_spec(params)
+    for joint in spec.held:
+        pin = built.add_equality()
+        pin.type = mujoco.mjtEq.mjEQ_JOINT
+        pin.objtype = mujoco.mjtObj.mjOBJ_JOINT
+        pin.name1 = joint
+        data = np.zeros(len(pin.data))
+        data[0] = x0[rig.joint_names.index(rig.joint(joint).name)]  # q = c0: where it starts
+        pin.data = data
+        pin.solref = HOLD_SOLREF
+    law = OpenLoop(dt=rig.control_period, signals=rig.signals)
+    run = simulate(built.compile(), law, x0, duration=duration, sensing=Sensing(quantize=False))
+    report = run.states @ rig.report_map.matrix.T
+    names = rig.report_map.state_names
+    return run["time"], {a: report[:, names.index(a)] for a in spec.angles}
+
+
+def read_measured(
+    rig: str | Rig, path: str | os.PathLike, *, name: str = "measured"
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """A recording of the free response as CSV with a header: ``time`` and either the report's
+    absolute angles the rig compares (the UNAM rig: ``theta1, theta2``) or every pendulum
+    encoder (``<joint>`` or ``<joint>_encoder``, the columns of ``pendsim identify``'s
+    recordings; relative angles are made absolute). Lines starting with ``#`` are comments;
+    other columns (such as ``u``) are ignored.
 
     Raises:
         InputError: naming the argument ``name``, when the file cannot be read, a row is not
             all numbers (naming the row: :func:`pendsim.files.read_table`), or it lacks those
             columns.
     """
+    rig = rigs.get(rig)
+    spec = free_response(rig)
     table = read_table(path, name=name)
     header = table.header
     data = np.array(table.values, dtype=float).reshape(-1, len(header))
+    joints = [j.name for j in rig.pendulum_joints]
+    wanted = (
+        f"time and {', '.join(spec.angles)} (or the encoders "
+        f"{', '.join(joints)}); found {', '.join(header)}"
+    )
     if "time" not in header:
-        raise InputError(
-            f"{name} {str(path)!r} needs a header with time and theta1, theta2 "
-            f"(or shoulder, elbow); found {', '.join(header)}"
-        )
-    column = {name: data[:, i] for i, name in enumerate(header)}
-    for encoder in ("shoulder", "elbow"):
-        if f"{encoder}_encoder" in column:
-            column.setdefault(encoder, column[f"{encoder}_encoder"])
-    if {"theta1", "theta2"} <= column.keys():
-        angles = {"theta1": column["theta1"], "theta2": column["theta2"]}
-    elif {"shoulder", "elbow"} <= column.keys():
-        angles = {"theta1": column["shoulder"], "theta2": column["shoulder"] + column["elbow"]}
-    else:
-        raise InputError(
-            f"{name} {str(path)!r} needs theta1, theta2 or shoulder, elbow "
-            f"columns; found {', '.join(header)}"
-        )
-    return column["time"], angles
+        raise InputError(f"{name} {str(path)!r} needs a header with {wanted}")
+    column = {h: data[:, i] for i, h in enumerate(header)}
+    for joint in rig.joints:
+        if joint.sensor in column:
+            column.setdefault(joint.name, column[joint.sensor])
+    if set(spec.angles) <= column.keys():
+        return column["time"], {a: column[a] for a in spec.angles}
+    if set(joints) <= column.keys():
+        qpos = np.zeros((len(data), len(rig.joints)))
+        for i, joint in enumerate(rig.joints):
+            if joint.kind == "hinge":
+                qpos[:, i] = column[joint.name]
+        absolute = rig.absolute_angles(qpos)  # (N, hinges), in the hinges' order
+        by_joint = {j.name: absolute[:, k] for k, j in enumerate(rig.pendulum_joints)}
+        return column["time"], {a: by_joint[_hinge_of(rig, a)] for a in spec.angles}
+    raise InputError(f"{name} {str(path)!r} needs {wanted}")
+
+
+def _hinge_of(rig: Rig, angle: str) -> str:
+    # the hinge whose absolute angle is the report state ``angle``
+    return next(j.name for j in rig.pendulum_joints if rig.report_angle(j.name) == angle)

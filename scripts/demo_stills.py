@@ -16,7 +16,7 @@ from PIL import Image
 from pendsim.files import atomic_path
 from pendsim.render import read_video
 
-# (system, scenario, time of the still in s, file name)
+# (rig, scenario, time of the still in s, file name)
 STILLS = (
     ("cartpole", "swingup", 1.9, "cartpole_swingup.png"),
     ("unam_double_pendulum", "swingup", 1.1, "unam_double_pendulum_swingup.png"),
@@ -40,8 +40,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     target = Path(args.target_dir)
     target.mkdir(parents=True, exist_ok=True)
-    for system, scenario, at, name in STILLS:
-        frame = Image.fromarray(still(Path(args.demo_dir) / system / scenario / "video.mp4", at))
+    for rig, scenario, at, name in STILLS:
+        frame = Image.fromarray(still(Path(args.demo_dir) / rig / scenario / "video.mp4", at))
         frame = frame.resize((WIDTH, round(WIDTH * frame.height / frame.width)), Image.LANCZOS)
         with atomic_path(target / name) as temporary:
             frame.save(temporary, format="png", optimize=True)

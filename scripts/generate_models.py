@@ -1,8 +1,8 @@
 """Write models/<rig>.xml for every rig from its documented parameters (each file atomically).
 
-The MJCF text comes from each rig's ``model.mjcf(Params())``; run this after changing a rig's
-``Params`` defaults or its ``model.py``. ``--check`` writes nothing and exits 1 if a shipped
-file differs from what would be written.
+The MJCF text comes from each rig's ``RIG.mjcf()`` (its ``model.py``, on the documented
+``Params``); run this after changing a rig's ``Params`` defaults or its ``model.py``.
+``--check`` writes nothing and exits 1 if a shipped file differs from what would be written.
 
 python scripts/generate_models.py
 """
@@ -13,7 +13,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from pendsim import systems
+from pendsim import rigs
 from pendsim.assets import models_dir
 from pendsim.files import write_text
 
@@ -23,15 +23,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--check", action="store_true", help="compare only; exit 1 on a change")
     args = parser.parse_args(argv)
     stale = []
-    for name, module in systems.SYSTEMS.items():
+    for name, rig in rigs.RIGS.items():
         target = models_dir() / f"{name}.xml"
-        text = module.mjcf()
+        text = rig.mjcf()
         current = target.read_text(encoding="utf-8") if target.is_file() else None
         if current == text:
             print(f"{target}: up to date")
         elif args.check:
             stale.append(target)
-            print(f"{target}: differs from {module.__name__}.model.mjcf(Params())")
+            print(f"{target}: differs from the {name} rig's MJCF for its documented Params")
         else:
             write_text(target, text)
             print(f"{target}: written")

@@ -1,11 +1,11 @@
-"""Solve every rig's shipped plans again (``designs.PLANS``) and write them into
-``pendsim/systems/<rig>/plans/`` (each file atomically). Takes minutes: the scenarios and the
+"""Solve every rig's shipped plans again (``RIG.plans``) and write them into
+``pendsim/rigs/<rig>/plans/`` (each file atomically). Takes minutes: the scenarios and the
 demo use the shipped files and never wait for a solver.
 
 ``--check`` writes nothing and exits 1 if a solved plan differs from the shipped one by more
 than ``PLAN_TOLERANCE`` (states in rad, m, rad/s, m/s; the input in its unit).
 
-python scripts/generate_plans.py [--system cartpole] [--check]
+python scripts/generate_plans.py [--rig cartpole] [--check]
 """
 
 from __future__ import annotations
@@ -16,27 +16,26 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from pendsim import systems
-from pendsim.planning import PLAN_TOLERANCE, plan, plans_dir, read_plan, write_plan
+from pendsim import rigs
+from pendsim.planning import PLAN_TOLERANCE, plan, read_plan, write_plan
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--system", choices=list(systems.SYSTEMS), default=None)
+    parser.add_argument("--rig", choices=list(rigs.RIGS), default=None)
     parser.add_argument("--check", action="store_true", help="compare only; exit 1 on a change")
     args = parser.parse_args(argv)
-    from pendsim.planning import shipped_specs
-
     stale = 0
-    for name in [args.system] if args.system else list(systems.SYSTEMS):
-        for spec in shipped_specs(name):
-            solved = plan(name, spec.start, spec.goal)
+    for rig in [rigs.get(args.rig)] if args.rig else list(rigs.RIGS.values()):
+        name = rig.name
+        for spec in rig.plans:
+            solved = plan(rig, spec.start, spec.goal)
             figures = ", ".join(
                 f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                 for k, v in solved.stats.items()
             )
             if args.check:
-                shipped = read_plan(name, spec.name)
+                shipped = read_plan(rig, spec.name)
                 gap = max(
                     float(np.max(np.abs(solved.states - shipped.states))),
                     float(np.max(np.abs(solved.inputs - shipped.inputs))),
@@ -48,7 +47,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     f"(largest gap {gap:.2g}); {figures}"
                 )
             else:
-                path = write_plan(solved, plans_dir(name))
+                path = write_plan(solved, rig.plans_dir)
                 print(f"{path}: {figures}")
     return 1 if stale else 0
 

@@ -14,29 +14,28 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 
-from pendsim import identify, systems
+from pendsim import recordings, rigs
 
-SYSTEM = "unam_double_pendulum"
+RIG = rigs.get("unam_double_pendulum")
 TRUTH = {"b1": 0.0026, "b2": 0.00028, "fc1": 0.002, "fc2": 0.0002, "ka": 0.0709}
 DURATION, AMPLITUDE, NOISE, SEED = 3.0, 8.0, 0.5, 1  # s, V, counts σ, seed
-TARGET = Path(systems.get(SYSTEM).__file__).parent / "recordings" / "sample.csv"
+TARGET = RIG.folder / "recordings" / "sample.csv"
 
 
 def text() -> str:
-    module = systems.get(SYSTEM)
-    truth = module.Params(**TRUTH)
-    u = identify.random_steps(DURATION, module.RIG.control_period, amplitude=AMPLITUDE, seed=SEED)
-    recording = identify.synthetic_recording(SYSTEM, truth, u, noise=NOISE, seed=SEED)
+    truth = RIG.Params(**TRUTH)
+    u = recordings.random_steps(DURATION, RIG.control_period, amplitude=AMPLITUDE, seed=SEED)
+    recording = recordings.synthetic_recording(RIG, truth, u, noise=NOISE, seed=SEED)
     comment = (
-        f"pendsim sample recording of {SYSTEM}: SYNTHETIC, simulated by pendsim, not measured.\n"
+        f"pendsim sample recording of {RIG.name}: SYNTHETIC, simulated by pendsim, not "
+        "measured.\n"
         f"The documented rig with {', '.join(f'{k}={v:g}' for k, v in TRUTH.items())};\n"
         f"from rest hanging, random steps within ±{AMPLITUDE:g} V held 0.1-0.3 s; encoders\n"
         f"rounded to whole counts (1200/rev) after {NOISE:g} count of Gaussian noise.\n"
         "Written by scripts/make_sample_recording.py. Format: docs/identification.md."
     )
-    return identify.recording_text(recording, comment=comment)
+    return recordings.recording_text(recording, comment=comment)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

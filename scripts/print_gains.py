@@ -16,10 +16,10 @@ from pendsim.designs import designs_for
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("system", nargs="?", default="unam_double_pendulum")
+    parser.add_argument("rig", nargs="?", default="unam_double_pendulum")
     args = parser.parse_args(argv)
     np.set_printoptions(precision=5, suppress=False, linewidth=100)
-    for name, design in designs_for(args.system).items():
+    for name, design in designs_for(args.rig).items():
         print(f"{name}: {design.kind}, dt = {design.dt}, states {', '.join(design.state_names)}")
         for key in ("K", "L", "L_filter"):
             value = getattr(design, key)

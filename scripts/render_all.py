@@ -1,4 +1,4 @@
-"""Render every documented scenario of every rig into out/<system>/<scenario>/.
+"""Render every documented scenario of every rig into out/<rig>/<scenario>/.
 
 python scripts/render_all.py --out out/all
 """
@@ -26,12 +26,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-video", action="store_true")
     args = parser.parse_args(argv)
     root = Path(args.out)
-    for system, known in scenarios.all_scenarios().items():
+    for rig, known in scenarios.all_scenarios().items():
         for name in known:
-            result = scenarios.run_scenario(system, name, duration=args.duration)
-            directory = prepare_directory(root / system / name)
+            result = scenarios.run_scenario(rig, name, duration=args.duration)
+            directory = prepare_directory(root / rig / name)
             output.write_run(result, directory, video=not args.no_video)
-            print(f"{system:<22}{name:<22}{directory}/")
+            print(f"{rig:<22}{name:<22}{directory}/")
     return 0
 
 

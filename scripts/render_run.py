@@ -15,13 +15,13 @@ from pendsim.files import prepare_directory
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("system")
+    parser.add_argument("rig")
     parser.add_argument("scenario")
     parser.add_argument("--out", default="out/render_run")
     parser.add_argument("--duration", type=float, default=None)
     parser.add_argument("--camera", default="track")
     args = parser.parse_args(argv)
-    result = scenarios.run_scenario(args.system, args.scenario, duration=args.duration)
+    result = scenarios.run_scenario(args.rig, args.scenario, duration=args.duration)
     written = output.write_run(result, prepare_directory(args.out), camera=args.camera)
     for kind, path in written.items():
         print(f"{kind:<6}{path}")

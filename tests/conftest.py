@@ -7,12 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from pendsim import systems
+from pendsim import rigs
 
-SYSTEM_NAMES = tuple(systems.SYSTEMS)
-EQUILIBRIA = tuple(
-    (name, eq) for name, module in systems.SYSTEMS.items() for eq in module.RIG.equilibria
-)
+SYSTEM_NAMES = tuple(rigs.RIGS)
+EQUILIBRIA = tuple((name, eq) for name, module in rigs.RIGS.items() for eq in module.equilibria)
 # Seeded draws of every real parameter within ±30 % of its default, per rig.
 DRAW_SEEDS = (0, 1, 2)
 DRAW_SPREAD = 0.3
@@ -89,14 +87,14 @@ def param_cases(module):
     """``(label, Params)`` pairs: the documented set and the seeded draws."""
     cases = [("default", module.Params())]
     cases += [(f"draw{seed}", draw_params(module, seed)) for seed in DRAW_SEEDS]
-    if module is systems.unam_double_pendulum:
+    if module is rigs.get("unam_double_pendulum"):
         cases.append(("absolute", module.Params(damping_convention="absolute")))
     return cases
 
 
 ALL_PARAM_CASES = tuple(
     pytest.param(name, params, id=f"{name}-{label}")
-    for name, module in systems.SYSTEMS.items()
+    for name, module in rigs.RIGS.items()
     for label, params in param_cases(module)
 )
 
@@ -104,7 +102,7 @@ ALL_PARAM_CASES = tuple(
 def random_state(module, model, rng: np.random.Generator) -> np.ndarray:
     """A MuJoCo state ``[qpos; qvel]`` inside the joint ranges (limits inactive)."""
     qpos, qvel = [], []
-    for joint in module.RIG.joint_names:
+    for joint in module.joint_names:
         jnt = model.joint(joint)
         if bool(jnt.limited[0]):
             low, high = jnt.range
@@ -120,9 +118,9 @@ def sampled_plant(system: str, dt: float, at: str | None = None):
     """The MuJoCo rig's own sampled linear model at ``dt`` about equilibrium ``at`` (default:
     the rig's default; the truth a design's Tustin or ZOH model approximates)."""
     from controllers.laws import LinearPlant
-    from pendsim.linearization import linearize_system
+    from pendsim.linearization import linearize_rig
 
-    lin = linearize_system(systems.get(system), at=at, dt=dt)
+    lin = linearize_rig(rigs.get(system), at=at, dt=dt)
     return LinearPlant(
         A=lin.A, B=lin.B, C=lin.C, dt=dt, x_op=lin.x0, y_op=lin.C @ lin.x0, u_op=lin.u0
     )
@@ -133,10 +131,10 @@ def _loop_with_reading_error(system: str, law, at: str | None = None):
     # linear model, driven by an error w on the readings (y = C·x + w); the loop state is
     # [x − x_op; law state].
     from controllers.laws import closed_loop_matrix
-    from pendsim.linearization import linearize_system
+    from pendsim.linearization import linearize_rig
 
-    module = systems.get(system)
-    lin = linearize_system(module, at=at, dt=law.dt)
+    module = rigs.get(system)
+    lin = linearize_rig(module, at=at, dt=law.dt)
     plant = sampled_plant(system, law.dt, at)
     ctrl = law.linear_controller()
     loop = closed_loop_matrix(plant, ctrl)

@@ -8,7 +8,7 @@ from functools import cache
 import numpy as np
 import pytest
 
-from pendsim import systems
+from pendsim import rigs
 from pendsim.designs import designs_for
 from pendsim.errors import InputError
 from pendsim.simulate import (
@@ -21,8 +21,8 @@ from pendsim.simulate import (
 )
 from tests.conftest import draw_params
 
-UNAM = systems.unam_double_pendulum
-CART = systems.cartpole
+UNAM = rigs.get("unam_double_pendulum")
+CART = rigs.get("cartpole")
 
 
 @cache
@@ -110,7 +110,7 @@ def test_a_failing_member_stops_alone_and_poisons_nothing():
     falling = UNAM.from_report([np.pi - 1.2, 0.0, np.pi, 0.0])  # far beyond the design
     wild = good.copy()
     wild[2] = 500.0  # rad/s: diverged from the first sample
-    x_op = systems.equilibrium_state(UNAM)
+    x_op = UNAM.equilibrium_state()
     criteria = Criteria(
         target=x_op, joints=("shoulder", "elbow"), settle_band=0.02, fail_band=np.pi / 2
     )
@@ -132,7 +132,7 @@ def test_a_failing_member_stops_alone_and_poisons_nothing():
 def test_a_cart_at_its_end_stop_is_stopped_there():
     law = _law("cartpole", "servo")
     x0 = CART.from_report([0.05, 0.0, 0.05, 0.0])
-    criteria = Criteria(target=systems.equilibrium_state(CART), joints=("hinge",), settle_band=0.01)
+    criteria = Criteria(target=CART.equilibrium_state(), joints=("hinge",), settle_band=0.01)
     runs = Runs.of(CART.build_model(), [x0, x0])
     result = simulate_batch(
         runs,
@@ -151,7 +151,7 @@ def test_settling_time_is_when_the_joints_last_entered_the_band():
     law = _law("unam_double_pendulum", "pole_placement_digital")
     x0 = UNAM.from_report([np.pi - 0.05, 0.0, np.pi, 0.0])
     criteria = Criteria(
-        target=systems.equilibrium_state(UNAM), joints=("shoulder", "elbow"), settle_band=0.02
+        target=UNAM.equilibrium_state(), joints=("shoulder", "elbow"), settle_band=0.02
     )
     result = simulate_batch(
         Runs.of(UNAM.build_model(), [x0, x0]), law, duration=4.0, criteria=criteria, record=1

@@ -10,12 +10,12 @@ import sys
 import numpy as np
 import pytest
 
-from pendsim import linearize_system, systems
+from pendsim import linearize_rig, rigs
 from pendsim.cli import main
 from tests.conftest import SYSTEM_NAMES, cli_error
 
 JSON_KEYS = {
-    "system",
+    "rig",
     "equilibrium",
     "dt",
     "state_names",
@@ -45,19 +45,19 @@ def test_linearize_json_contract(capsys, system):
     assert status == 0
     result = json.loads(out)
     assert result.keys() >= JSON_KEYS
-    module = systems.get(system)
-    joints = list(module.RIG.joint_names)
+    module = rigs.get(system)
+    joints = list(module.joint_names)
     assert result["state_names"] == joints + [f"{j}_dot" for j in joints]
-    assert result["system"] == system
-    assert result["equilibrium"] == module.RIG.default_equilibrium
+    assert result["rig"] == system
+    assert result["equilibrium"] == module.default_equilibrium
     assert result["dt"] is None
-    assert result["input_names"] == [module.RIG.actuator]
-    assert result["output_names"] == list(module.RIG.sensors)
+    assert result["input_names"] == [module.actuator]
+    assert result["output_names"] == list(module.sensors)
     n = len(result["state_names"])
     assert np.shape(result["A"]) == (n, n)
     assert np.shape(result["B"]) == (n, 1)
-    assert np.shape(result["C"]) == (len(module.RIG.sensors), n)
-    reference = linearize_system(system)
+    assert np.shape(result["C"]) == (len(module.sensors), n)
+    reference = linearize_rig(system)
     np.testing.assert_array_equal(result["A"], reference.A)  # same arithmetic, same numbers
     eig = np.array([complex(re, im) for re, im in result["eigenvalues"]])
     assert len(eig) == n
@@ -86,8 +86,8 @@ def test_linearize_discrete_with_params(capsys):
     assert status == 0
     result = json.loads(out)
     assert result["dt"] == 0.005
-    params = systems.unam_double_pendulum.Params(m1=0.07, damping_convention="absolute")
-    expected = linearize_system("unam_double_pendulum", params=params, dt=0.005)
+    params = rigs.get("unam_double_pendulum").Params(m1=0.07, damping_convention="absolute")
+    expected = linearize_rig("unam_double_pendulum", params=params, dt=0.005)
     np.testing.assert_array_equal(result["A"], expected.A)
     # discrete: eigenvalues are z-plane, the up-up equilibrium has two outside the unit circle
     assert sum(np.hypot(re, im) > 1 for re, im in result["eigenvalues"]) == 2
@@ -117,8 +117,8 @@ def test_linearize_human_output(capsys):
 def test_analyze_lists_every_rig_and_equilibrium(capsys):
     status, out, _ = _run(capsys, "analyze")
     assert status == 0
-    for name, module in systems.SYSTEMS.items():
-        for equilibrium in module.RIG.equilibria:
+    for name, module in rigs.RIGS.items():
+        for equilibrium in module.equilibria:
             assert any(line.split()[:2] == [name, equilibrium] for line in out.splitlines())
 
 
@@ -227,10 +227,10 @@ def test_gains_json_contract(capsys, system):
     status, out, _ = _run(capsys, "gains", system, "--json")
     assert status == 0
     result = json.loads(out)
-    assert result["system"] == system
+    assert result["rig"] == system
     assert DESIGN_NAMES[system] <= result["designs"].keys()
-    module = systems.get(system)
-    joints = list(module.RIG.joint_names)
+    module = rigs.get(system)
+    joints = list(module.joint_names)
     for name, design in result["designs"].items():
         assert {"kind", "state_names", "dt", "discretization", "closed_loop_poles"} <= design.keys()
         assert "K" in design or "L" in design or "gains" in design, name
@@ -281,7 +281,7 @@ def test_library_errors_name_arguments_and_the_cli_names_flags(tmp_path, capsys)
     with pytest.raises(InputError, match=r"^directory '/proc/pendsim' cannot be written"):
         prepare_directory("/proc/pendsim")
     with pytest.raises(InputError, match=r"^measured '/no/such.csv' cannot be read"):
-        read_measured("/no/such.csv")
+        read_measured("unam_double_pendulum", "/no/such.csv")
     line = cli_error(capsys, ["validate", "unam_double_pendulum", "--out", "/proc/pendsim"])
     assert "--out '/proc/pendsim' cannot be written" in line
 
@@ -290,10 +290,10 @@ def test_params_table_columns_line_up(capsys):
     status, out, _ = _run(capsys, "params", "cartpole")
     assert status == 0
     rows = out.splitlines()
-    assert len(rows) == len(systems.cartpole.Params().table())
+    assert len(rows) == len(rigs.get("cartpole").Params().table())
     # the meaning column starts at the same place on every row (the longest unit fits)
     starts = {
         row.index(doc)
-        for row, (_, _, _, doc) in zip(rows, systems.cartpole.Params().table(), strict=True)
+        for row, (_, _, _, doc) in zip(rows, rigs.get("cartpole").Params().table(), strict=True)
     }
     assert len(starts) == 1

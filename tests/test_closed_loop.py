@@ -1,6 +1,6 @@
 """pendsim.simulate, the sampled-data runner: what the law is shown (rounding, noise, delay),
 what it drives, disturbances, determinism and its refusals. Each rig's designs holding it are
-in tests/systems/."""
+in tests/rigs/."""
 
 from __future__ import annotations
 
@@ -13,13 +13,13 @@ from scipy.linalg import expm
 
 from controllers.laws import Signals
 from controllers.openloop import OpenLoop
-from pendsim import linearize_system, systems
+from pendsim import linearize_rig, rigs
 from pendsim.designs import designs_for
 from pendsim.errors import InputError
 from pendsim.simulate import Disturbance, Sensing, simulate
 
-UNAM = systems.unam_double_pendulum
-CART = systems.cartpole
+UNAM = rigs.get("unam_double_pendulum")
+CART = rigs.get("cartpole")
 
 
 @cache
@@ -39,7 +39,7 @@ def test_readings_are_whole_encoder_counts_of_the_true_position():
     law = _law("unam_double_pendulum", "pole_placement_digital")
     run = simulate(UNAM.build_model(), law, _unam_start(-2.0), duration=0.5)
     steps = UNAM.encoder_resolutions(UNAM.Params())
-    for joint in UNAM.RIG.joints:
+    for joint in UNAM.joints:
         counts = run[joint.sensor] / steps[joint.sensor]
         np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-9)
         # rounding to the nearest count: never more than half a count from the truth
@@ -59,7 +59,7 @@ def test_noise_has_the_standard_deviation_asked_for():
         sensing=Sensing(quantize=False, noise_std=sigma),
         seed=3,
     )
-    for joint, s in zip(UNAM.RIG.joints, sigma, strict=True):
+    for joint, s in zip(UNAM.joints, sigma, strict=True):
         noise = run[joint.sensor] - run[joint.name]
         assert np.std(noise, ddof=1) == pytest.approx(s, rel=0.05)
         assert abs(np.mean(noise)) < 3 * s / np.sqrt(len(noise))
@@ -75,15 +75,15 @@ def test_delay_shows_the_law_readings_whole_samples_late():
         duration=0.3,
         sensing=Sensing(quantize=False, delay_samples=3),
     )
-    truth = np.column_stack([run[j] for j in UNAM.RIG.joint_names])
-    shown = _sensor_columns(run, UNAM.RIG.sensors)
+    truth = np.column_stack([run[j] for j in UNAM.joint_names])
+    shown = _sensor_columns(run, UNAM.sensors)
     np.testing.assert_array_equal(shown[3:], truth[:-3])  # jointpos sensors: the joint angles
     np.testing.assert_array_equal(shown[:3], np.repeat(truth[:1], 3, axis=0))  # held at first
 
 
 def test_the_input_is_clipped_to_the_actuators_range_and_held_between_samples():
     limit = UNAM.Params().u_max
-    law = OpenLoop(dt=UNAM.RIG.control_period, signals=UNAM.RIG.signals, level=30.0)
+    law = OpenLoop(dt=UNAM.control_period, signals=UNAM.signals, level=30.0)
     run = simulate(UNAM.build_model(), law, _unam_start(0.0), duration=0.05)
     np.testing.assert_array_equal(run["u_cmd"], 30.0)  # what the law asked
     np.testing.assert_array_equal(run["u"], limit)  # what the motor got
@@ -95,14 +95,14 @@ def test_a_disturbance_delivers_its_impulse_to_its_joint():
     # (the belt drive's −536 /s damping included). Second-order terms of a 1e-4 rad deflection
     # and RK4 at 1 ms leave well under 1 % between the two.
     model = CART.build_model()
-    law = OpenLoop(dt=CART.RIG.control_period, signals=CART.RIG.signals)
+    law = OpenLoop(dt=CART.control_period, signals=CART.signals)
     x0 = CART.from_report([0.0, 0.0, np.pi, 0.0])  # hanging: a stable point to kick
     kick = Disturbance(joint="hinge", time=0.1, value=0.05, duration=0.01)
     kicked = simulate(model, law, x0, duration=0.2, disturbances=[kick])
     calm = simulate(model, law, x0, duration=0.2)
     i = int(np.searchsorted(kicked["time"], 0.11 - 1e-9))
     measured = kicked.states[i] - calm.states[i]
-    lin = linearize_system(CART, at="down")
+    lin = linearize_rig(CART, at="down")
     data = mujoco.MjData(model)
     data.qpos[:] = x0[:2]  # a 2-dof model: qpos is (slider, hinge)
     mujoco.mj_forward(model, data)
@@ -169,6 +169,6 @@ def test_runner_refuses_what_it_cannot_run():
     cart_law = _law("cartpole", "lqr")  # reads the cart-pole's sensors
     with pytest.raises(InputError, match=r"the law reads \('slider_encoder', 'hinge_encoder'\)"):
         simulate(model, cart_law, _unam_start(0.0), duration=0.1)
-    slow = OpenLoop(dt=0.0015, signals=Signals(UNAM.RIG.sensors, ("motor",)))
+    slow = OpenLoop(dt=0.0015, signals=Signals(UNAM.sensors, ("motor",)))
     with pytest.raises(InputError, match=r"the law's dt = 0.0015 s is not a whole number"):
         simulate(model, slow, _unam_start(0.0), duration=0.1)

@@ -8,7 +8,7 @@ from functools import cache
 import numpy as np
 import pytest
 
-from pendsim import systems
+from pendsim import rigs
 from pendsim.designs import designs_for
 from tests.conftest import assert_same_state, state_row, step_batch_and_each
 
@@ -22,7 +22,7 @@ def _designs(system: str):
 
 RUNNABLE = [
     (system, name)
-    for system in systems.SYSTEMS
+    for system in rigs.RIGS
     for name, design in _designs(system).items()
     if design.law is not None
 ]
@@ -30,12 +30,12 @@ RUNNABLE = [
 
 @pytest.mark.parametrize(("system", "name"), RUNNABLE)
 def test_a_batch_of_runs_steps_like_its_members_one_by_one(system, name):
-    module = systems.get(system)
+    module = rigs.get(system)
     law = _designs(system)[name].law
-    assert law.signals.outputs == module.RIG.sensors
-    assert law.signals.inputs == (module.RIG.actuator,)
-    x_op = systems.equilibrium_state(module)
-    y_op = x_op[: len(module.RIG.joints)]  # the encoders read the joint positions
+    assert law.signals.outputs == module.sensors
+    assert law.signals.inputs == (module.actuator,)
+    x_op = module.equilibrium_state()
+    y_op = x_op[: len(module.joints)]  # the encoders read the joint positions
     rng = np.random.default_rng(4)
     batch, singles = law.initial_state(BATCH), [law.initial_state() for _ in range(BATCH)]
     for _ in range(25):

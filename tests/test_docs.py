@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from pendsim import systems
+from pendsim import rigs
 from pendsim.assets import model_path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -41,9 +41,9 @@ def _texts():
 
 
 def _expand(target: str) -> list[str]:
-    # `pendsim/systems/<rig>/params.py` stands for every rig's
+    # `pendsim/rigs/<rig>/params.py` stands for every rig's
     if "<rig>" in target or "<system>" in target:
-        return [target.replace("<rig>", r).replace("<system>", r) for r in systems.SYSTEMS]
+        return [target.replace("<rig>", r).replace("<system>", r) for r in rigs.RIGS]
     return [target]
 
 
@@ -90,8 +90,8 @@ def test_every_link_and_path_resolves_inside_the_repository(path):
 
 def test_the_link_check_catches_a_broken_link():
     # the check above must be able to fail
-    text = "see [the sheet](../shared/spec/systems.md) and `pendsim/systems/nope.py`"
-    assert _references(text) == {"../shared/spec/systems.md", "pendsim/systems/nope.py"}
+    text = "see [the sheet](../shared/spec/systems.md) and `pendsim/rigs/nope.py`"
+    assert _references(text) == {"../shared/spec/systems.md", "pendsim/rigs/nope.py"}
     assert not any(_resolves(t, ROOT) for t in _references(text))
     assert _resolves("docs/rigs.md#cartpole", ROOT)
     assert not _resolves("docs/rigs.md#no-such-rig", ROOT)
@@ -126,14 +126,14 @@ def _parameter_table(system: str) -> list[tuple[str, str, str]]:
     return [(name, value.strip(), unit.strip()) for name, value, unit in rows]
 
 
-@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+@pytest.mark.parametrize("system", list(rigs.RIGS))
 def test_the_parameter_sheet_in_docs_is_the_rigs_params(system):
-    params = systems.get(system).Params()
+    params = rigs.get(system).Params()
     expected = [(name, str(value), unit) for name, value, unit, _ in params.table()]
     assert _parameter_table(system) == expected
 
 
-@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+@pytest.mark.parametrize("system", list(rigs.RIGS))
 def test_every_rig_has_its_section_model_and_header(system):
     text = (ROOT / "docs" / "rigs.md").read_text(encoding="utf-8")
     assert f"\n## {system}\n" in text
@@ -154,25 +154,23 @@ def _named_rows(section: str, header: str) -> set[str]:
     return names
 
 
-@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+@pytest.mark.parametrize("system", list(rigs.RIGS))
 def test_the_design_and_scenario_tables_are_the_rigs_own(system):
     from pendsim.designs import designs_for
-    from pendsim.scenarios import scenarios_of
 
     text = (ROOT / "docs" / "rigs.md").read_text(encoding="utf-8")
     section = text.split(f"\n## {system}\n", 1)[1].split("\n## ", 1)[0]
     assert _named_rows(section, "name") == set(designs_for(system))
-    assert _named_rows(section, "scenario") == set(scenarios_of(system))
+    assert _named_rows(section, "scenario") == {s.name for s in rigs.get(system).scenarios}
 
 
 def test_the_swingup_table_names_every_shipped_plan():
-    from pendsim.planning import shipped_specs
 
     text = (ROOT / "docs" / "swingups.md").read_text(encoding="utf-8")
-    for system in systems.SYSTEMS:
+    for system in rigs.RIGS:
         row = re.search(rf"^\| `{system}` \| (.*?) \| (.*?) \|", text, flags=re.M)
         assert row is not None, system
         named = set(re.findall(r"`([\w-]+)`", row.group(1)))
-        assert named == {s.name for s in shipped_specs(system)}
-        horizons = {f"{s.horizon:g} s" for s in shipped_specs(system)}
+        assert named == {s.name for s in rigs.get(system).plans}
+        horizons = {f"{s.horizon:g} s" for s in rigs.get(system).plans}
         assert horizons == {row.group(2)}

@@ -1,5 +1,5 @@
 """MuJoCo against the independent Euler–Lagrange models of every rig: f, A, B, sampled data,
-energy. (Each rig's own comparisons, e.g. the UNAM free response, are in tests/systems/.)"""
+energy. (Each rig's own comparisons, e.g. the UNAM free response, are in tests/rigs/.)"""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from pendsim import NotAnEquilibriumError, linearize, linearize_system, systems
+from pendsim import NotAnEquilibriumError, linearize, linearize_rig, rigs
 from pendsim.mjstate import get_state, set_state
 from tests.conftest import ALL_PARAM_CASES, EQUILIBRIA, random_state
 
@@ -36,10 +36,10 @@ def _assert_matrix_close(actual, expected, rtol, what):
 def test_continuous_linearisation_matches_analytic(system, equilibrium, case):
     from tests.conftest import param_cases
 
-    module = systems.get(system)
+    module = rigs.get(system)
     _, params = param_cases(module)[case]
-    lin = linearize_system(module, at=equilibrium, params=params)
-    a_ref, b_ref = systems.analytic_linearization(module, lin.x0, 0.0, params)
+    lin = linearize_rig(module, at=equilibrium, params=params)
+    a_ref, b_ref = module.analytic_linearization(lin.x0, 0.0, params)
     _assert_matrix_close(lin.A, a_ref, LIN_RTOL, "A")
     _assert_matrix_close(lin.B, b_ref, LIN_RTOL, "B")
     assert lin.is_equilibrium
@@ -47,23 +47,21 @@ def test_continuous_linearisation_matches_analytic(system, equilibrium, case):
 
 @pytest.mark.parametrize(("system", "params"), ALL_PARAM_CASES)
 def test_mujoco_qacc_matches_analytic_f_at_random_states(system, params):
-    module = systems.get(system)
+    module = rigs.get(system)
     model = module.build_model(params)
     data = mujoco.MjData(model)
     analytic = module.analytic_model(params)
     rng = np.random.default_rng(11)
-    low, high = model.actuator(module.RIG.actuator).ctrlrange
+    low, high = model.actuator(module.actuator).ctrlrange
     for _ in range(25):
         x = random_state(module, model, rng)
         u = rng.uniform(low, high)
         set_state(model, data, x, [u])
         mujoco.mj_forward(model, data)
-        n = len(module.RIG.joint_names)
-        xdot_mujoco = np.concatenate(
-            [x[n:], [data.joint(j).qacc[0] for j in module.RIG.joint_names]]
-        )
+        n = len(module.joint_names)
+        xdot_mujoco = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.joint_names]])
         expected = analytic.f(module.to_report(x), u)
-        actual = module.RIG.report_map.matrix @ xdot_mujoco
+        actual = module.report_map.matrix @ xdot_mujoco
         np.testing.assert_allclose(
             actual, expected, rtol=QACC_RTOL, atol=QACC_RTOL * np.max(np.abs(expected))
         )
@@ -78,43 +76,43 @@ DRY = {
 }
 
 
-@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+@pytest.mark.parametrize("system", list(rigs.RIGS))
 def test_dry_friction_while_sliding_is_the_twins_coulomb_law(system):
-    # MuJoCo's frictionloss (a bounded soft constraint, see pendsim.systems._mjcf) against
+    # MuJoCo's frictionloss (a bounded soft constraint, see pendsim.rigs._mjcf) against
     # the twin's ideal −fc·sign(joint rate): equal while every joint slides, to the same
     # floor as without friction; and the friction does act (the frictionless twin differs).
-    module = systems.get(system)
+    module = rigs.get(system)
     params = module.Params().replace(**DRY[system])
     model = module.build_model(params)
     data = mujoco.MjData(model)
     twin, bare = module.analytic_model(params), module.analytic_model()
     rng = np.random.default_rng(5)
-    n = len(module.RIG.joints)
+    n = len(module.joints)
     for _ in range(20):
         x = random_state(module, model, rng)
         x[n:] = rng.uniform(0.3, 2.0, n) * rng.choice([-1.0, 1.0], n)
         u = rng.uniform(-1.0, 1.0)
         set_state(model, data, x, [u])
         mujoco.mj_forward(model, data)
-        xdot = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.RIG.joint_names]])
-        actual = module.RIG.report_map.matrix @ xdot
+        xdot = np.concatenate([x[n:], [data.joint(j).qacc[0] for j in module.joint_names]])
+        actual = module.report_map.matrix @ xdot
         expected = twin.f(module.to_report(x), u)
         scale = np.max(np.abs(expected))
         np.testing.assert_allclose(actual, expected, rtol=QACC_RTOL, atol=QACC_RTOL * scale)
         assert np.max(np.abs(bare.f(module.to_report(x), u) - expected)) > 1e-3 * scale
 
 
-@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+@pytest.mark.parametrize("system", list(rigs.RIGS))
 def test_the_linearisation_leaves_dry_friction_out_as_the_twin_does(system):
     # At rest dry friction is a constraint holding the joint; finite differences through it
     # would see its reference damping (300–5000 /s). Left out, the linear model with friction
     # is the frictionless one, exactly, and the model passed in keeps its friction.
-    module = systems.get(system)
+    module = rigs.get(system)
     params = module.Params().replace(**DRY[system])
     model = module.build_model(params)
-    x0 = systems.equilibrium_state(module, module.RIG.default_equilibrium, model=model)
+    x0 = module.equilibrium_state(module.default_equilibrium)
     with_friction = linearize(model, x0, np.zeros(model.nu))
-    bare = linearize_system(module)
+    bare = linearize_rig(module)
     np.testing.assert_array_equal(with_friction.A, bare.A)
     np.testing.assert_array_equal(with_friction.B, bare.B)
     assert not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS
@@ -123,7 +121,7 @@ def test_the_linearisation_leaves_dry_friction_out_as_the_twin_does(system):
 def test_dry_friction_holds_a_joint_at_rest_below_its_breakaway():
     # What the twin's ideal law cannot do (it is zero at rest): the UNAM arm hanging at rest
     # with a motor torque of half the shoulder's dry friction does not move.
-    module = systems.unam_double_pendulum
+    module = rigs.get("unam_double_pendulum")
     params = module.Params(fc1=0.01)
     volts = 0.5 * params.fc1 * params.R / params.ka  # τ = (ka/R)·V at rest
     model = module.build_model(params)
@@ -162,9 +160,9 @@ SAMPLED_RTOL = 1e-7
 @pytest.mark.parametrize(("system", "equilibrium"), EQUILIBRIA)
 @pytest.mark.parametrize("dt", [1e-3, 5e-3])
 def test_sampled_model_matches_zoh_discretisation(system, equilibrium, dt):
-    module = systems.get(system)
-    lin = linearize_system(module, at=equilibrium, dt=dt)
-    a_c, b_c = systems.analytic_linearization(module, lin.x0, 0.0)
+    module = rigs.get(system)
+    lin = linearize_rig(module, at=equilibrium, dt=dt)
+    a_c, b_c = module.analytic_linearization(lin.x0, 0.0)
     h = module.build_model().opt.timestep
     steps = round(dt / h)
     exact = control.c2d(control.ss(a_c, b_c, np.eye(len(a_c)), 0), dt, method="zoh")
@@ -209,15 +207,13 @@ CONSERVATIVE = {  # undamped, unactuated variants and a start that stays inside 
 
 @pytest.mark.parametrize("system", list(CONSERVATIVE))
 def test_energy_is_conserved_without_friction(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     changes, start = CONSERVATIVE[system]
     model = module.build_model(module.Params().replace(**changes))
     model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
-    x0 = np.concatenate(
-        [[start[j] for j in module.RIG.joint_names], np.zeros(len(module.RIG.joint_names))]
-    )
+    x0 = np.concatenate([[start[j] for j in module.joint_names], np.zeros(len(module.joint_names))])
     states = _simulate(model, x0, 10.0)
-    n = len(module.RIG.joint_names)
+    n = len(module.joint_names)
     if system != "unam_double_pendulum":  # the end stops would take energy out
         assert np.max(np.abs(states[:, 0])) < 0.9 * model.joint("slider").range[1]
     energies = np.array([_energy(model, x) for x in states[::100]])
@@ -228,7 +224,7 @@ def test_energy_is_conserved_without_friction(system):
 
 
 def test_non_equilibrium_reports_the_drift():
-    module = systems.unam_double_pendulum
+    module = rigs.get("unam_double_pendulum")
     model = module.build_model()
     x0 = module.from_report([np.radians(10), 0.0, 0.0, 0.0])
     with pytest.raises(NotAnEquilibriumError, match=r"not an equilibrium: max \|drift\| = "):
@@ -236,14 +232,14 @@ def test_non_equilibrium_reports_the_drift():
     lin = linearize(model, x0, [0.0], allow_drift=True)
     assert not lin.is_equilibrium
     f = module.analytic_model().f(module.to_report(x0), 0.0)
-    np.testing.assert_allclose(module.RIG.report_map.matrix @ lin.drift, f, rtol=QACC_RTOL)
+    np.testing.assert_allclose(module.report_map.matrix @ lin.drift, f, rtol=QACC_RTOL)
     # a constant voltage moves the equilibrium too
     with pytest.raises(NotAnEquilibriumError):
         linearize(model, module.from_report([0, 0, 0, 0]), [5.0])
 
 
 def test_linearize_checks_its_arguments():
-    model = systems.cartpole.build_model()
+    model = rigs.get("cartpole").build_model()
     with pytest.raises(ValueError, match=r"x0 has 3 entries; the model needs 4"):
         linearize(model, [0, 0, 0], [0])
     with pytest.raises(ValueError, match=r"u0 must be finite"):
@@ -254,21 +250,21 @@ def test_linearize_checks_its_arguments():
         linearize(model, dt=-0.001)
 
 
-@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+@pytest.mark.parametrize("system", list(rigs.RIGS))
 def test_coordinate_maps_are_inverse_and_absolute(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     rng = np.random.default_rng(3)
     for _ in range(10):
-        x = rng.normal(size=2 * len(module.RIG.joint_names))
+        x = rng.normal(size=2 * len(module.joint_names))
         np.testing.assert_allclose(
             module.from_report(module.to_report(x)), x, rtol=1e-14, atol=1e-14
         )
     # the report's θ2 is absolute: the relative elbow/hinge_2 angle adds to the first hinge
     if system != "cartpole":
-        n = len(module.RIG.joint_names)
+        n = len(module.joint_names)
         x = np.zeros(2 * n)
         x[n - 2], x[n - 1] = 0.25, 0.5  # first hinge 0.25, relative 0.5
-        report = dict(zip(module.RIG.report_map.state_names, module.to_report(x), strict=True))
+        report = dict(zip(module.report_map.state_names, module.to_report(x), strict=True))
         assert report["theta2"] == pytest.approx(0.75)
     with pytest.raises(ValueError, match=r"state has shape"):
         module.to_report([0.0])

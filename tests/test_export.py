@@ -13,7 +13,7 @@ import pytest
 from controllers.affine import AffineSample
 from controllers.angles import wrap_angle
 from controllers.export import affine_step
-from pendsim import export, systems
+from pendsim import export, rigs
 from pendsim.cli import main
 from pendsim.designs import designs_for
 from pendsim.simulate import simulate
@@ -46,7 +46,7 @@ def _gamma(k: int) -> float:
 
 
 def test_exactly_the_linear_designs_export_and_the_rest_are_refused():
-    for system in systems.SYSTEMS:
+    for system in rigs.RIGS:
         runnable = {n for n, d in designs_for(system).items() if d.law is not None}
         assert EXPORTABLE[system] <= runnable
         for design in sorted(runnable - EXPORTABLE[system]):  # the swing-ups
@@ -71,26 +71,26 @@ def compiled(tmp_path_factory, cc):
 
 
 def _start(system: str, law) -> np.ndarray:
-    module = systems.get(system)
+    module = rigs.get(system)
     x0 = _operating_state(system, law).copy()
-    first = module.RIG.joint_names.index(module.RIG.pendulum_joints[0].name)
+    first = module.joint_names.index(module.pendulum_joints[0].name)
     x0[first] += START_OFFSET
     return x0
 
 
 def _operating_state(system: str, law) -> np.ndarray:
-    module = systems.get(system)
+    module = rigs.get(system)
     plant = law.linear().design_model()
     if plant is not None:
         return np.asarray(plant.x_op, dtype=float)
-    return systems.equilibrium_state(module)
+    return module.equilibrium_state()
 
 
 def _equilibrium_name(system: str, law) -> str:
-    module = systems.get(system)
+    module = rigs.get(system)
     x_op = _operating_state(system, law)
-    for name in module.RIG.equilibria:
-        if np.allclose(systems.equilibrium_state(module, name), x_op, atol=1e-9):
+    for name in module.equilibria:
+        if np.allclose(module.equilibrium_state(name), x_op, atol=1e-9):
             return name
     raise AssertionError(f"no equilibrium at {x_op}")
 
@@ -98,7 +98,7 @@ def _equilibrium_name(system: str, law) -> str:
 def _worst(module, states: np.ndarray, target: np.ndarray) -> np.ndarray:
     # the largest deviation of each state from target, hinge angles modulo whole turns
     deviation = states - target
-    for i, joint in enumerate(module.RIG.joints):
+    for i, joint in enumerate(module.joints):
         if joint.kind == "hinge":
             deviation[:, i] = wrap_angle(deviation[:, i])
     return np.max(np.abs(deviation), axis=0)
@@ -153,7 +153,7 @@ def test_the_c_step_is_the_python_step_to_float32_at_every_sample(compiled, syst
     # every sample the C starts from the Python law's state (as float32) and both take the
     # same reading. Each sample is judged alone: replayed open loop, an unstable controller
     # (the cart-pole's have poles up to 1.08 per millisecond) would amplify any difference.
-    module = systems.get(system)
+    module = rigs.get(system)
     law = designs_for(system)[design].law
     c_law = compiled[(system, design)]
     run = simulate(module.build_model(), law, _start(system, law), duration=2.0)
@@ -184,7 +184,7 @@ def test_the_c_step_is_the_python_step_to_float32_at_every_sample(compiled, syst
 
 @pytest.mark.parametrize(("system", "design"), CASES, ids=IDS)
 def test_the_compiled_c_closes_the_loop_on_mujoco_where_python_does(compiled, system, design):
-    module = systems.get(system)
+    module = rigs.get(system)
     law = designs_for(system)[design].law
     model = module.build_model()
     x0 = _start(system, law)

@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from pendsim import identify, systems, validation
+from pendsim import identify, recordings, rigs, validation
 from pendsim.cli import main
 from pendsim.errors import InputError
 from pendsim.mjstate import StateMap
@@ -22,7 +22,7 @@ from tests.conftest import cli_error, coloured_fraction, load_script
 
 UNAM = "unam_double_pendulum"
 ROOT = Path(__file__).resolve().parent.parent
-SAMPLE = Path(systems.get(UNAM).__file__).parent / "recordings" / "sample.csv"
+SAMPLE = rigs.get(UNAM).folder / "recordings" / "sample.csv"
 # The synthetic rig of the coverage test: the documented one with its viscous friction, both
 # dry frictions and its motor constant moved, as an identification on a real rig would find.
 TRUTH = {"b1": 0.0026, "b2": 0.00028, "fc1": 0.002, "fc2": 0.0002, "ka": 0.07467 * 0.95}
@@ -35,10 +35,10 @@ READING_RMS = math.sqrt(NOISE**2 + 1 / 12)
 RMS_BAND = (0.9 * READING_RMS, 1.1 * READING_RMS)
 
 
-def _synthetic(seed: int, duration: float = 2.0) -> identify.Recording:
-    module = systems.get(UNAM)
-    u = identify.random_steps(duration, module.RIG.control_period, amplitude=8.0, seed=seed)
-    return identify.synthetic_recording(UNAM, module.Params(**TRUTH), u, noise=NOISE, seed=seed)
+def _synthetic(seed: int, duration: float = 2.0) -> recordings.Recording:
+    module = rigs.get(UNAM)
+    u = recordings.random_steps(duration, module.control_period, amplitude=8.0, seed=seed)
+    return recordings.synthetic_recording(UNAM, module.Params(**TRUTH), u, noise=NOISE, seed=seed)
 
 
 @pytest.mark.slow
@@ -72,15 +72,15 @@ def test_the_cart_rigs_are_identified_the_same_way(system):
     # 1 s of steps small enough to keep the cart near the middle of its rail, from rest
     # hanging: every estimate within 5 σ of the truth (a broken fit misses by more; chance
     # does with p < 1e-6) and the residual down to the readings' own error.
-    module = systems.get(system)
+    module = rigs.get(system)
     truth, volts = CART_RIGS[system]
     params = module.Params().replace(**truth)
-    hanging = module.RIG.equilibria[next(e for e in module.RIG.equilibria if "down" in e)]
-    u = identify.random_steps(
-        1.0, module.RIG.control_period, amplitude=volts, hold=(0.05, 0.15), seed=0
+    hanging = module.equilibria[next(e for e in module.equilibria if "down" in e)]
+    u = recordings.random_steps(
+        1.0, module.control_period, amplitude=volts, hold=(0.05, 0.15), seed=0
     )
-    start = [hanging[j.name] for j in module.RIG.joints]
-    recording = identify.synthetic_recording(system, params, u, noise=NOISE, seed=0, start=start)
+    start = [hanging[j.name] for j in module.joints]
+    recording = recordings.synthetic_recording(system, params, u, noise=NOISE, seed=0, start=start)
     assert np.max(np.abs(recording.matrix()[:, 0])) < module.Params().travel / 4
     found = identify.fit(system, recording, list(truth))
     assert found.not_identifiable == ()
@@ -93,7 +93,7 @@ def test_the_cart_rigs_are_identified_the_same_way(system):
 def test_parameters_that_brake_the_shoulder_alike_are_reported_as_not_identifiable():
     # b1 and the back-EMF (ka·kb/R) both brake the shoulder in proportion to its speed: no
     # recording tells b1 from kb apart, and the fit says so, with their correlation.
-    found = identify.fit(UNAM, identify.read_recording(UNAM, SAMPLE), ["b1", "kb"])
+    found = identify.fit(UNAM, recordings.read_recording(UNAM, SAMPLE), ["b1", "kb"])
     assert set(found.not_identifiable) == {"b1", "kb"}
     ((a, b, r),) = found.confounded
     assert {a, b} == {"b1", "kb"}
@@ -112,7 +112,7 @@ def test_a_parameter_that_moves_no_reading_is_held_and_reported(capsys, tmp_path
     assert status == 0
     assert "not identifiable: l2T does not move the readings" in out
     summary = json.loads((tmp_path / "params.json").read_text())
-    assert summary["params"]["l2T"] == systems.get(UNAM).Params().l2T
+    assert summary["params"]["l2T"] == rigs.get(UNAM).Params().l2T
     assert summary["fit"]["interval_95"]["l2T"] == [None, None]
 
 
@@ -125,7 +125,7 @@ def test_identify_on_the_sample_prints_and_writes_the_same_fit(capsys, tmp_path)
     assert main([*argv, "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     written = json.loads((tmp_path / "params.json").read_text())
-    assert written["system"] == UNAM
+    assert written["rig"] == UNAM
     fit = written["fit"]
     assert fit["not_identifiable"] == []  # 3 s of steps tell all five apart
     assert "not identifiable" not in out
@@ -146,22 +146,22 @@ def test_the_simulated_readings_are_mj_step_held_input_sampled_every_period():
     # simulate_readings batches through mujoco.rollout; reading k must be the joints at
     # t = k·dt after the inputs of samples 0 … k−1, each held for one period, exactly as a
     # plain mj_step loop gives them (same arithmetic: to round-off).
-    module = systems.get(UNAM)
+    module = rigs.get(UNAM)
     params = module.Params(**TRUTH)
     recording = _synthetic(3, duration=0.5)
     offsets = np.array([[0.01, -0.02]])
-    got = identify.simulate_readings(UNAM, [params], recording, offsets=offsets)[0]
+    got = recordings.simulate_readings(UNAM, [params], recording, offsets=offsets)[0]
     model = module.build_model(params)
     data = mujoco.MjData(model)
     start = recording.matrix()[0] + offsets[0]
     StateMap.of(model).set(data, np.concatenate([start, [0.0, 0.0]]), [0.0])
-    steps = round(module.RIG.control_period / model.opt.timestep)
+    steps = round(module.control_period / model.opt.timestep)
     expected = [start]
     for u in recording.u[:-1]:
         data.ctrl[:] = u
         for _ in range(steps):
             mujoco.mj_step(model, data)
-        expected.append([data.joint(j).qpos[0] for j in module.RIG.joint_names])
+        expected.append([data.joint(j).qpos[0] for j in module.joint_names])
     np.testing.assert_allclose(got, np.array(expected), rtol=0, atol=1e-12)
 
 
@@ -251,23 +251,23 @@ def test_unknown_or_unfittable_names_are_refused_in_one_line(capsys, tmp_path):
 def test_the_documented_recording_columns_and_periods_are_the_rigs():
     text = (ROOT / "docs" / "identification.md").read_text(encoding="utf-8")
     rows = re.findall(r"^\| `(\w+)` \| `([\w,]+)` \| ([\d.]+) s \|$", text, flags=re.M)
-    assert {r[0] for r in rows} == set(systems.SYSTEMS)
+    assert {r[0] for r in rows} == set(rigs.RIGS)
     for name, header, period in rows:
-        assert header.split(",") == identify.columns(name)
-        assert float(period) == systems.get(name).RIG.control_period
+        assert header.split(",") == recordings.columns(name)
+        assert float(period) == rigs.get(name).control_period
 
 
 def test_a_recording_of_the_wrong_rig_names_its_missing_columns():
-    sensors = ", ".join(systems.get("cartpole").RIG.sensors)
+    sensors = ", ".join(rigs.get("cartpole").sensors)
     with pytest.raises(InputError, match=rf"row 6: missing column\(s\) {sensors}; expected time,"):
-        identify.read_recording("cartpole", SAMPLE)
+        recordings.read_recording("cartpole", SAMPLE)
 
 
 def test_a_recording_goes_through_its_file_to_the_digits_written(tmp_path):
     recording = _synthetic(1, duration=0.2)
-    path = identify.write_recording(recording, tmp_path / "r.csv", comment="two\nlines")
+    path = recordings.write_recording(recording, tmp_path / "r.csv", comment="two\nlines")
     assert path.read_text().startswith("# two\n# lines\ntime,")
-    back = identify.read_recording(UNAM, path)
+    back = recordings.read_recording(UNAM, path)
     # written with 10 significant digits: equal to 5e-10 of each value
     np.testing.assert_allclose(back.time, recording.time, rtol=5e-10, atol=1e-15)
     np.testing.assert_allclose(back.u, recording.u, rtol=5e-10)
@@ -275,26 +275,26 @@ def test_a_recording_goes_through_its_file_to_the_digits_written(tmp_path):
 
 
 def test_a_parameter_set_goes_through_its_file_unchanged(tmp_path):
-    for name, module in systems.SYSTEMS.items():
+    for name, module in rigs.RIGS.items():
         params = module.Params().replace(u_max=module.Params().u_max * 0.9)
-        path = params.write(tmp_path / f"{name}.json", system=name, note={"why": "test"})
-        assert module.Params.read(path, system=name) == params
+        path = params.write(tmp_path / f"{name}.json", rig=name, note={"why": "test"})
+        assert module.Params.read(path, rig=name) == params
     bad = tmp_path / "bad.json"
     for text, message in [
         ("{", "is not JSON"),
         ('{"params": {"zz": 1}}', "unknown parameter 'zz'"),
-        ('{"system": "cartpole", "params": {}}', "holds parameters of cartpole"),
+        ('{"rig": "cartpole", "params": {}}', "holds parameters of cartpole"),
         ('{"params": {"b1": -1}}', "b1 must be >= 0"),
         ("[]", "needs a JSON object with a 'params' object"),
     ]:
         bad.write_text(text)
         with pytest.raises(InputError, match=message):
-            systems.get(UNAM).Params.read(bad, system=UNAM)
+            rigs.get(UNAM).Params.read(bad, rig=UNAM)
 
 
 def test_every_command_with_param_reads_a_params_file(capsys, tmp_path):
-    module = systems.get(UNAM)
-    path = module.Params(b1=0.0031).write(tmp_path / "p.json", system=UNAM)
+    module = rigs.get(UNAM)
+    path = module.Params(b1=0.0031).write(tmp_path / "p.json", rig=UNAM)
     assert main(["params", UNAM, "--params-file", str(path)]) == 0
     assert (
         next(r for r in capsys.readouterr().out.splitlines() if r.startswith("b1")).split()[1]
@@ -320,8 +320,8 @@ def test_a_sweep_studies_the_fitted_rig_with_its_design_for_it(capsys, tmp_path)
     from pendsim import studies
     from pendsim.designs import runnable_law
 
-    fitted = systems.get(UNAM).Params(b1=0.0026, fc1=0.002)  # the sample's rig
-    path = fitted.write(tmp_path / "fit.json", system=UNAM)
+    fitted = rigs.get(UNAM).Params(b1=0.0026, fc1=0.002)  # the sample's rig
+    path = fitted.write(tmp_path / "fit.json", rig=UNAM)
     design = "pole_placement_digital"
     argv = ["sweep", UNAM, "--design", design, "--study", "trials", "--n", "1"]
     assert main([*argv, "--params-file", str(path), "--out", str(tmp_path / "s")]) == 0
@@ -332,10 +332,10 @@ def test_a_sweep_studies_the_fitted_rig_with_its_design_for_it(capsys, tmp_path)
     (chunk,) = plan.chunks(64)
     assert chunk.base == (("b1", 0.0026), ("fc1", 0.002))
     # the runs are of the fitted rig, under the design computed for it
-    model = studies._model(UNAM, chunk.base, ())
+    model = studies.chunk_model(UNAM, chunk.base, ())
     assert model.joint("shoulder").damping[0] == 0.0026
     assert model.joint("shoulder").frictionloss[0] == 0.002
-    law = studies._law(UNAM, design, chunk.base)
+    law = studies.chunk_law(UNAM, design, chunk.base)
     np.testing.assert_array_equal(law.K, runnable_law(UNAM, design, fitted).K)
     assert not np.array_equal(law.K, runnable_law(UNAM, design).K)
 
@@ -344,8 +344,8 @@ def test_a_sweep_studies_the_fitted_rig_with_its_design_for_it(capsys, tmp_path)
 def test_validate_with_a_fitted_set_reports_its_periods_beside_the_nominal(capsys, tmp_path):
     # The fitted set's free response is that of the file's parameters, and it differs
     # from the documented rig's (here: twice the shoulder's viscous friction).
-    fitted = systems.get(UNAM).Params(b1=0.004, fc1=0.001)
-    path = fitted.write(tmp_path / "fit.json", system=UNAM)
+    fitted = rigs.get(UNAM).Params(b1=0.004, fc1=0.001)
+    path = fitted.write(tmp_path / "fit.json", rig=UNAM)
     argv = ["validate", UNAM, "--params-file", str(path), "--duration", "3.5"]
     assert main([*argv, "--out", str(tmp_path / "v"), "--measured", str(SAMPLE)]) == 0
     out = capsys.readouterr().out
@@ -354,7 +354,7 @@ def test_validate_with_a_fitted_set_reports_its_periods_beside_the_nominal(capsy
         row = next(r for r in out.splitlines() if r.split()[:2] == [label, "theta1"])
         return [float(p) for p in row.split("periods [")[1].rstrip("] s").split(",")]
 
-    t, angles = validation.simulated_free_response(fitted, duration=3.5)
+    t, angles = validation.simulated_free_response(UNAM, fitted, duration=3.5)
     expected = validation.crests(t, angles["theta1"]).periods
     np.testing.assert_allclose(periods("fitted"), expected, atol=5e-4)  # printed to 1 ms
     assert periods("fitted") != periods("nominal")
@@ -364,9 +364,9 @@ def test_validate_with_a_fitted_set_reports_its_periods_beside_the_nominal(capsy
 def test_the_shipped_sample_is_what_its_script_writes():
     # the CSV in the package is the script's output: regenerated, byte for byte
     assert load_script("make_sample_recording").main(["--check"]) == 0
-    recording = identify.read_recording(UNAM, SAMPLE)
-    assert recording.dt == pytest.approx(systems.get(UNAM).RIG.control_period)
-    steps = systems.get(UNAM).encoder_resolutions(systems.get(UNAM).Params())
+    recording = recordings.read_recording(UNAM, SAMPLE)
+    assert recording.dt == pytest.approx(rigs.get(UNAM).control_period)
+    steps = rigs.get(UNAM).encoder_resolutions(rigs.get(UNAM).Params())
     for sensor, values in recording.readings.items():  # whole counts, as an encoder reads
         counts = values / steps[sensor]
         np.testing.assert_allclose(counts, np.round(counts), atol=1e-6)

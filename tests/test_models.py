@@ -8,10 +8,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from pendsim import systems
-from pendsim.assets import model_path, models_dir
+from pendsim import rigs
+from pendsim.assets import COMMON_FILES, common_includes, model_path, models_dir
+from pendsim.mjcf import ASPECT
 from pendsim.mjstate import get_state, set_state
-from pendsim.systems._mjcf import ASPECT, COMMON_FILES, common_includes
 from tests.conftest import SYSTEM_NAMES, param_cases, random_state
 
 # The generated XML prints every number as the shortest text that reads back as the same
@@ -40,14 +40,14 @@ def _model_arrays(model: mujoco.MjModel) -> dict[str, np.ndarray]:
 def test_shipped_xml_is_what_the_generator_writes(system):
     # Params is the one source: the shipped file is the generator's text for the defaults.
     # If this fails, run `python scripts/generate_models.py`.
-    module = systems.get(system)
+    module = rigs.get(system)
     shipped = model_path(f"{system}.xml").read_text(encoding="utf-8")
     assert shipped == module.mjcf(module.Params())
 
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_shipped_file_compiles_to_the_model_pendsim_builds(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     shipped = mujoco.MjModel.from_xml_path(str(model_path(f"{system}.xml")))
     built = module.build_model()
     shipped_arrays, built_arrays = _model_arrays(shipped), _model_arrays(built)
@@ -82,13 +82,13 @@ def test_default_classes_carry_the_repeated_attributes(system):
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_keyframes_are_the_declared_equilibria_and_are_at_rest(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     model = module.build_model()
-    rig = module.RIG
+    rig = module
     assert [model.key(i).name for i in range(model.nkey)] == list(rig.equilibria)
     data = mujoco.MjData(model)
     for name, pose in rig.equilibria.items():
-        x = systems.equilibrium_state(module, name, model=model)
+        x = module.equilibrium_state(name)
         np.testing.assert_array_equal(x[: len(pose)], [pose[j] for j in rig.joint_names])
         mujoco.mj_resetDataKeyframe(model, data, model.key(name).id)
         mujoco.mj_forward(model, data)
@@ -98,7 +98,7 @@ def test_keyframes_are_the_declared_equilibria_and_are_at_rest(system):
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_changed_parameters_change_the_generated_model(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     _, params = param_cases(module)[1]  # a ±30 % draw of every real parameter
     nominal, drawn = module.build_model(), module.build_model(params)
     changed = [
@@ -112,8 +112,8 @@ def test_changed_parameters_change_the_generated_model(system):
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_names_the_rest_of_pendsim_relies_on(system):
-    module = systems.get(system)
-    rig = module.RIG
+    module = rigs.get(system)
+    rig = module
     model = module.build_model()
     joints = tuple(model.joint(i).name for i in range(model.njnt))
     assert joints == rig.joint_names
@@ -143,10 +143,10 @@ def test_names_the_rest_of_pendsim_relies_on(system):
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_ctrlrange_is_the_rigs_limit_and_physics_is_rk4_at_1ms(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     params = module.Params()
     model = module.build_model(params)
-    actuator = model.actuator(module.RIG.actuator)
+    actuator = model.actuator(module.actuator)
     np.testing.assert_array_equal(actuator.ctrlrange, [-params.u_max, params.u_max])
     assert bool(actuator.ctrllimited[0])
     assert model.opt.timestep == 1e-3
@@ -156,9 +156,9 @@ def test_ctrlrange_is_the_rigs_limit_and_physics_is_rk4_at_1ms(system):
 
 @pytest.mark.parametrize("system", ["cartpole", "double_cartpole"])
 def test_cart_travel_is_a_limited_joint(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     model = module.build_model()
-    slider = model.joint(module.RIG.cart.name)
+    slider = model.joint(module.cart.name)
     assert bool(slider.limited[0])
     half = module.Params().travel / 2
     np.testing.assert_allclose(slider.range, [-half, half])
@@ -166,7 +166,7 @@ def test_cart_travel_is_a_limited_joint(system):
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_encoder_resolutions_are_in_the_model(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     model = module.build_model()
     for sensor, step in module.encoder_resolutions(module.Params()).items():
         assert model.numeric(f"{sensor}_resolution").data[0] == pytest.approx(step, rel=1e-15)
@@ -191,13 +191,13 @@ def project(model: mujoco.MjModel, data: mujoco.MjData, camera: str, point: np.n
 def reachable_states(module, model, rng: np.random.Generator, count: int) -> np.ndarray:
     """States over the whole reach: every angle, the cart anywhere including its end stops."""
     states = [random_state(module, model, rng) for _ in range(count)]
-    if module.RIG.cart is not None:
-        half = model.joint(module.RIG.cart.name).range[1]
+    if module.cart is not None:
+        half = model.joint(module.cart.name).range[1]
         for x in (-half, half):
             for angle in np.linspace(-np.pi, np.pi, 13):
-                state = np.zeros(2 * len(module.RIG.joints))
+                state = np.zeros(2 * len(module.joints))
                 state[0] = x
-                state[1 : len(module.RIG.joints)] = angle
+                state[1 : len(module.joints)] = angle
                 states.append(state)
     return np.array(states)
 
@@ -212,7 +212,7 @@ def tips_in_frame(module, model, states: np.ndarray, camera: str) -> float:
     for state in states:
         names.set(data, state)
         mujoco.mj_forward(model, data)
-        for site in module.RIG.tips:
+        for site in module.tips:
             x, y, depth = project(model, data, camera, data.site(site).xpos)
             assert depth > 0, "behind the camera"
             worst = max(worst, abs(x), abs(y))
@@ -222,7 +222,7 @@ def tips_in_frame(module, model, states: np.ndarray, camera: str) -> float:
 @pytest.mark.parametrize("camera", ["track", "fixed"])
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_cameras_frame_the_whole_pendulum_in_every_reachable_state(system, camera):
-    module = systems.get(system)
+    module = rigs.get(system)
     model = module.build_model()
     states = reachable_states(module, model, np.random.default_rng(5), 200)
     # the generator frames the reach circle with a 15 % margin: tips stay inside 1/1.15 of
@@ -236,7 +236,7 @@ def test_the_swingup_video_keeps_the_pendulum_in_frame():
     # The run the camera fix was for: the cart-pole swinging up from hanging, every sample.
     from pendsim.scenarios import run_scenario
 
-    module = systems.cartpole
+    module = rigs.get("cartpole")
     result = run_scenario("cartpole", "swingup_energy", duration=25.0)
     model = module.build_model()
     assert tips_in_frame(module, model, result.trajectory.states[::20], "track") < FRAME_EDGE
@@ -246,8 +246,8 @@ def test_the_swingup_video_keeps_the_pendulum_in_frame():
 def test_the_physics_model_steps_as_the_rig_does_without_its_textures(name):
     # physics_model drops the sky and floor textures (drawing only): no texture left, and
     # 200 steps from one random state and input are the full model's bit for bit.
-    module = systems.get(name)
-    full, bare = module.build_model(), systems.physics_model(module)
+    module = rigs.get(name)
+    full, bare = module.build_model(), module.physics_model()
     assert full.ntex > 0
     assert bare.ntex == 0
     x = random_state(module, full, np.random.default_rng(2))

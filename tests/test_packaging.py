@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from pendsim import assets, systems
+from pendsim import assets, rigs
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -21,18 +21,18 @@ from pathlib import Path
 root = Path(sys.argv[1]).resolve()
 assert all(Path(p or ".").resolve() != root for p in sys.path), "checkout on sys.path"
 import pendsim
-from pendsim import assets, systems
+from pendsim import assets, rigs
 here = Path(pendsim.__file__).resolve()
 assert root not in here.parents, f"pendsim imported from the checkout: {here}"
 assert assets.models_dir() == here.parent / "models", assets.models_dir()
-from pendsim.planning import read_plan, shipped_specs
-for name, module in systems.SYSTEMS.items():
+from pendsim.planning import read_plan
+for name, module in rigs.RIGS.items():
     model = module.build_model()
-    plans = [len(read_plan(name, spec.name).time) for spec in shipped_specs(name)]
+    plans = [len(read_plan(name, spec.name).time) for spec in rigs.get(name).plans]
     print(name, model.nq, model.nu, *plans)
-from pendsim import identify
-sample = here.parent / "systems" / "unam_double_pendulum" / "recordings" / "sample.csv"
-print("recording", len(identify.read_recording("unam_double_pendulum", sample).time))
+from pendsim import recordings
+sample = here.parent / "rigs" / "unam_double_pendulum" / "recordings" / "sample.csv"
+print("recording", len(recordings.read_recording("unam_double_pendulum", sample).time))
 """
 
 
@@ -83,9 +83,9 @@ def test_installed_wheel_loads_every_model(tmp_path):
         check=False,
     )
     assert result.returncode == 0, result.stderr
-    *rigs, recording = result.stdout.splitlines()
-    assert [line.split()[0] for line in rigs] == list(systems.SYSTEMS)
+    *lines, recording = result.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == list(rigs.RIGS)
     # every shipped plan read from the installed package: at least one per rig
-    assert all(len(line.split()) >= 4 for line in rigs)
+    assert all(len(line.split()) >= 4 for line in lines)
     # and the sample recording, whole (3 s at the UNAM rig's 5 ms)
     assert recording == "recording 600"

@@ -7,13 +7,13 @@ import math
 
 import pytest
 
-from pendsim import systems
+from pendsim import rigs
 from tests.conftest import SYSTEM_NAMES
 
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_params_are_frozen_and_have_units(system):
-    params = systems.get(system).Params()
+    params = rigs.get(system).Params()
     with pytest.raises(dataclasses.FrozenInstanceError):
         params.g = 1.0
     for name, _value, unit, doc in params.table():
@@ -24,9 +24,9 @@ def test_params_are_frozen_and_have_units(system):
 def test_documented_values_are_the_sheets():
     # A few spot values straight from the reports (docs/rigs.md), typed once here on purpose:
     # the parameter sets must hold the documents' numbers.
-    assert systems.cartpole.Params().Kp == 0.0494
-    assert systems.double_cartpole.Params().L2 == 0.4
-    unam = systems.unam_double_pendulum.Params()
+    assert rigs.get("cartpole").Params().Kp == 0.0494
+    assert rigs.get("double_cartpole").Params().L2 == 0.4
+    unam = rigs.get("unam_double_pendulum").Params()
     assert (unam.ka, unam.kb, unam.R, unam.g) == (0.07467, 0.0567, 15.917, 9.78)
     assert unam.damping_convention == "relative"
 
@@ -52,12 +52,12 @@ def test_documented_values_are_the_sheets():
 )
 def test_unphysical_values_raise_naming_the_parameter(system, changes, message):
     with pytest.raises(ValueError, match=message):
-        systems.get(system).Params().replace(**changes)
+        rigs.get(system).Params().replace(**changes)
 
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_unknown_parameter_lists_the_valid_ones(system):
-    params = systems.get(system).Params()
+    params = rigs.get(system).Params()
     with pytest.raises(ValueError, match=r"unknown parameter 'mass'; expected one of: .*g"):
         params.replace(mass=1.0)
     with pytest.raises(ValueError, match=r"unknown parameter 'mass'"):
@@ -65,23 +65,27 @@ def test_unknown_parameter_lists_the_valid_ones(system):
 
 
 def test_parameters_from_text():
-    params = systems.unam_double_pendulum.Params().replace_from_strings(
-        {"m1": "0.07", "damping_convention": "absolute", "encoder_cpr": "2400"}
+    params = (
+        rigs.get("unam_double_pendulum")
+        .Params()
+        .replace_from_strings(
+            {"m1": "0.07", "damping_convention": "absolute", "encoder_cpr": "2400"}
+        )
     )
     assert (params.m1, params.damping_convention, params.encoder_cpr) == (0.07, "absolute", 2400)
     with pytest.raises(ValueError, match=r"parameter m1 must be a number; got 'abc'"):
-        systems.unam_double_pendulum.Params().replace_from_strings({"m1": "abc"})
+        rigs.get("unam_double_pendulum").Params().replace_from_strings({"m1": "abc"})
     with pytest.raises(ValueError, match=r"encoder_cpr must be an integer; got '1.5'"):
-        systems.unam_double_pendulum.Params().replace_from_strings({"encoder_cpr": "1.5"})
+        rigs.get("unam_double_pendulum").Params().replace_from_strings({"encoder_cpr": "1.5"})
 
 
 def test_unknown_system_lists_the_valid_ones():
-    with pytest.raises(ValueError, match=r"unknown system 'pendulum'; expected one of: cartpole"):
-        systems.get("pendulum")
+    with pytest.raises(ValueError, match=r"unknown rig 'pendulum'; expected one of: cartpole"):
+        rigs.get("pendulum")
 
 
 @pytest.mark.parametrize("system", SYSTEM_NAMES)
 def test_unknown_equilibrium_lists_the_valid_ones(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     with pytest.raises(ValueError, match=r"unknown equilibrium 'sideways'.*expected one of"):
-        systems.equilibrium_state(module, "sideways")
+        module.equilibrium_state("sideways")

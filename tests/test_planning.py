@@ -13,15 +13,15 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from controllers.angles import wrap_angle
-from pendsim import scenarios, systems
+from pendsim import rigs, scenarios
 from pendsim.designs import designs_for
-from pendsim.planning import PLAN_TOLERANCE, read_plan, shipped_specs
+from pendsim.planning import PLAN_TOLERANCE, read_plan
 from tests.conftest import cli_error
 
 SHIPPED = [
     pytest.param(name, spec, id=f"{name}-{spec.name}")
-    for name in systems.SYSTEMS
-    for spec in shipped_specs(name)
+    for name in rigs.RIGS
+    for spec in rigs.get(name).plans
 ]
 # IPOPT relaxes every bound by 1e-8 of its size (bound_relax_factor) and a minimum-effort
 # solution rides its input limit: twice that, and the 1e-9 of its tolerance on equalities.
@@ -39,7 +39,7 @@ RESIMULATION_RTOL = {"cartpole": 3e-3, "double_cartpole": 1e-4, "unam_double_pen
 
 
 def test_every_rig_ships_its_swingup_plans():
-    assert {name: {s.name for s in shipped_specs(name)} for name in systems.SYSTEMS} == {
+    assert {name: {s.name for s in rigs.get(name).plans} for name in rigs.RIGS} == {
         "cartpole": {"down-up"},
         "double_cartpole": {"down-up"},
         "unam_double_pendulum": {"down_down-up_up", "down_down-down_up", "down_down-up_down"},
@@ -48,15 +48,15 @@ def test_every_rig_ships_its_swingup_plans():
 
 @pytest.mark.parametrize(("system", "spec"), SHIPPED)
 def test_shipped_plans_meet_their_constraints(system, spec):
-    module = systems.get(system)
-    rig, params = module.RIG, module.Params()
+    module = rigs.get(system)
+    rig, params = module, module.Params()
     route = read_plan(system, spec.name)
     assert route.spec == spec  # the file is the solution of the declared problem
     assert route.stats["status"] == "Solve_Succeeded"
     assert route.dt == pytest.approx(rig.control_period, abs=1e-15)
     assert len(route.time) == round(spec.horizon / rig.control_period) + 1
-    start = systems.equilibrium_state(module, spec.start)
-    goal = systems.equilibrium_state(module, spec.goal)
+    start = module.equilibrium_state(spec.start)
+    goal = module.equilibrium_state(spec.goal)
     np.testing.assert_allclose(route.states[0], start, atol=EQUALITY_TOL)
     gap = route.states[-1] - goal
     for i, joint in enumerate(rig.joints):  # the goal's angles modulo whole turns
@@ -74,7 +74,7 @@ def test_shipped_plans_meet_their_constraints(system, spec):
 def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec):
     # The cart-pole's belt drive (a pole near −536 /s) is what explicit schemes get wrong;
     # scipy's Radau (L-stable, implicit) re-integrates every seventh sample of the plan.
-    module = systems.get(system)
+    module = rigs.get(system)
     twin = module.analytic_model()
     route = read_plan(system, spec.name)
     report = np.array([module.to_report(x) for x in route.states])
@@ -91,7 +91,7 @@ def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec)
         )
         worst = np.maximum(worst, np.abs(run.y[:, -1] - report[k + 1]))
     assert np.all(worst <= RESIMULATION_RTOL[system] * scale), dict(
-        zip(module.RIG.report_map.state_names, worst / scale, strict=True)
+        zip(module.report_map.state_names, worst / scale, strict=True)
     )
 
 
@@ -112,7 +112,7 @@ HOLD = 2.0  # s: inside the goal band at least this long, to the end of the run
 @pytest.mark.parametrize(("system", "name"), list(SWINGUPS), ids=[f"{s}-{n}" for s, n in SWINGUPS])
 def test_swingups_catch_in_time_and_stay(system, name):
     deadline, allowance = SWINGUPS[(system, name)]
-    module = systems.get(system)
+    module = rigs.get(system)
     result = scenarios.run_scenario(system, name)
     run = result.trajectory
     # settling: every pendulum joint inside the scenario's band from then to the end
@@ -121,7 +121,7 @@ def test_swingups_catch_in_time_and_stay(system, name):
     assert run["time"][-1] - result.settling_time >= HOLD
     assert result.peak_input <= module.Params().u_max
     if allowance is not None:
-        assert np.max(np.abs(run[module.RIG.cart.name])) <= allowance
+        assert np.max(np.abs(run[module.cart.name])) <= allowance
 
 
 def _rk4_map(f, x, u, h, steps):
@@ -140,14 +140,14 @@ def _rk4_map(f, x, u, h, steps):
 ALONG_RTOL = 1e-6
 
 
-@pytest.mark.parametrize("system", list(systems.SYSTEMS))
+@pytest.mark.parametrize("system", list(rigs.RIGS))
 def test_tracking_gains_come_from_a_linearisation_the_twin_confirms(system):
-    module = systems.get(system)
+    module = rigs.get(system)
     law = designs_for(system)["swingup"].law.first  # the tracker inside the switch
     twin = module.analytic_model()
-    t = module.RIG.report_map.matrix
+    t = module.report_map.matrix
     h = module.build_model().opt.timestep
-    steps = round(module.RIG.control_period / h)
+    steps = round(module.control_period / h)
     count = law.samples
     for k in (count // 4, count // 2, 3 * count // 4):
         x, u = module.to_report(law.states[k]), float(law.inputs[k, 0])

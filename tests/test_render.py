@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from pendsim import output, plots, scenarios, systems
+from pendsim import output, plots, rigs, scenarios
 from pendsim.cli import main
 from pendsim.files import atomic_path
 from pendsim.render import read_video
@@ -103,11 +103,9 @@ def test_demo_on_a_short_duration_writes_every_file(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path), "--duration", "0.3"]) == 0
     out = capsys.readouterr().out
     # every rig's headline is its swing-up from hanging
-    assert {s: m.RIG.demo for s, m in systems.SYSTEMS.items()} == dict.fromkeys(
-        systems.SYSTEMS, "swingup"
-    )
-    for system, module in systems.SYSTEMS.items():
-        name = module.RIG.demo
+    assert {s: m.demo for s, m in rigs.RIGS.items()} == dict.fromkeys(rigs.RIGS, "swingup")
+    for system, module in rigs.RIGS.items():
+        name = module.demo
         directory = tmp_path / system / name
         assert sorted(os.listdir(directory)) == ["plot.png", "trajectory.csv", "video.mp4"]
         assert system in out
@@ -117,7 +115,7 @@ def _period_tables(out: str) -> dict[tuple[str, str], list[float]]:
     tables = {}
     for line in out.splitlines():
         match = re.match(
-            r"\s+(MuJoCo|measured)\s+(theta\d)\s+crests at .* periods \[(.*)\] s", line
+            r"\s+(MuJoCo|measured)\s+(theta\d?)\s+crests at .* periods \[(.*)\] s", line
         )
         if match:
             tables[(match.group(1), match.group(2))] = [float(v) for v in match.group(3).split(",")]
@@ -134,12 +132,12 @@ def test_validate_reads_a_recording_of_another_rig_right(tmp_path, capsys):
     # independent integration of the analytic twin has them.
     from scipy.integrate import solve_ivp
 
-    from pendsim import systems
+    from pendsim import rigs
     from pendsim.validation import crests, simulated_free_response
 
-    rig = systems.unam_double_pendulum
+    rig = rigs.get("unam_double_pendulum")
     other = rig.Params().replace(l2=0.173 * 1.1, b1=0.003)
-    t, clean = simulated_free_response(other, duration=3.5)
+    t, clean = simulated_free_response(rig, other, duration=3.5)
     rng = np.random.default_rng(0)
     step = np.radians(0.3)
     recorded = {
@@ -177,6 +175,55 @@ def test_validate_reads_a_recording_of_another_rig_right(tmp_path, capsys):
     gap = np.abs(np.subtract(tables[("measured", "theta1")][:3], tables[("MuJoCo", "theta1")][:3]))
     assert gap.max() > 4 * SAMPLE
     assert (tmp_path / "plots" / "free_response.png").is_file()
+
+
+def test_a_cart_rigs_free_response_is_its_pendulum_swinging_with_the_cart_held(tmp_path, capsys):
+    # The cart-pole's pendulum released 30° from hanging with the cart clamped is a simple
+    # point-mass pendulum: its exact period is 4·√(l/g)·K(sin²(θ0/2)) (the complete elliptic
+    # integral). Crest to crest on 1 ms samples refined by a parabola, MuJoCo's periods must
+    # be that within a sample; the cart must not move (held by a 2 ms constraint: < 0.1 mm).
+    from scipy.special import ellipk
+
+    from pendsim import rigs
+    from pendsim.validation import crests, simulated_free_response
+
+    rig = rigs.get("cartpole")
+    p = rig.Params()
+    exact = 4 * np.sqrt(p.l / p.g) * ellipk(np.sin(np.radians(30.0) / 2) ** 2)
+    t, angles = simulated_free_response(rig, duration=4.0)
+    found = crests(t, angles["theta"])
+    assert len(found.periods) >= 1
+    np.testing.assert_allclose(found.periods, exact, atol=rig.control_period)
+    assert main(["validate", "cartpole", "--out", str(tmp_path), "--duration", "4"]) == 0
+    printed = capsys.readouterr().out
+    assert "the pendulum released from rest 30° from hanging, the cart held" in printed
+    tables = _period_tables(printed)
+    np.testing.assert_allclose(tables[("MuJoCo", "theta")], found.periods, atol=1e-3)
+    # a recording of the encoders (the hinge's, relative = absolute on this rig) reads back
+    recording = tmp_path / "rig.csv"
+    np.savetxt(
+        recording,
+        np.column_stack([t, angles["theta"]]),
+        delimiter=",",
+        header="time,hinge_encoder",
+        comments="",
+    )
+    from pendsim.validation import read_measured
+
+    _, back = read_measured(rig, recording)
+    np.testing.assert_allclose(back["theta"], angles["theta"], rtol=1e-12)
+
+
+def test_a_rig_with_no_free_response_is_refused_naming_those_with_one():
+    import dataclasses
+
+    from pendsim import rigs
+    from pendsim.errors import InputError
+    from pendsim.validation import free_response
+
+    bare = dataclasses.replace(rigs.get("cartpole"), free_response=None)
+    with pytest.raises(InputError, match=r"declares no free response; validate runs on: cartpole"):
+        free_response(bare)
 
 
 def test_crests_of_two_tones_are_found_where_they_are():
@@ -220,7 +267,7 @@ def test_crests_of_two_tones_are_found_where_they_are():
         ),
         (["run", "cartpole", "--scenario", "kalman", "--fps", "0"], r"--fps must be a positive"),
         (["demo", "--duration", "-1"], r"--duration must be a positive number"),
-        (["validate", "cartpole"], r"validate supports unam_double_pendulum only"),
+        (["validate", "cartpole", "--duration", "-1"], r"--duration must be a positive number"),
         (["validate", "unam_double_pendulum", "--param", "b1=nan"], r"parameter b1 must be finite"),
         (
             ["validate", "unam_double_pendulum", "--measured", "/no/such.csv"],
@@ -291,12 +338,12 @@ def test_the_camera_projection_used_by_the_framing_test_matches_the_render(tmp_p
     # yellow bob must be drawn where the projection puts it (within 3 % of the frame).
     import mujoco
 
-    from pendsim import systems
+    from pendsim import rigs
     from pendsim.mjstate import StateMap
     from pendsim.render import _renderer
     from tests.test_models import project
 
-    model = systems.cartpole.build_model()
+    model = rigs.get("cartpole").build_model()
     data = mujoco.MjData(model)
     StateMap.of(model).set(data, [0.1, 2.3, 0.0, 0.0])
     mujoco.mj_forward(model, data)

@@ -11,7 +11,7 @@ import pytest
 from controllers.angles import wrap_angle
 from controllers.laws import simulate_linear
 from controllers.switch import HysteresisSwitch
-from pendsim import scenarios, systems
+from pendsim import rigs, scenarios
 from pendsim.cli import main
 from pendsim.designs import runnable_law
 from tests.conftest import cli_error, quantisation_bound, sampled_plant
@@ -72,8 +72,8 @@ def _cases(pairs):
     # slow where the scenario simulates more than LONG_RUN samples
     cases = []
     for system, name in sorted(pairs):
-        scenario = scenarios.get(system, name)
-        samples = scenario.duration / systems.get(system).RIG.control_period
+        scenario = rigs.get(system).scenario(name)
+        samples = scenario.duration / rigs.get(system).control_period
         marks = [pytest.mark.slow] if samples > LONG_RUN else []
         cases.append(pytest.param(system, name, marks=marks, id=f"{system}-{name}"))
     return cases
@@ -86,14 +86,14 @@ def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
     # of the start's transient on that loop (the linear run from the same start).
     result = scenarios.run_scenario(system, name)
     scenario, run = result.scenario, result.trajectory
-    module = systems.get(system)
+    module = rigs.get(system)
     law = runnable_law(system, scenario.design)
     balance = law.second if isinstance(law, HysteresisSwitch) else law
     noise = 0.0 if not scenario.sensing.quantize else scenario.sensing.noise_std
     bound = quantisation_bound(system, balance, noise, at=scenario.equilibrium)
     if not scenario.sensing.quantize:
         bound = np.zeros_like(bound)
-    target = systems.equilibrium_state(module, scenario.equilibrium).copy()
+    target = module.equilibrium_state(scenario.equilibrium).copy()
     if scenario.reference:
         target[0] = scenario.reference  # the cart's set point
     late = run["time"] >= run["time"][-1] - FINAL_WINDOW
@@ -106,8 +106,8 @@ def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
         )
         transient = np.max(np.abs(linear[late] - target), axis=0)
     deviation = run.states[late] - target
-    n = len(module.RIG.joints)
-    for i, joint in enumerate(module.RIG.joints):  # hinge angles modulo whole turns
+    n = len(module.joints)
+    for i, joint in enumerate(module.joints):  # hinge angles modulo whole turns
         if joint.kind == "hinge":
             deviation[:, i] = wrap_angle(deviation[:, i])
     worst = np.max(np.abs(deviation), axis=0)
@@ -129,7 +129,7 @@ def test_the_other_scenarios_run_and_do_not_claim_to_settle(system, name):
 def test_the_unknown_input_step_drives_the_cart_to_its_stop():
     # The servo does not know the 7 V: with 5 V of authority left it cannot hold the cart.
     result = scenarios.run_scenario("cartpole", "step_input")
-    half = systems.cartpole.Params().travel / 2
+    half = rigs.get("cartpole").Params().travel / 2
     # (MuJoCo's joint limit is a soft constraint: pushed at 12 V the cart sinks about 1 cm
     # into it)
     assert np.max(np.abs(result.trajectory["slider"])) >= half
@@ -172,7 +172,7 @@ def test_unknown_scenario_lists_the_valid_ones():
         ValueError,
         match=r"unknown scenario 'spin' for cartpole; expected one of: disturbance, step_input",
     ):
-        scenarios.get("cartpole", "spin")
+        rigs.get("cartpole").scenario("spin")
 
 
 def _csv(path):
@@ -227,7 +227,7 @@ def test_run_list(capsys):
             ["run", "cartpole", "--scenario", "kalman", "--duration", "-1"],
             r"--duration must be a positive number of seconds",
         ),
-        (["run", "cartpole"], r"run needs SYSTEM and --scenario NAME"),
+        (["run", "cartpole"], r"run needs RIG and --scenario NAME"),
         (
             ["run", "cartpole", "--scenario", "kalman", "--out", "/proc/pendsim"],
             r"--out '/proc/pendsim' cannot be written",

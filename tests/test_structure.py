@@ -1,5 +1,7 @@
-"""The layout holds: no import cycles, leaf helpers import nothing of pendsim, controllers/
-never sees MuJoCo, every rig is one folder with the same parts, and the CLI starts light."""
+"""The layout holds: no import cycles (and none hidden behind importlib), leaf helpers import
+nothing of pendsim, controllers/ never sees MuJoCo, a rig folder declares and is never imported
+by what runs it, every rig is one folder with the same parts, no module grows past 500 lines,
+one name for the rig, and the CLI starts light."""
 
 from __future__ import annotations
 
@@ -11,13 +13,27 @@ from pathlib import Path
 
 import pytest
 
-from pendsim import systems
+from pendsim import rigs
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("pendsim", "controllers")
 # Small modules anything may import: they import nothing else of pendsim.
 LEAVES = ("pendsim.files", "pendsim.mjstate", "pendsim.encoders", "controllers.angles")
-RIG_MODULES = ("params", "model", "analytic", "designs", "scenarios", "task")
+RIG_MODULES = ("params", "model", "analytic", "designs", "scenarios")
+# What a rig folder may import of pendsim: the low modules that declare and build a rig, never
+# the machinery that runs it (so the machinery can take the rig without a circle).
+RIG_MAY_IMPORT = {
+    "pendsim.rig",
+    "pendsim.declarations",
+    "pendsim.params",
+    "pendsim.mjcf",
+    "pendsim.lagrange",
+    "pendsim.errors",
+}
+# Where importlib may load a module by name: the registry finding its rig folders, and the two
+# packages' lazy top-level names (each of its own submodules).
+IMPORTLIB_ALLOWED = ("pendsim/rigs/__init__.py", "pendsim/__init__.py", "controllers/__init__.py")
+MAX_LINES = 500
 HEAVY = ("mujoco", "control", "dm_control", "sympy", "scipy", "matplotlib", "shimmy")
 
 
@@ -55,8 +71,8 @@ def _imports_in(text: str, package: str, known: set[str]) -> set[str]:
         else:
             continue
         for name in names:
-            # the deepest known module the name refers to (pendsim.systems.cartpole.RIG ->
-            # pendsim.systems.cartpole)
+            # the deepest known module the name refers to (pendsim.rigs.get("cartpole").RIG ->
+            # pendsim.rigs.get("cartpole"))
             while name and name not in known:
                 name = name.rpartition(".")[0]
             if name:
@@ -70,7 +86,7 @@ def _graph() -> dict[str, set[str]]:
     graph = {}
     for name, path in modules.items():
         edges = _imports(path, known) - {name}
-        # `from pendsim import systems` names pendsim.systems, not the package's __init__
+        # `from pendsim import rigs` names pendsim.rigs, not the package's __init__
         if any(e.startswith("pendsim.") for e in edges):
             edges.discard("pendsim")
         if any(e.startswith("controllers.") for e in edges):
@@ -137,22 +153,80 @@ def test_controllers_never_imports_mujoco_or_pendsim():
 def test_every_rig_is_one_folder_with_the_same_parts():
     folders = sorted(
         p.name
-        for p in (ROOT / "pendsim" / "systems").iterdir()
+        for p in (ROOT / "pendsim" / "rigs").iterdir()
         if p.is_dir() and not p.name.startswith("_") and (p / "__init__.py").is_file()
     )
-    assert folders == sorted(systems.SYSTEMS)
-    # beside the rig folders only shared, private modules: no rig lives outside its folder
-    loose = [
-        p.name
-        for p in (ROOT / "pendsim" / "systems").glob("*.py")
-        if p.name != "__init__.py" and not p.name.startswith("_")
-    ]
-    assert not loose, loose
-    for name, module in systems.SYSTEMS.items():
+    assert folders == sorted(rigs.RIGS)
+    # beside the rig folders only the registry: no rig lives outside its folder
+    assert [p.name for p in (ROOT / "pendsim" / "rigs").glob("*.py")] == ["__init__.py"]
+    for name, rig in rigs.RIGS.items():
         for part in RIG_MODULES:
-            assert (ROOT / "pendsim" / "systems" / name / f"{part}.py").is_file(), (name, part)
-        assert module.RIG.name == module.NAME == name
+            assert (ROOT / "pendsim" / "rigs" / name / f"{part}.py").is_file(), (name, part)
+        assert rig.name == name
+        assert rig.folder == ROOT / "pendsim" / "rigs" / name
         assert (ROOT / "models" / f"{name}.xml").is_file()
+
+
+def test_a_rig_folder_imports_only_what_declares_and_builds_a_rig():
+    # The declarations sit below the machinery that runs them: a rig folder imports the rig
+    # type, the declaration types, the parameter machinery and the MJCF and Lagrangian
+    # writers, and its own modules; nothing of pendsim imports a rig folder but the registry.
+    graph = _graph()
+    for module, edges in graph.items():
+        if module.startswith("pendsim.rigs."):
+            folder = ".".join(module.split(".")[:3])
+            outside = {
+                e
+                for e in edges
+                if e.startswith("pendsim") and not e.startswith(folder) and e not in RIG_MAY_IMPORT
+            }
+            assert not outside, (module, outside)
+        elif module != "pendsim.rigs":
+            assert not {e for e in edges if e.startswith("pendsim.rigs.")}, module
+
+
+def test_the_rig_declarations_are_a_low_layer():
+    # rig, declarations and params import nothing of the machinery
+    low = {"pendsim.rig", "pendsim.declarations", "pendsim.params", "pendsim.errors"}
+    allowed = low | {"pendsim.files", "controllers.laws", "controllers.exceptions"}
+    allowed |= {"pendsim.assets", "pendsim.lagrange"}  # compiling MJCF text; a type
+    graph = _graph()
+    for module in low:
+        assert graph[module] <= allowed, (module, graph[module] - allowed)
+
+
+def test_no_module_is_loaded_by_name_but_where_allowed():
+    # A cycle dodged by importlib is still a cycle: only the registry (finding its folders)
+    # and the two lazy package faces load modules by name.
+    for path in sorted((ROOT / "pendsim").rglob("*.py")) + sorted(
+        (ROOT / "controllers").rglob("*.py")
+    ):
+        relative = str(path.relative_to(ROOT))
+        text = path.read_text(encoding="utf-8")
+        if relative in IMPORTLIB_ALLOWED:
+            continue
+        assert "import_module(" not in text, relative
+        assert "__import__(" not in text, relative
+
+
+def test_no_module_grows_past_500_lines():
+    sizes = {
+        str(p.relative_to(ROOT)): len(p.read_text(encoding="utf-8").splitlines())
+        for package in PACKAGES
+        for p in (ROOT / package).rglob("*.py")
+    }
+    assert {p: n for p, n in sizes.items() if n > MAX_LINES} == {}
+
+
+def test_one_name_for_the_rig():
+    # a rig is passed as ``rig`` (a Rig, or its name where the function resolves it), never
+    # as a "system" or a "module"
+    for package in PACKAGES:
+        for path in (ROOT / package).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                    names = {a.arg for a in (*node.args.args, *node.args.kwonlyargs)}
+                    assert not names & {"system", "module"}, (path.name, node.name)
 
 
 def _loaded_after(code: str) -> list[str]:

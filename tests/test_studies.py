@@ -13,7 +13,7 @@ import time
 import numpy as np
 import pytest
 
-from pendsim import studies, systems
+from pendsim import rigs, studies
 from pendsim.cli import main
 from tests.conftest import cli_error, coloured_fraction
 
@@ -33,8 +33,8 @@ def test_roa_grid_is_an_odd_square_centred_on_the_target():
         assert [len(a) for a in axes] == [side, side]
         np.testing.assert_allclose(axes[0], -np.array(axes[0])[::-1], atol=1e-15)  # symmetric
     centre = plan.runs[len(plan.runs) // 2].start
-    target = systems.unam_double_pendulum.to_report(
-        systems.equilibrium_state(systems.unam_double_pendulum)
+    target = rigs.get("unam_double_pendulum").to_report(
+        rigs.get("unam_double_pendulum").equilibrium_state()
     )
     np.testing.assert_allclose(centre, target, atol=1e-15)
 
@@ -67,10 +67,10 @@ def test_the_linear_estimate_is_inside_what_the_design_catches():
 
 
 def test_robustness_varies_one_factor_at_a_time_over_21_values():
-    module = systems.unam_double_pendulum
+    module = rigs.get("unam_double_pendulum")
     plan = studies.plan_study(UNAM, DESIGN, "robustness")
-    setup = studies.setup(UNAM)
-    factors = studies.robustness_factors(module, setup)
+    setup = rigs.get(UNAM).study
+    factors = studies.robustness_factors(setup)
     assert set(plan.axes) == {*setup.model_factors} | {
         "measurement_noise",
         "input_noise",
@@ -119,8 +119,8 @@ def test_robustness_at_the_nominal_value_of_every_factor_succeeds():
 
 def test_perturbed_draws_every_factor_at_once_within_ten_percent():
     plan = studies.plan_study(UNAM, "swingup", "perturbed", n=50, seed=3)
-    nominal = systems.get(UNAM).Params()
-    factors = studies.setup(UNAM).model_factors
+    nominal = rigs.get(UNAM).Params()
+    factors = rigs.get(UNAM).study.model_factors
     scales = np.array(
         [[dict(run.params)[f] / getattr(nominal, f) for f in factors] for run in plan.runs]
     )
@@ -142,7 +142,7 @@ def test_perturbed_draws_every_factor_at_once_within_ten_percent():
 def test_the_swingup_with_noise_and_delay_alone_always_succeeds(monkeypatch):
     # Noise (0.5 count) and the late input alone never break the UNAM swing-up: what the
     # perturbed study's failures measure is the ±10 % on the model.
-    monkeypatch.setattr(studies, "PERTURBED_SPREAD", 0.0)
+    monkeypatch.setattr(studies.plan, "PERTURBED_SPREAD", 0.0)
     plan = studies.plan_study(UNAM, "swingup", "perturbed", n=6)
     result = studies.run_study(plan, progress=False)
     assert result.success.all()
@@ -185,7 +185,7 @@ def test_trials_draw_every_size_from_the_seed():
     assert a.runs != c.runs
     assert len(a.runs) == 5 * studies.TRIAL_SIZES
     target = np.array(
-        systems.double_cartpole.to_report(systems.equilibrium_state(systems.double_cartpole))
+        rigs.get("double_cartpole").to_report(rigs.get("double_cartpole").equilibrium_state())
     )
     for run in a.runs:
         size = dict(run.label)["size"]

@@ -6,6 +6,7 @@ import dataclasses
 import re
 import unittest
 import warnings
+from pathlib import Path
 
 import gymnasium
 import numpy as np
@@ -14,10 +15,11 @@ from dm_env import test_utils
 
 import pendsim
 from controllers.angles import wrap_angle
-from pendsim import suite, systems
+from pendsim import rigs, suite
 from pendsim.policies import check_timestep, policy
-from pendsim.suite import _base
+from pendsim.suite import environment
 
+ROOT = Path(__file__).resolve().parent.parent
 EXPECTED_TASKS = {
     "cartpole": {"balance", "balance_sparse", "swingup", "swingup_sparse"},
     "double_cartpole": {"balance", "balance_sparse", "swingup", "swingup_sparse"},
@@ -53,22 +55,25 @@ for _domain, _task in suite.ALL_TASKS:
     )
 
 
-def _table(module) -> dict[str, tuple[str, float, float]]:
+def _table(rig: str) -> dict[str, tuple[str, float, float]]:
+    # the rig's observation table in docs/rigs.md
+    text = (ROOT / "docs" / "rigs.md").read_text(encoding="utf-8")
+    section = text.split(f"\n## {rig}\n", 1)[1].split("\n## ", 1)[0]
+    table = section.split("**Observations", 1)[1].split("\n\n", 2)[1]
     rows = {}
-    for line in module.__doc__.splitlines():
+    for line in table.splitlines():
         match = re.match(r"\| (\w+) \| ([^|]+) \| ([^|]+) \| [^|]+ \|$", line.strip())
         if not match or match.group(1) == "name":
             continue
         name, unit, span = match.group(1), match.group(2).strip(), match.group(3).strip()
-        low, high = (float(v.replace("inf", "inf")) for v in span.strip("[]()").split(","))
+        low, high = (float(v) for v in span.strip("[]()").split(","))
         rows[name] = (unit, low, high)
     return rows
 
 
 @pytest.mark.parametrize("domain", list(suite.TASKS_BY_DOMAIN))
-def test_docstring_table_is_the_observation_spec(domain):
-    module = suite.domain(domain)
-    table = _table(module)
+def test_the_docs_observation_table_is_the_observation_spec(domain):
+    table = _table(domain)
     for observe_state in (False, True):
         env = suite.load(domain, "balance", task_kwargs={"observe_state": observe_state})
         spec = env.observation_spec()
@@ -113,7 +118,7 @@ def test_zero_reset_noise_starts_exactly_at_the_goal(domain):
     env = suite.load(domain, "balance", task_kwargs={"reset_noise_scale": 0.0})
     physics = env.physics
     env.reset()
-    x_goal = systems.equilibrium_state(systems.get(domain))
+    x_goal = rigs.get(domain).equilibrium_state()
     for i, joint in enumerate(physics.rig.joint_names):
         assert physics.joint_position(joint) == pytest.approx(x_goal[i], abs=1e-15)
         assert physics.joint_velocity(joint) == 0.0
@@ -166,7 +171,7 @@ def test_smooth_and_sparse_rewards_at_and_around_the_goal(domain, task):
 
 
 def rig_task(domain, task):
-    return systems.get(domain).RIG.task(task)
+    return rigs.get(domain).task(task)
 
 
 def test_cart_at_end_stop_ends_the_episode_with_discount_zero():
@@ -191,7 +196,7 @@ def test_control_timestep_defaults_and_is_checked():
 
 
 def test_bad_names_list_the_valid_ones():
-    with pytest.raises(ValueError, match=r"unknown domain 'pendulum'; expected one of: cartpole"):
+    with pytest.raises(ValueError, match=r"unknown rig 'pendulum'; expected one of: cartpole"):
         suite.load("pendulum", "balance")
     with pytest.raises(ValueError, match=r"unknown task 'walk' for cartpole; expected one of: "):
         suite.load("cartpole", "walk")
@@ -202,7 +207,7 @@ def test_bad_names_list_the_valid_ones():
 
 
 def test_params_reach_the_physics():
-    params = pendsim.systems.cartpole.Params(m=0.6)
+    params = pendsim.rigs.get("cartpole").Params(m=0.6)
     env = suite.load("cartpole", "balance", task_kwargs={"params": params})
     assert env.physics.named.model.body_mass["pole"] == pytest.approx(0.6)
 
@@ -221,11 +226,11 @@ BALANCE_POLICIES = [
     pytest.param(
         name,
         t.name,
-        marks=[pytest.mark.slow] if t.time_limit / module.RIG.control_period > LONG_EPISODE else [],
+        marks=[pytest.mark.slow] if t.time_limit / module.control_period > LONG_EPISODE else [],
         id=f"{name}-{t.name}",
     )
-    for name, module in systems.SYSTEMS.items()
-    for t in module.RIG.tasks
+    for name, module in rigs.RIGS.items()
+    for t in module.tasks
     if t.policy is not None and t.name.startswith("balance")
 ]
 
@@ -241,7 +246,7 @@ def test_documented_balance_policies_earn_at_least_0_9_per_step(domain, task):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("domain", list(systems.SYSTEMS))
+@pytest.mark.parametrize("domain", list(rigs.RIGS))
 def test_swingup_policies_solve_the_task_and_hand_over(domain):
     env = suite.load(domain, "swingup", task_kwargs={"random": 0})
     act = policy(domain, "swingup")
@@ -251,32 +256,28 @@ def test_swingup_policies_solve_the_task_and_hand_over(domain):
     assert np.mean(rewards[-held:]) >= 0.9  # balanced over the last 3 s
     assert int(act._state.mode) == 1  # by the balance design, caught and kept
     # still upright at the end: within the sparse reward's box (0.2 rad) with margin
-    angles = [env.physics.named.data.qpos[j.name] for j in systems.get(domain).RIG.pendulum_joints]
-    goal = systems.equilibrium_state(systems.get(domain))
-    for joint, angle in zip(systems.get(domain).RIG.pendulum_joints, angles, strict=True):
-        index = systems.get(domain).RIG.joint_names.index(joint.name)
+    angles = [env.physics.named.data.qpos[j.name] for j in rigs.get(domain).pendulum_joints]
+    goal = rigs.get(domain).equilibrium_state()
+    for joint, angle in zip(rigs.get(domain).pendulum_joints, angles, strict=True):
+        index = rigs.get(domain).joint_names.index(joint.name)
         assert abs(wrap_angle(angle - goal[index])) < 0.05
 
 
 def test_every_task_has_a_default_policy():
     missing = [
         f"{name}/{t.name}"
-        for name, module in systems.SYSTEMS.items()
-        for t in module.RIG.tasks
+        for name, module in rigs.RIGS.items()
+        for t in module.tasks
         if t.policy is None
     ]
     assert missing == []
 
 
-def test_policy_errors_name_the_choices(monkeypatch):
-    module = systems.get("double_cartpole")
-    bare = [
-        dataclasses.replace(t, policy=None) if t.name == "swingup" else t for t in module.RIG.tasks
-    ]
-    monkeypatch.setattr(module, "RIG", dataclasses.replace(module.RIG, tasks=tuple(bare)))
+def test_policy_errors_name_the_choices():
+    rig = rigs.get("double_cartpole")
+    bare = [dataclasses.replace(t, policy=None) if t.name == "swingup" else t for t in rig.tasks]
     with pytest.raises(ValueError, match=r"no documented design for double_cartpole/swingup"):
-        policy("double_cartpole", "swingup")
-    monkeypatch.undo()
+        policy(dataclasses.replace(rig, tasks=tuple(bare)), "swingup")
     with pytest.raises(ValueError, match=r"unknown design 'mpc' for cartpole; expected one of"):
         policy("cartpole", "balance", design="mpc")
     env = suite.load("cartpole", "balance", environment_kwargs={"control_timestep": 0.002})
@@ -318,8 +319,12 @@ def test_every_task_has_a_gymnasium_id():
 def test_physics_accessors_are_named():
     env = suite.load("double_cartpole", "balance", task_kwargs={"reset_noise_scale": 0.0})
     env.reset()
-    assert env.physics.pole_angles() == (0.0, 0.0)
-    assert isinstance(env.physics, _base.RigPhysics)
+    assert tuple(env.physics.absolute_angles()) == (0.0, 0.0)
+    assert env.physics.cart_position() == 0.0
+    assert env.physics.rig is rigs.get("double_cartpole")
+    assert isinstance(env.physics, environment.RigPhysics)
+    copy = env.physics.copy()  # a copy keeps its rig
+    assert copy.rig is env.physics.rig
 
 
 @pytest.mark.slow

@@ -6,11 +6,12 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Sequence
-from types import ModuleType
 from typing import TYPE_CHECKING
 
-from pendsim import systems
+from pendsim import rigs
 from pendsim.errors import InputError
+from pendsim.params import RigParams
+from pendsim.rig import Rig
 
 if TYPE_CHECKING:
     import numpy as np
@@ -23,18 +24,24 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def add_system(
+def add_rig(
     parser: argparse.ArgumentParser, *, optional: bool = False, help_text: str | None = None
 ) -> None:
-    """The positional SYSTEM: one of the registered rigs."""
-    choices = list(systems.SYSTEMS)
+    """The positional RIG: the name of a registered rig (the handler resolves it once,
+    :func:`rig_from`)."""
+    choices = list(rigs.RIGS)
     parser.add_argument(
-        "system",
+        "rig",
         nargs="?" if optional else None,
         choices=choices,
-        metavar="SYSTEM",
+        metavar="RIG",
         help=help_text or f"one of: {', '.join(choices)}",
     )
+
+
+def rig_from(args: argparse.Namespace) -> Rig:
+    """The rig the command was given: its name turned into the rig, here and only here."""
+    return rigs.get(args.rig)
 
 
 def add_params(
@@ -53,7 +60,7 @@ def add_params(
     )
 
 
-def params_from(module: ModuleType, args: argparse.Namespace, *, from_file: bool = True):
+def params_from(rig: Rig, args: argparse.Namespace, *, from_file: bool = True) -> RigParams:
     """The documented set, or ``--params-file``'s (unless ``from_file`` is False), then each
     ``--param`` on top."""
     changes: dict[str, str] = {}
@@ -62,9 +69,9 @@ def params_from(module: ModuleType, args: argparse.Namespace, *, from_file: bool
         if not sep or not name or not value:
             raise InputError(f"--param expects NAME=VALUE; got {item!r}")
         changes[name] = value
-    base = module.Params()
+    base = rig.Params()
     if from_file and args.params_file:
-        base = module.Params.read(args.params_file, system=module.NAME, name="--params-file")
+        base = rig.Params.read(args.params_file, rig=rig.name, name="--params-file")
     return base.replace_from_strings(changes)
 
 

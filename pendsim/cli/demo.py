@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from pendsim import systems
+from pendsim import rigs
 from pendsim.cli.common import positive
 
 NAME = "demo"
 HELP = "every rig's headline scenario with video, plot and CSV"
 DESCRIPTION = (
     "Every rig's headline scenario ("
-    + ", ".join(f"{name} {m.RIG.demo}" for name, m in systems.SYSTEMS.items())
-    + "): writes DIR/<system>/<scenario>/ and prints what it ran."
+    + ", ".join(f"{name} {rig.demo}" for name, rig in rigs.RIGS.items())
+    + "): writes DIR/<rig>/<scenario>/ and prints what it ran."
 )
 
 
@@ -35,16 +35,15 @@ def run(args: argparse.Namespace) -> None:
     positive(args.duration, "--duration")
     rows = []
     with output_directory(args.out, name="--out") as root:
-        for system, module in systems.SYSTEMS.items():
-            name = module.RIG.demo
-            with output_directory(root / system / name, name="--out") as directory:
-                result = scenarios.run_scenario(system, name, duration=args.duration)
+        for name, rig in rigs.RIGS.items():
+            with output_directory(root / name / rig.demo, name="--out") as directory:
+                result = scenarios.run_scenario(rig, rig.demo, duration=args.duration)
                 output.write_run(result, directory, video=not args.no_video)
             settling = "—" if result.settling_time is None else f"{result.settling_time:.2f} s"
-            rows.append((system, name, settling, directory))
-    print(f"{'system':<22}{'scenario':<10}{'settled':>9}  output")
-    for system, name, settling, directory in rows:
-        print(f"{system:<22}{name:<10}{settling:>9}  {directory}/")
+            rows.append((name, rig.demo, settling, directory))
+    print(f"{'rig':<22}{'scenario':<10}{'settled':>9}  output")
+    for name, scenario, settling, directory in rows:
+        print(f"{name:<22}{scenario:<10}{settling:>9}  {directory}/")
     print(
         "each directory holds trajectory.csv, plot.png"
         + ("" if args.no_video else " and video.mp4")

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, params_from
+from pendsim.cli.common import add_params, add_rig, params_from, rig_from
 from pendsim.errors import InputError
 
 NAME = "export"
@@ -20,12 +19,12 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser)
+    add_rig(parser)
     parser.add_argument("--design", metavar="NAME", required=True, help="a runnable design")
     parser.add_argument("--lang", metavar="LANG", default="c", help="c (default) or json")
     add_params(parser)
     parser.add_argument(
-        "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/export-DESIGN)"
+        "--out", metavar="DIR", default=None, help="output directory (out/RIG/export-DESIGN)"
     )
     parser.add_argument(
         "--time", action="store_true", help="also compile the C and time one step (needs cc)"
@@ -36,18 +35,18 @@ def run(args: argparse.Namespace) -> None:
     from pendsim import export
     from pendsim.files import output_directory
 
-    module = systems.get(args.system)
-    params = params_from(module, args)
+    rig = rig_from(args)
+    params = params_from(rig, args)
     if args.lang not in export.LANGUAGES:
         raise InputError(f"--lang must be one of: {', '.join(export.LANGUAGES)}; got {args.lang!r}")
-    export.check_exportable(module.NAME, args.design, params)  # before any file is made
+    export.check_exportable(rig, args.design, params)  # before any file is made
     if args.time:
         export.compiler()  # no compiler: refused before any file is made
-    out = args.out or f"out/{module.NAME}/export-{args.design}"
+    out = args.out or f"out/{rig.name}/export-{args.design}"
     with output_directory(out, name="--out") as directory:
-        written = export.export(module.NAME, args.design, args.lang, directory, params=params)
+        written = export.export(rig, args.design, args.lang, directory, params=params)
     for path in written:
         print(f"wrote {path}")
     if args.time:
-        nanoseconds = export.time_step(module.NAME, args.design)
+        nanoseconds = export.time_step(rig, args.design)
         print(f"C step: {nanoseconds:.1f} ns per call on this machine (cc -O2, float32)")

@@ -5,8 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, complex_list, params_from
+from pendsim.cli.common import add_params, add_rig, complex_list, params_from, rig_from
 
 NAME = "gains"
 HELP = "every documented controller design of a rig"
@@ -17,7 +16,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser)
+    add_rig(parser)
     add_params(parser)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -27,18 +26,17 @@ def run(args: argparse.Namespace) -> None:
 
     from pendsim.designs import designs_for
 
-    module = systems.get(args.system)
-    found = designs_for(module.NAME, params_from(module, args))
+    rig = rig_from(args)
+    found = designs_for(rig, params_from(rig, args))
     if args.json:
         payload = {
-            "system": module.NAME,
+            "rig": rig.name,
             "designs": {name: d.to_json() for name, d in found.items()},
         }
         print(json.dumps(payload))
         return
     print(
-        f"{module.NAME}: gains for u = −K·(x − x_op) in MuJoCo's state order "
-        "(a PID: u = C(z)·(r − y))"
+        f"{rig.name}: gains for u = −K·(x − x_op) in MuJoCo's state order (a PID: u = C(z)·(r − y))"
     )
     for name, design in found.items():
         domain = (

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, params_from
+from pendsim.cli.common import add_params, add_rig, params_from, rig_from
 
 NAME = "identify"
 HELP = "fit a rig's parameters to a recording of its encoders and input"
@@ -19,7 +18,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser)
+    add_rig(parser)
     parser.add_argument(
         "--measured", metavar="FILE.csv", required=True, help="time, each encoder, u (CSV)"
     )
@@ -28,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_params(parser, "hold a parameter at this value, fitted or not (repeatable)")
     parser.add_argument(
-        "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/identify)"
+        "--out", metavar="DIR", default=None, help="output directory (out/RIG/identify)"
     )
 
 
@@ -39,19 +38,19 @@ def run(args: argparse.Namespace) -> None:
 
     from pendsim import identify, plots
     from pendsim.files import output_directory
+    from pendsim.recordings import read_recording, simulate_readings
 
-    module = systems.get(args.system)
-    params = params_from(module, args)
-    names = identify.check_names(module.NAME, args.fit.split(","), params)
-    recording = identify.read_recording(module.NAME, args.measured, name="--measured")
-    out = args.out or f"out/{module.NAME}/identify"
-    rig = module.RIG
+    rig = rig_from(args)
+    params = params_from(rig, args)
+    names = identify.check_names(rig, args.fit.split(","), params)
+    recording = read_recording(rig, args.measured, name="--measured")
+    out = args.out or f"out/{rig.name}/identify"
     with output_directory(out, name="--out") as directory:  # every bad input has failed by now
-        found = identify.fit(module.NAME, recording, names, params=params)
+        found = identify.fit(rig, recording, names, params=params)
         first = recording.matrix()[0]
         start = np.array([found.start[s] for s in rig.sensors])
-        nominal, fitted = identify.simulate_readings(
-            module.NAME, [params, found.params], recording, offsets=[0 * first, start - first]
+        nominal, fitted = simulate_readings(
+            rig, [params, found.params], recording, offsets=[0 * first, start - first]
         )
         units = {j.sensor: "m" if j.kind == "slide" else "rad" for j in rig.joints}
         plot = plots.plot_identification(
@@ -63,13 +62,13 @@ def run(args: argparse.Namespace) -> None:
             directory / "identify.png",
             units=units,
             input_unit=rig.input_unit,
-            title=f"{module.NAME}: {Path(args.measured).name}, nominal and fitted model",
+            title=f"{rig.name}: {Path(args.measured).name}, nominal and fitted model",
         )
         note = {"fit": {"recording": str(args.measured), **found.summary()}}
-        written = found.params.write(directory / "params.json", system=module.NAME, note=note)
+        written = found.params.write(directory / "params.json", rig=rig.name, note=note)
     duration = recording.time[-1] + recording.dt
     print(
-        f"{module.NAME}: {', '.join(names)} fitted to {args.measured} "
+        f"{rig.name}: {', '.join(names)} fitted to {args.measured} "
         f"({found.samples} samples, {duration:g} s; {found.evaluations} simulations)"
     )
     print(f"  {'parameter':<11}{'nominal':>12}{'estimate':>12}   {'95 % interval':<26}unit")
@@ -78,7 +77,7 @@ def run(args: argparse.Namespace) -> None:
         interval = "—" if n in found.no_effect else f"[{low:.5g}, {high:.5g}]"
         print(
             f"  {n:<11}{found.nominal[n]:>12.4g}{found.estimate[n]:>12.4g}   {interval:<26}"
-            f"{module.Params.unit(n)}"
+            f"{rig.Params.unit(n)}"
         )
     rms = "; ".join(
         f"{s} {found.residual_rms_nominal[s]:.3g} nominal → "

@@ -6,8 +6,15 @@ import argparse
 import json
 from typing import TYPE_CHECKING
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, complex_list, format_matrix, params_from
+from pendsim import rigs
+from pendsim.cli.common import (
+    add_params,
+    add_rig,
+    complex_list,
+    format_matrix,
+    params_from,
+    rig_from,
+)
 
 if TYPE_CHECKING:
     from controllers.analysis import Analysis
@@ -25,15 +32,13 @@ def _default_first(rig) -> list[str]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser)
+    add_rig(parser)
     parser.add_argument(
         "--at",
         metavar="EQUILIBRIUM",
         default=None,
         help="named equilibrium (default first): "
-        + "; ".join(
-            f"{name}: {', '.join(_default_first(m.RIG))}" for name, m in systems.SYSTEMS.items()
-        ),
+        + "; ".join(f"{name}: {', '.join(_default_first(rig))}" for name, rig in rigs.RIGS.items()),
     )
     parser.add_argument(
         "--dt",
@@ -65,7 +70,7 @@ def as_json(lin: Linearization) -> dict:
     """The ``--json`` object: the matrices, their names and the analysis."""
     result = analysis(lin)
     return {
-        "system": lin.system,
+        "rig": lin.rig,
         "equilibrium": lin.equilibrium,
         "dt": lin.dt,
         "state_names": list(lin.state_names),
@@ -95,18 +100,16 @@ def as_json(lin: Linearization) -> dict:
 
 
 def run(args: argparse.Namespace) -> None:
-    from pendsim.linearization import linearize_system
+    from pendsim.linearization import linearize_rig
 
-    module = systems.get(args.system)
-    lin = linearize_system(module, at=args.at, params=params_from(module, args), dt=args.dt)
+    rig = rig_from(args)
+    lin = linearize_rig(rig, at=args.at, params=params_from(rig, args), dt=args.dt)
     if args.json:
         print(json.dumps(as_json(lin)))
         return
     result = analysis(lin)
     domain = "continuous time" if lin.dt is None else f"discrete, dt = {lin.dt:g} s (ZOH)"
-    print(
-        f"{lin.system} about {lin.equilibrium}, {domain}; MuJoCo linearised by central differences"
-    )
+    print(f"{lin.rig} about {lin.equilibrium}, {domain}; MuJoCo linearised by central differences")
     print(format_matrix("A", lin.A, lin.state_names, lin.state_names))
     print(format_matrix("B", lin.B, lin.state_names, lin.input_names))
     print(format_matrix("C", lin.C, lin.output_names, lin.state_names))

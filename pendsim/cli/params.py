@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, params_from
+from pendsim.cli.common import add_params, add_rig, params_from, rig_from
 
 NAME = "params"
 HELP = "a rig's parameter set with units"
@@ -13,13 +12,12 @@ DESCRIPTION = "Print a rig's parameters (after any --param changes)."
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser)
+    add_rig(parser)
     add_params(parser)
 
 
 def run(args: argparse.Namespace) -> None:
-    module = systems.get(args.system)
-    rows = params_from(module, args).table()
+    rows = params_from(rig_from(args), args).table()
     width = max(len(unit) for _, _, unit, _ in rows) + 2
     for name, value, unit, doc in rows:
         print(f"{name:<22}{value!s:>12} {unit:<{width}}{doc}")

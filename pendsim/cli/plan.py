@@ -6,8 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, params_from
+from pendsim.cli.common import add_params, add_rig, params_from, rig_from
 
 NAME = "plan"
 HELP = "a minimum-effort trajectory from one equilibrium to another"
@@ -21,7 +20,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser)
+    add_rig(parser)
     parser.add_argument("--from", dest="start", metavar="EQ", required=True, help="an equilibrium")
     parser.add_argument("--to", dest="goal", metavar="EQ", required=True, help="an equilibrium")
     parser.add_argument("--horizon", type=float, default=None, metavar="S", help="seconds")
@@ -33,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_params(parser)
     parser.add_argument(
-        "--out", metavar="DIR", default=None, help="output directory (out/SYSTEM/plan-START-GOAL)"
+        "--out", metavar="DIR", default=None, help="output directory (out/RIG/plan-START-GOAL)"
     )
 
 
@@ -41,21 +40,21 @@ def run(args: argparse.Namespace) -> None:
     from pendsim import planning, plots, tracking
     from pendsim.files import output_directory, write_text
 
-    module = systems.get(args.system)
-    params = params_from(module, args)
+    rig = rig_from(args)
+    params = params_from(rig, args)
     spec = planning.plan_spec(  # bad names and numbers fail here, before any work
-        module.NAME,
+        rig,
         args.start,
         args.goal,
         horizon=args.horizon,
         interval=args.interval,
         x_max=args.x_max,
     )
-    out = args.out or f"out/{module.NAME}/plan-{spec.name}"
+    out = args.out or f"out/{rig.name}/plan-{spec.name}"
     # a plan that cannot be found leaves no directory behind
     with output_directory(out, name="--out") as directory:
         solved = planning.plan(
-            module.NAME,
+            rig,
             spec.start,
             spec.goal,
             horizon=spec.horizon,
@@ -63,24 +62,23 @@ def run(args: argparse.Namespace) -> None:
             x_max=spec.x_max,
             params=params,
         )
-        check = tracking.check_on_mujoco(solved, params=params)
-        rig = module.RIG
+        check = tracking.check_on_mujoco(rig, solved, params=params)
         csv = planning.write_plan(solved, directory)
         figure = plots.plan_figure(
             solved,
             directory / "plan.png",
-            title=f"{module.NAME}: {spec.start} → {spec.goal} in {spec.horizon:g} s, "
+            title=f"{rig.name}: {spec.start} → {spec.goal} in {spec.horizon:g} s, "
             f"minimum ∫u² dt (analytic twin, Radau collocation)",
             units={j.name: j.unit for j in rig.joints},
             input_unit=rig.input_unit,
             input_limit=float(params.u_max),
         )
-        stats = {"system": module.NAME, "spec": spec.__dict__, "solve": solved.stats}
+        stats = {"rig": rig.name, "spec": spec.__dict__, "solve": solved.stats}
         stats["mujoco"] = check
         summary = write_text(directory / "stats.json", json.dumps(stats, indent=2) + "\n")
     figures = solved.stats
     unit = rig.input_unit
-    print(f"{module.NAME}: {spec.start} → {spec.goal} in {spec.horizon:g} s")
+    print(f"{rig.name}: {spec.start} → {spec.goal} in {spec.horizon:g} s")
     print(
         f"  solve         {figures['status']}, {figures['iterations']} iterations, "
         f"{figures['solve_seconds']:.1f} s, constraint violation "

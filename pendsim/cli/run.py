@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from pendsim import render, systems
-from pendsim.cli.common import add_params, add_system, params_from, positive
+from pendsim import render
+from pendsim.cli.common import add_params, add_rig, params_from, positive, rig_from
 from pendsim.errors import InputError
 
 NAME = "run"
@@ -17,10 +17,10 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser, optional=True)
+    add_rig(parser, optional=True)
     parser.add_argument("--scenario", metavar="NAME", help="scenario name (see --list)")
     parser.add_argument(
-        "--out", metavar="DIR", default=None, help="output directory (default out/SYSTEM/SCENARIO)"
+        "--out", metavar="DIR", default=None, help="output directory (default out/RIG/SCENARIO)"
     )
     parser.add_argument(
         "--duration",
@@ -59,24 +59,24 @@ def run(args: argparse.Namespace) -> None:
     from pendsim.files import output_directory
 
     if args.list:
-        for system, known in scenarios.all_scenarios().items():
-            for name, scenario in known.items():
-                print(f"{system:<22}{name:<22}{scenario.summary}")
+        for name, known in scenarios.all_scenarios().items():
+            for scenario_name, scenario in known.items():
+                print(f"{name:<22}{scenario_name:<22}{scenario.summary}")
         return
-    if args.system is None or args.scenario is None:
-        raise InputError("run needs SYSTEM and --scenario NAME (or --list)")
-    scenario = scenarios.get(args.system, args.scenario)  # bad names fail before any work
+    if args.rig is None or args.scenario is None:
+        raise InputError("run needs RIG and --scenario NAME (or --list)")
+    rig = rig_from(args)
+    scenario = rig.scenario(args.scenario)  # bad names fail before any work
     positive(args.duration, "--duration")
     size = render.parse_size(args.size, name="--size")
-    module = systems.get(scenario.system)
-    params = params_from(module, args)
-    render.check_camera(module.build_model(params), args.camera, name="--camera")
+    params = params_from(rig, args)
+    render.check_camera(rig.build_model(params), args.camera, name="--camera")
     if args.fps <= 0:
         raise InputError(f"--fps must be a positive integer; got {args.fps}")
-    out = args.out or f"out/{scenario.system}/{scenario.name}"
+    out = args.out or f"out/{rig.name}/{scenario.name}"
     with output_directory(out, name="--out") as directory:  # refused before simulating
         result = scenarios.run_scenario(
-            scenario.system,
+            rig,
             scenario.name,
             duration=args.duration,
             seed=args.seed,
@@ -94,12 +94,12 @@ def run(args: argparse.Namespace) -> None:
         )
     trajectory = result.trajectory
     settling = "—" if result.settling_time is None else f"{result.settling_time:.3f} s"
-    print(f"{scenario.system} / {scenario.name}: {scenario.summary}")
+    print(f"{rig.name} / {scenario.name}: {scenario.summary}")
     print(f"  simulated     {trajectory['time'][-1]:.3f} s, {len(trajectory['time'])} samples")
     print(f"  settling time {settling} (joints within {scenario.band:g} of target)")
-    unit = module.RIG.input_unit
+    unit = rig.input_unit
     print(f"  peak input    {result.peak_input:.4g} {unit}")
-    at_limit = result.saturated_samples * module.RIG.control_period
+    at_limit = result.saturated_samples * rig.control_period
     print(f"  at the limit  {result.saturated_samples} samples ({at_limit:.3g} s)")
     print(f"  final error   {result.final_error:.4g} (largest position deviation)")
     for path in written.values():

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, params_from
+from pendsim.cli.common import add_params, add_rig, params_from, rig_from
 
 NAME = "sweep"
 HELP = "a Monte Carlo study of a design: roa, robustness, trials or perturbed"
@@ -20,7 +19,7 @@ DESCRIPTION = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser)
+    add_rig(parser)
     parser.add_argument("--design", metavar="NAME", required=True, help="a runnable design")
     parser.add_argument(
         "--study", metavar="STUDY", required=True, help="roa, robustness, trials or perturbed"
@@ -38,7 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--out",
         metavar="DIR",
         default=None,
-        help="output directory (out/SYSTEM/sweep-DESIGN-STUDY)",
+        help="output directory (out/RIG/sweep-DESIGN-STUDY)",
     )
     parser.add_argument(
         "--scheduler", metavar="ADDRESS", default=None, help="a Dask scheduler (tcp://host:port)"
@@ -61,20 +60,20 @@ def run(args: argparse.Namespace) -> None:
     from pendsim import studies
     from pendsim.files import output_directory
 
-    module = systems.get(args.system)
+    rig = rig_from(args)
     changed = args.param or args.params_file
     plan = studies.plan_study(  # every bad name or number fails here, before any work
-        args.system,
+        rig,
         args.design,
         args.study,
         n=args.n,
         seed=args.seed,
         duration=args.duration,
         settle_band=args.band,
-        params=params_from(module, args) if changed else None,
+        params=params_from(rig, args) if changed else None,
     )
     plan.chunks(args.chunk)  # a bad --chunk fails here too
-    out = args.out or f"out/{args.system}/sweep-{args.design}-{args.study}"
+    out = args.out or f"out/{rig.name}/sweep-{args.design}-{args.study}"
     # an unreachable scheduler fails before anything is written
     client = studies.connect(args.scheduler) if args.scheduler else None
     try:
@@ -85,7 +84,7 @@ def run(args: argparse.Namespace) -> None:
         if client is not None:
             client.close()
     summary = written["summary"]
-    print(f"{plan.system} / {plan.design}: {plan.study}, {len(plan.runs)} runs on {result.where}")
+    print(f"{plan.rig} / {plan.design}: {plan.study}, {len(plan.runs)} runs on {result.where}")
     print(f"  success       {summary['success_fraction']:.1%} ({summary['criterion']['text']})")
     print(f"  runs          {summary['runs_per_second']:.1f} per second ({result.seconds:.1f} s)")
     if result.recomputed:

@@ -1,29 +1,39 @@
-"""``pendsim validate``: the thesis's free-response check, against a recording if given."""
+"""``pendsim validate``: a rig's free response (as it declares it), against a recording if
+given."""
 
 from __future__ import annotations
 
 import argparse
 
-from pendsim import systems
-from pendsim.cli.common import add_params, add_system, params_from, positive
-from pendsim.errors import InputError
+from pendsim import rigs
+from pendsim.cli.common import add_params, add_rig, params_from, positive, rig_from
 
 NAME = "validate"
-HELP = "the thesis's free-response check, against a recording if given"
+HELP = "a rig's free response, periods crest to crest, against a recording if given"
 DESCRIPTION = (
-    "Release the UNAM pendulum at θ1 = 30°, θ2 = 0; plot θ1 and θ2 and print the period of "
-    "each oscillation crest to crest for the first 3 s; --measured overlays a recording "
-    "(CSV: time and theta1, theta2 or shoulder, elbow)."
+    "Release the rig at rest as it declares ("
+    + "; ".join(
+        f"{name}: {rig.free_response.summary}"
+        for name, rig in rigs.RIGS.items()
+        if rig.free_response is not None
+    )
+    + "), plot its angles and print each oscillation's period crest to crest for the first "
+    "3 s; --measured overlays a recording (CSV: time and the rig's absolute angles, or its "
+    "pendulum encoders)."
 )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_system(parser, help_text="unam_double_pendulum")
+    add_rig(parser)
     parser.add_argument("--measured", metavar="FILE.csv", default=None, help="a recording")
     add_params(parser)
     parser.add_argument("--out", metavar="DIR", default="out/validate", help="where the plot goes")
     parser.add_argument(
-        "--duration", metavar="S", type=float, default=15.0, help="simulated seconds (default 15)"
+        "--duration",
+        metavar="S",
+        type=float,
+        default=None,
+        help="simulated seconds (default: the rig's free response's)",
     )
 
 
@@ -31,20 +41,21 @@ def run(args: argparse.Namespace) -> None:
     from pendsim import plots, validation
     from pendsim.files import output_directory
 
-    if args.system != "unam_double_pendulum":
-        raise InputError(f"validate supports unam_double_pendulum only; got {args.system!r}")
+    rig = rig_from(args)
+    spec = validation.free_response(rig)  # a rig with none is refused, naming those with one
     positive(args.duration, "--duration")
-    module = systems.get(args.system)
-    params = params_from(module, args)
+    params = params_from(rig, args)
     # with a fitted set, the documented one (with any --param) runs beside it
-    nominal = params_from(module, args, from_file=False)
-    measured = validation.read_measured(args.measured, name="--measured") if args.measured else None
+    nominal = params_from(rig, args, from_file=False)
+    measured = (
+        validation.read_measured(rig, args.measured, name="--measured") if args.measured else None
+    )
     with output_directory(args.out, name="--out") as directory:
-        t, angles = validation.simulated_free_response(nominal, duration=args.duration)
+        t, angles = validation.simulated_free_response(rig, nominal, duration=args.duration)
         runs = [("MuJoCo", t, angles)]
         fitted = None
         if args.params_file:
-            fitted = validation.simulated_free_response(params, duration=args.duration)
+            fitted = validation.simulated_free_response(rig, params, duration=args.duration)
             runs = [("nominal", t, angles), ("fitted", *fitted)]
         plot = plots.plot_free_response(
             t,
@@ -52,15 +63,15 @@ def run(args: argparse.Namespace) -> None:
             directory / "free_response.png",
             measured=measured,
             fitted=fitted,
-            title="unam_double_pendulum: free response from θ1 = 30°",
+            title=f"{rig.name}: free response, {spec.summary}",
         )
     runs += [("measured", *measured)] if measured else []
     window = validation.PERIOD_WINDOW
-    print(f"free response released at θ1 = 30°, θ2 = 0; periods crest to crest, first {window:g} s")
+    print(f"{rig.name}: {spec.summary}; periods crest to crest, first {window:g} s")
     if args.params_file:
         print(f"  fitted: the parameter set in {args.params_file}")
     for label, times, series in runs:
-        for name in ("theta1", "theta2"):
+        for name in spec.angles:
             found = validation.crests(times, series[name])
             periods = ", ".join(f"{p:.3f}" for p in found.periods) or "—"
             crest_times = ", ".join(f"{c:.3f}" for c in found.times) or "—"

@@ -1,0 +1,432 @@
+"""What a rig declares about itself beyond its mechanics, as plain data: its tasks, designs,
+experiments, studies, plans, tracking and free response.
+
+Each rig folder writes these values (``designs.py``, ``scenarios.py``) and its ``RIG``
+carries them; the machinery that runs them (scenarios, studies, planning, tracking, the suite,
+validation) reads them from the rig it is given. Nothing here imports MuJoCo or the
+machinery: a rig folder's declarations import this module and nothing that runs them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pendsim.errors import InputError
+
+PURPOSES = ("balance", "swingup", "continuous")  # what a design is for
+
+
+@dataclass(frozen=True)
+class Disturbance:
+    """A generalised force ``value`` (N or N·m) on ``joint`` from ``time`` for ``duration`` s."""
+
+    joint: str
+    time: float
+    value: float
+    duration: float = 0.01
+
+
+@dataclass(frozen=True, kw_only=True)
+class Sensing:
+    """How the controller sees the rig: readings rounded to encoder counts (``quantize``),
+    Gaussian noise of standard deviation ``noise_std`` (per sensor, in the sensor's unit) added
+    after rounding, and a delay of ``delay_samples`` whole samples."""
+
+    quantize: bool = True
+    noise_std: float | Sequence[float] = 0.0
+    delay_samples: int = 0
+
+    def __post_init__(self) -> None:
+        if self.delay_samples < 0 or int(self.delay_samples) != self.delay_samples:
+            raise InputError(f"delay_samples must be a whole number >= 0; got {self.delay_samples}")
+        if np.any(np.asarray(self.noise_std) < 0):
+            raise InputError(f"noise_std must be >= 0; got {self.noise_std}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class InputSchedule:
+    """An open-loop input: ``level`` (the input's unit) from ``start`` to ``stop`` s, else 0."""
+
+    level: float = 0.0
+    start: float = 0.0
+    stop: float = math.inf
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """One documented experiment of a rig.
+
+    ``design`` names the law (None: open loop with ``open_loop``'s schedule). ``start`` is in
+    the report's coordinates and order. The run settles once every joint of ``settle_joints``
+    stays within ``band`` (m or rad) of its target (the ``equilibrium``, with the cart at
+    ``reference`` when there is one). ``feedback=False`` runs the design's estimator with its
+    input held at the operating point; ``linear_twin`` also runs the law on its own linear
+    model, recorded as ``<state>_linear`` columns.
+    """
+
+    name: str
+    summary: str
+    start: tuple[float, ...]
+    duration: float  # s
+    design: str | None = None
+    open_loop: InputSchedule | None = None
+    disturbances: tuple[Disturbance, ...] = ()
+    reference: float = 0.0
+    input_step: tuple[float, float] | None = None  # (time s, value) added to the input
+    sensing: Sensing = field(default_factory=Sensing)
+    linear_twin: bool = False
+    settle_joints: tuple[str, ...] = ()
+    band: float = 0.01
+    feedback: bool = True
+    equilibrium: str | None = None  # the target (default: the rig's default equilibrium)
+
+    def __post_init__(self) -> None:
+        if (self.design is None) == (self.open_loop is None):
+            raise InputError(f"scenario {self.name!r} needs exactly one of design or open_loop")
+
+
+# --- designs: what each is for, and the recipe its gains are computed from ---------------
+
+DISCRETIZATIONS = ("zoh", "tustin")
+SHOWS = ("gain", "estimator", "both")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LinearModel:
+    """The linear model a design is computed on: MuJoCo's linearisation about equilibrium
+    ``at``, either sampled at the control period (``"zoh"``: MuJoCo's own sampled model, the
+    input held; ``"tustin"``: the continuous model mapped bilinearly, the feed-through
+    ignored) or continuous (``None``: a continuous-time design, with no law to run)."""
+
+    at: str
+    discretization: str | None = "zoh"
+
+    def __post_init__(self) -> None:
+        if self.discretization is not None and self.discretization not in DISCRETIZATIONS:
+            raise InputError(
+                f"discretization must be None or one of {', '.join(DISCRETIZATIONS)}; "
+                f"got {self.discretization!r}"
+            )
+
+
+@dataclass(frozen=True)
+class Placement:
+    """State feedback placing the loop's poles (continuous time, s-plane; a discrete design
+    maps them by ``z = e^(p·Ts)``) by Ackermann's formula."""
+
+    poles: tuple[complex, ...]
+
+
+@dataclass(frozen=True)
+class LQR:
+    """Discrete LQR with the diagonal weight ``q`` on the report's state (carried over to
+    MuJoCo's by the report map) and ``r`` on the input."""
+
+    q: tuple[float, ...]
+    r: float
+
+
+@dataclass(frozen=True)
+class LQI:
+    """Discrete LQR with integral action on the position of joint ``integrate`` (MATLAB lqi):
+    ``q`` on the report's state, ``q_integral`` on the integrator, ``r`` on the input."""
+
+    q: tuple[float, ...]
+    q_integral: float
+    r: float
+    integrate: str
+
+
+@dataclass(frozen=True)
+class Luenberger:
+    """A full-order observer on every encoder with its poles at ``poles`` (continuous time;
+    mapped by ``z = e^(p·Ts)`` for a discrete design); the law feeds back its prediction."""
+
+    poles: tuple[complex, ...]
+
+
+@dataclass(frozen=True)
+class Kalman:
+    """The steady-state Kalman filter: process noise of covariance ``process_noise`` entering
+    through the input, measurement noise ``measurement_noise``·I; the law feeds back its
+    current (filtered) estimate."""
+
+    process_noise: float
+    measurement_noise: float = 1.0
+
+
+@dataclass(frozen=True, kw_only=True)
+class Balance:
+    """A balance design: the state feedback ``gain`` on the ``estimator``'s estimate, computed
+    on ``model``, holding equilibrium ``model.at``.
+
+    ``shows`` says what ``pendsim gains`` reports of it (the gain, the estimator, or both, with
+    the closed-loop poles of what it shows). A continuous model, or a missing gain or
+    estimator, gives a design with no law to run (a report's continuous-time gain). ``start``
+    is where its documented runs begin (report coordinates; None: 0.05 rad off the goal on
+    every pendulum angle).
+    """
+
+    name: str
+    kind: str
+    summary: str
+    model: LinearModel
+    gain: Placement | LQR | LQI | None
+    estimator: Luenberger | Kalman | None
+    shows: str = "gain"
+    start: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.shows not in SHOWS:
+            raise InputError(f"shows must be one of {', '.join(SHOWS)}; got {self.shows!r}")
+
+    @property
+    def goal(self) -> str:
+        """The equilibrium it holds."""
+        return self.model.at
+
+    @property
+    def runs(self) -> bool:
+        """Whether it has a discrete law: a sampled model, a gain and an estimator."""
+        return (
+            self.model.discretization is not None
+            and self.gain is not None
+            and self.estimator is not None
+        )
+
+    @property
+    def purpose(self) -> str:
+        """``"balance"``, or ``"continuous"`` for a gain with no law to run."""
+        return "balance" if self.runs else "continuous"
+
+    duration = None  # a study's own run length
+
+
+@dataclass(frozen=True, kw_only=True)
+class PIDDesign:
+    """A PID on the encoder of joint ``output`` (``gains``: kp, ki, kd, tf), with its
+    closed-loop poles computed on ``model`` (whose equilibrium it holds)."""
+
+    name: str
+    summary: str
+    output: str
+    gains: tuple[tuple[str, float], ...]
+    model: LinearModel
+    start: tuple[float, ...] | None = None
+    kind: str = "pid"
+    runs = True
+    purpose = "balance"
+    duration = None
+
+    @property
+    def goal(self) -> str:
+        """The equilibrium it holds."""
+        return self.model.at
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlannedSwingup:
+    """A swing-up along the shipped plan ``plan`` (``<start>-<goal>``), followed with the
+    rig's tracking (time-varying LQR and Kalman filter) and caught by design ``balance`` once
+    every pendulum encoder reads within ``catch`` rad of the goal (handed back beyond
+    ``release``); a study's run of it lasts ``duration`` s."""
+
+    name: str
+    summary: str
+    plan: str
+    balance: str
+    catch: float
+    release: float
+    duration: float
+    kind: str = "planned_swingup"
+    runs = True
+    purpose = "swingup"
+
+    @property
+    def start(self) -> str:
+        """The equilibrium it starts from."""
+        return self.plan.split("-")[0]
+
+    @property
+    def goal(self) -> str:
+        """The equilibrium it brings the rig to."""
+        return self.plan.split("-")[1]
+
+
+@dataclass(frozen=True, kw_only=True)
+class EnergySwingup:
+    """A cart-pendulum swung up by energy pumping (:class:`controllers.swingup.EnergyPump` on
+    ``plant(params)``, the point-mass cart-pole and its drive) from equilibrium ``start`` and
+    caught by design ``balance`` inside ``catch`` rad of the goal (handed back beyond
+    ``release``)."""
+
+    name: str
+    summary: str
+    start: str
+    goal: str
+    balance: str
+    catch: float
+    release: float
+    duration: float
+    plant: Callable[[Any], Any]
+    kind: str = "energy_swingup"
+    runs = True
+    purpose = "swingup"
+
+
+DesignSpec = Balance | PIDDesign | PlannedSwingup | EnergySwingup
+
+
+@dataclass(frozen=True, kw_only=True)
+class StudySetup:
+    """How a rig's Monte Carlo studies are set up.
+
+    ``plane``/``span``: the two report states the region-of-attraction map spans and its half
+    width along each (report units); ``perturbed``/``sizes``: the report states the trials
+    perturb (each uniformly in ±size) and the smallest and largest size tried;
+    ``model_factors``: the ``Params`` the robustness study scales by ±30 %;
+    ``encoder_factors``: the ``Params`` setting encoder resolution (counts are divided, steps
+    multiplied, by up to 16); ``impulse``: the largest kick (N·m or N for 10 ms) it tries;
+    ``noise_counts``: the largest reading noise, in encoder counts; ``delay``: the largest
+    input delay, in samples; the rest is the success criterion and run length.
+    """
+
+    plane: tuple[str, str]
+    span: tuple[float, float]
+    perturbed: tuple[str, ...]
+    sizes: tuple[float, float]
+    model_factors: tuple[str, ...]
+    encoder_factors: tuple[str, ...]
+    impulse: float
+    noise_counts: float = 4.0
+    delay: int = 20
+    duration: float = 5.0  # s
+    settle_band: float = 0.05  # rad
+    hold: float = 1.0  # s
+    fail_band: float = math.pi / 2  # rad
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlanSpec:
+    """A transition a rig plans: from and to equilibria, the horizon (s), the collocation
+    interval (s, a whole number of control periods) and, on a cart rig, the largest cart
+    excursion allowed (m)."""
+
+    start: str
+    goal: str
+    horizon: float
+    interval: float
+    x_max: float | None = None
+    # easier problems solved first, each one's solution the next one's starting guess:
+    # (horizon, x_max) pairs, the last one this spec's own
+    stages: tuple[tuple[float, float | None], ...] = ()
+
+    @property
+    def name(self) -> str:
+        """``<start>-<goal>``, the plan's file name."""
+        return f"{self.start}-{self.goal}"
+
+
+@dataclass(frozen=True, kw_only=True)
+class Tracking:
+    """How a rig follows its plans: time-varying LQR with weights ``q_report`` (the diagonal,
+    on the report's state) and ``r_weight`` on the input, on a time-varying Kalman filter
+    whose process noise is an input error of standard deviation ``input_noise`` (the input's
+    unit) and whose measurement noise is the encoders' rounding (a variance of one
+    count²/12)."""
+
+    q_report: tuple[float, ...]
+    r_weight: float
+    input_noise: float
+
+
+@dataclass(frozen=True, kw_only=True)
+class TaskSpec:
+    """One dm_control task of a rig.
+
+    ``goal`` and ``start`` are the pendulum's absolute angles (the report's, from the rig's
+    ``angle_zero``) that the reward asks for and that an episode starts near; ``policy`` is
+    the documented design its default policy runs (None: there is none).
+    """
+
+    name: str
+    goal: tuple[float, ...]
+    start: tuple[float, ...]
+    sparse: bool
+    time_limit: float
+    tags: tuple[str, ...]
+    summary: str
+    policy: str | None = None
+
+
+def task_pair(
+    name: str,
+    *,
+    goal: tuple[float, ...],
+    start: tuple[float, ...],
+    time_limit: float,
+    tags: tuple[str, ...],
+    summary: str,
+    policy: str | None = None,
+) -> tuple[TaskSpec, TaskSpec]:
+    """A task and its sparse-reward twin ``<name>_sparse``: same goal, start, limit and tags."""
+    common = {"goal": goal, "start": start, "time_limit": time_limit, "tags": tags}
+    return (
+        TaskSpec(
+            name=name, sparse=False, policy=policy, summary=f"{summary}; smooth reward", **common
+        ),
+        TaskSpec(
+            name=f"{name}_sparse",
+            sparse=True,
+            policy=policy,
+            summary=f"{summary}; sparse reward",
+            **common,
+        ),
+    )
+
+
+@dataclass(frozen=True, kw_only=True)
+class FreeResponse:
+    """The free-response check ``pendsim validate`` makes: the rig released at rest from
+    ``start`` (report coordinates) with no input and the joints in ``held`` held where they
+    start (a cart clamped to its rail), for ``duration`` s; the report angles ``angles`` are
+    compared, crest to crest, with a recording."""
+
+    start: tuple[float, ...]
+    angles: tuple[str, ...]
+    summary: str
+    held: tuple[str, ...] = ()
+    duration: float = 15.0
+
+
+__all__ = [
+    "DISCRETIZATIONS",
+    "LQI",
+    "LQR",
+    "PURPOSES",
+    "SHOWS",
+    "Balance",
+    "DesignSpec",
+    "Disturbance",
+    "EnergySwingup",
+    "FreeResponse",
+    "InputSchedule",
+    "Kalman",
+    "LinearModel",
+    "Luenberger",
+    "PIDDesign",
+    "Placement",
+    "PlanSpec",
+    "PlannedSwingup",
+    "Scenario",
+    "Sensing",
+    "StudySetup",
+    "TaskSpec",
+    "Tracking",
+    "task_pair",
+]

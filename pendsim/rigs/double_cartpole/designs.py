@@ -1,0 +1,62 @@
+"""The double cart-pole's designs, declared: discrete LQR at 1 ms on the MuJoCo ZOH model about
+upright, a full-order observer on x, θ1 and φ, and the planned swing-up. The report gives no
+weights; these are pendsim's. Plain data: :mod:`pendsim.designs` computes them."""
+
+from __future__ import annotations
+
+from pendsim.declarations import (
+    LQR,
+    Balance,
+    LinearModel,
+    Luenberger,
+    PlannedSwingup,
+    PlanSpec,
+    Tracking,
+)
+
+ZOH = LinearModel(at="up", discretization="zoh")
+# q on (x, θ1, θ2, ẋ, θ̇1, θ̇2): the angles weigh most, the cart's position enough to come back
+# to the centre of the 2 m rail, the rates a little to damp; r so that a 0.1 rad lean asks for
+# well under the 20 N limit.
+LQR_WEIGHTS = LQR(q=(10.0, 100.0, 100.0, 1.0, 1.0, 1.0), r=0.1)
+# Observer poles: 4–6× faster than the slowest closed-loop modes, slow enough that 0.1 mm and
+# 0.09° quantisation does not turn into large rate estimates.
+OBSERVER = Luenberger(poles=(-20.0, -22.0, -24.0, -26.0, -28.0, -30.0))
+
+# The swing-up from hanging (shipped in plans/, solved by scripts/generate_plans.py): 1.5 s,
+# the force held over 10 ms, the cart inside ±0.8 m of its ±1 m rail.
+PLANS = (PlanSpec(start="down", goal="up", horizon=1.5, interval=0.01, x_max=0.8),)
+# Tracking it: time-varying LQR on (x, θ1, θ2, ẋ, θ̇1, θ̇2), the filter's input noise 1 N;
+# caught by the LQR inside 0.15 rad of upright on both encoders, handed back beyond 0.5 rad.
+TRACKING = Tracking(q_report=(10.0, 10.0, 10.0, 0.1, 0.1, 0.1), r_weight=0.01, input_noise=1.0)
+
+DESIGNS = (
+    Balance(
+        name="lqr",
+        kind="state_feedback",
+        summary="discrete LQR on pendsim's weights, on the observer",
+        model=ZOH,
+        gain=LQR_WEIGHTS,
+        estimator=OBSERVER,
+        start=(0.0, 0.05, 0.05, 0.0, 0.0, 0.0),  # the balance scenario's
+    ),
+    Balance(
+        name="observer",
+        kind="luenberger",
+        summary="the observer on the three encoders (its law: the LQR on it)",
+        model=ZOH,
+        gain=LQR_WEIGHTS,
+        estimator=OBSERVER,
+        shows="estimator",
+    ),
+    PlannedSwingup(
+        name="swingup",
+        summary="along the shipped 1.5 s plan (time-varying LQR and Kalman filter), caught by "
+        "the LQR",
+        plan="down-up",
+        balance="lqr",
+        catch=0.15,
+        release=0.5,
+        duration=5.0,
+    ),
+)
