@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import overload
+
 import numpy as np
 
 from controllers.exceptions import DimensionError, InputError
@@ -19,9 +21,20 @@ def matrix(value: object, name: str) -> np.ndarray:
     return array
 
 
+def pair(A: object, B: object) -> tuple[np.ndarray, np.ndarray]:
+    """Check ``A (n, n)`` and ``B (n, m)``."""
+    a, b = matrix(A, "A"), matrix(B, "B")
+    n = a.shape[0]
+    if a.shape != (n, n):
+        raise DimensionError(f"A must be square; got {a.shape[0]}×{a.shape[1]}")
+    if b.shape[0] != n:
+        raise DimensionError(f"B has {b.shape[0]} rows; A is {n}×{n}")
+    return a, b
+
+
 def state_space(
-    A: object, B: object, C: object | None = None, D: object | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    A: object, B: object, C: object, D: object | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Check ``A (n, n)``, ``B (n, m)``, ``C (p, n)``, ``D (p, m)``; missing D is zeros."""
     a, b = matrix(A, "A"), matrix(B, "B")
     n = a.shape[0]
@@ -29,8 +42,6 @@ def state_space(
         raise DimensionError(f"A must be square; got {a.shape[0]}×{a.shape[1]}")
     if b.shape[0] != n:
         raise DimensionError(f"B has {b.shape[0]} rows; A is {n}×{n}")
-    if C is None:
-        return a, b, None, None
     c = matrix(C, "C")
     if c.shape[1] != n:
         raise DimensionError(f"C has {c.shape[1]} columns; A is {n}×{n}")
@@ -42,6 +53,10 @@ def state_space(
     return a, b, c, d
 
 
+@overload
+def sample_period(dt: float) -> float: ...
+@overload
+def sample_period(dt: None) -> None: ...
 def sample_period(dt: float | None) -> float | None:
     """``None`` (continuous) or a positive finite period in seconds."""
     if dt is None:

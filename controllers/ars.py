@@ -96,13 +96,14 @@ def ars_iteration(
     """One ARS step: ``(M, stats) → (M⁺, stats⁺, mean return of the perturbed rollouts)``."""
     mean, std = stats.mean, stats.std
     deltas = rng.standard_normal((config.n_directions, *M.shape))
-    plus, minus, seen = [], [], []
+    returns: dict[float, list[float]] = {1.0: [], -1.0: []}
+    seen = []
     for delta in deltas:
-        for sign, bucket in ((1.0, plus), (-1.0, minus)):
+        for sign in (1.0, -1.0):
             ret, observations = rollout(LinearPolicy(M + sign * config.noise * delta, mean, std))
-            bucket.append(ret)
+            returns[sign].append(ret)
             seen.append(np.atleast_2d(observations))
-    plus, minus = np.array(plus), np.array(minus)
+    plus, minus = np.array(returns[1.0]), np.array(returns[-1.0])
     best = np.argsort(-np.maximum(plus, minus))[: config.top_directions]
     spread = np.concatenate([plus[best], minus[best]]).std()
     spread = spread if spread > 0 else 1.0

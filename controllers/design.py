@@ -57,7 +57,7 @@ def _closed_loop(a: np.ndarray, b: np.ndarray, k: np.ndarray) -> np.ndarray:
 
 def lqr(A, B, Q, R, N=None) -> Gain:
     """Continuous LQR: minimise ∫ xᵀQx + uᵀRu + 2xᵀNu; ``K = R⁻¹(BᵀS + Nᵀ)``."""
-    a, b, _, _ = _validate.state_space(A, B)
+    a, b = _validate.pair(A, B)
     q, r = _validate.weights(Q, R, a.shape[0], b.shape[1])
     n_cross = np.zeros_like(b) if N is None else _validate.matrix(N, "N")
     require_controllable(a, b)
@@ -69,7 +69,7 @@ def lqr(A, B, Q, R, N=None) -> Gain:
 def dlqr(A, B, Q, R, N=None, *, dt: float) -> Gain:
     """Discrete LQR at ``dt``: minimise Σ xᵀQx + uᵀRu + 2xᵀNu;
     ``K = (R + BᵀSB)⁻¹(BᵀSA + Nᵀ)``."""
-    a, b, _, _ = _validate.state_space(A, B)
+    a, b = _validate.pair(A, B)
     dt = _validate.sample_period(dt)
     q, r = _validate.weights(Q, R, a.shape[0], b.shape[1])
     n_cross = np.zeros_like(b) if N is None else _validate.matrix(N, "N")
@@ -81,7 +81,7 @@ def dlqr(A, B, Q, R, N=None, *, dt: float) -> Gain:
 
 def acker(A, B, poles, *, dt: float | None = None) -> Gain:
     """Single-input pole placement by Ackermann's formula, ``K = e_nᵀ·𝒞⁻¹·φ(A)``."""
-    a, b, _, _ = _validate.state_space(A, B)
+    a, b = _validate.pair(A, B)
     if b.shape[1] != 1:
         raise InputError(f"acker needs a single input; B has {b.shape[1]} columns (use place)")
     p = _validate.poles(poles, a.shape[0])
@@ -93,7 +93,7 @@ def acker(A, B, poles, *, dt: float | None = None) -> Gain:
 def place(A, B, poles, *, dt: float | None = None) -> Gain:
     """Pole placement for one or several inputs (Ackermann for one, python-control's
     ``place`` otherwise, which cannot repeat a pole more often than the number of inputs)."""
-    a, b, _, _ = _validate.state_space(A, B)
+    a, b = _validate.pair(A, B)
     if b.shape[1] == 1:
         return acker(a, b, poles, dt=dt)
     p = _validate.poles(poles, a.shape[0])

@@ -100,7 +100,7 @@ def state_lines(linear: LinearLaw) -> list[str]:
             plant = linear.design_model()
             n_plant = 0 if plant is None else plant.A.shape[0]
             n_int = sample.n_states - n_plant
-            x_op = [] if plant is None else np.asarray(plant.x_op, dtype=float)
+            x_op = np.zeros(0) if plant is None else np.asarray(plant.x_op, dtype=float)
             return [
                 f"State z: the estimate minus the operating point ({', '.join(signals.estimates)})"
                 + (f", then {n_int} integrator(s)" if n_int else "")

@@ -108,15 +108,14 @@ class ObserverFeedback:
         """One sample: ``Step(state⁺, u, x̂)`` with ``x̂`` the absolute estimate fed back."""
         batch = batch_size(y)
         if batch is None:
-            z, u, estimate = self._sample.step_floats(
+            one = self._sample.step_floats(
                 np.asarray(state, dtype=float).tolist(),
                 np.asarray(y, dtype=float).tolist(),
-                float(r),
+                float(np.asarray(r)),
             )
-            return Step(np.array(z), np.array(u), np.array(estimate))
+            return Step(np.array(one[0]), np.array(one[1]), np.array(one[2]))
         reference = np.broadcast_to(np.asarray(r, dtype=float), (batch,))
-        z_next, u, estimate = self._sample.step(state, y, reference)
-        return Step(z_next, u, estimate)
+        return Step(*self._sample.step(state, y, reference))
 
     # --- the law as a linear system -------------------------------------------------------
 

@@ -308,7 +308,7 @@ class StudySetup:
     duration: float = 5.0  # s
     settle_band: float = 0.05  # rad
     hold: float = 1.0  # s
-    fail_band: float = math.pi / 2  # rad
+    fail_band: float | None = math.pi / 2  # rad; None: no run fails on a joint's excursion
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -375,18 +375,18 @@ def task_pair(
     policy: str | None = None,
 ) -> tuple[TaskSpec, TaskSpec]:
     """A task and its sparse-reward twin ``<name>_sparse``: same goal, start, limit and tags."""
-    common = {"goal": goal, "start": start, "time_limit": time_limit, "tags": tags}
-    return (
+    return tuple(  # type: ignore[return-value]  # two, the smooth then the sparse one
         TaskSpec(
-            name=name, sparse=False, policy=policy, summary=f"{summary}; smooth reward", **common
-        ),
-        TaskSpec(
-            name=f"{name}_sparse",
-            sparse=True,
+            name=f"{name}_sparse" if sparse else name,
+            sparse=sparse,
             policy=policy,
-            summary=f"{summary}; sparse reward",
-            **common,
-        ),
+            summary=f"{summary}; {'sparse' if sparse else 'smooth'} reward",
+            goal=goal,
+            start=start,
+            time_limit=time_limit,
+            tags=tags,
+        )
+        for sparse in (False, True)
     )
 
 

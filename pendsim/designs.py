@@ -232,9 +232,9 @@ def _balance(rig: Rig, spec: Balance, params: RigParams, m: _Model) -> Design:
     poles = []
     shows_gain = spec.shows in ("gain", "both") and gain is not None
     shows_estimator = spec.shows in ("estimator", "both") and estimate is not None
-    if shows_gain:
+    if gain is not None and shows_gain:
         poles.append(gain.poles)
-    if shows_estimator:
+    if estimate is not None and shows_estimator:
         poles.append(observer_poles(m.a, estimate[1], m.c))
     state_names = (*names, "integral") if ci is not None and shows_gain else names
     return Design(
@@ -244,9 +244,9 @@ def _balance(rig: Rig, spec: Balance, params: RigParams, m: _Model) -> Design:
         dt=m.dt,
         discretization=spec.model.discretization,
         closed_loop_poles=np.concatenate(poles) if poles else np.zeros(0),
-        K=gain.K if shows_gain else None,
-        L=estimate[1] if shows_estimator else None,
-        L_filter=estimate[2] if shows_estimator else None,
+        K=gain.K if gain is not None and shows_gain else None,
+        L=estimate[1] if estimate is not None and shows_estimator else None,
+        L_filter=estimate[2] if estimate is not None and shows_estimator else None,
         law=law,
     )
 

@@ -69,7 +69,7 @@ class Fit:
     residual_rms_fitted: dict
     residual_lag: int
     start: dict
-    params: object  # the whole fitted parameter set
+    params: RigParams  # the whole fitted parameter set
     samples: int
     evaluations: int
     status: str
@@ -192,7 +192,8 @@ def fit(
     def fun(theta):
         return residuals_of([theta])[0]
 
-    known = {}  # the last Jacobian: the optimiser asks again where the fit started and ended
+    # the last Jacobian: the optimiser asks again where the fit started and ended
+    known: dict[bytes, np.ndarray] = {}
 
     def jac(theta):
         key = theta.tobytes()
@@ -218,15 +219,21 @@ def fit(
     dead = column <= NO_EFFECT * max(float(np.max(column)), 1e-300)
     free = np.concatenate([~dead, np.ones(p, dtype=bool)])
 
-    def expand(z):
+    def expand(z: np.ndarray) -> np.ndarray:
         theta = start.copy()
         theta[free] = z
         return theta
 
+    def fun_free(z: np.ndarray) -> np.ndarray:
+        return fun(expand(z))
+
+    def jac_free(z: np.ndarray) -> np.ndarray:
+        return jac(expand(z))[:, free]
+
     solution = least_squares(
-        lambda z: fun(expand(z)),
+        fun_free,
         start[free],
-        jac=lambda z: jac(expand(z))[:, free],
+        jac=jac_free,
         bounds=(lower[free], np.full(int(free.sum()), np.inf)),
         x_scale=1.0,
         xtol=1e-6,
@@ -250,7 +257,7 @@ def fit(
     correlation[~np.isfinite(correlation)] = 0.0
     np.fill_diagonal(correlation, 1.0)
     quantile = float(student.ppf(0.975, dof))
-    flagged = set(np.flatnonzero(dead))
+    flagged = {int(i) for i in np.flatnonzero(dead)}
     confounded = []
     for i in range(k):
         for j in range(i + 1, k):

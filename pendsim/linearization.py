@@ -18,11 +18,12 @@ so A and B are good to about 1e-9 relative; a smaller step trades truncation for
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
+from numpy.typing import ArrayLike
 
 from controllers.laws import Signals
 from pendsim import rigs
@@ -78,7 +79,7 @@ class Linearization:
         )
 
 
-def _check_vector(value: Sequence[float] | None, size: int, name: str) -> np.ndarray:
+def _check_vector(value: ArrayLike | None, size: int, name: str) -> np.ndarray:
     if value is None:
         return np.zeros(size)
     array = np.asarray(value, dtype=float).reshape(-1)
@@ -91,8 +92,8 @@ def _check_vector(value: Sequence[float] | None, size: int, name: str) -> np.nda
 
 def linearize(
     model: mujoco.MjModel,
-    x0: Sequence[float] | None = None,
-    u0: Sequence[float] | None = None,
+    x0: ArrayLike | None = None,
+    u0: ArrayLike | None = None,
     *,
     dt: float | None = None,
     allow_drift: bool = False,

@@ -8,11 +8,11 @@ sensor order. Every element is found by its name, once, when a :class:`StateMap`
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numpy.typing import ArrayLike
 
 from controllers.exceptions import InputError
 
@@ -86,9 +86,7 @@ class StateMap:
         """``x = [qpos; qvel]``, a copy."""
         return np.concatenate([data.qpos[self._qpos], data.qvel[self._qvel]])
 
-    def set(
-        self, data: mujoco.MjData, x: Sequence[float], u: Sequence[float] | None = None
-    ) -> None:
+    def set(self, data: mujoco.MjData, x: ArrayLike, u: ArrayLike | None = None) -> None:
         """Write ``x = [qpos; qvel]`` (and ``u``, if given) into ``data``."""
         x = np.asarray(x, dtype=float)
         n = len(self._qpos)
@@ -99,7 +97,7 @@ class StateMap:
         if u is not None:
             data.ctrl[self._ctrl] = np.asarray(u, dtype=float)
 
-    def set_input(self, data: mujoco.MjData, u: Sequence[float]) -> None:
+    def set_input(self, data: mujoco.MjData, u: ArrayLike) -> None:
         """Write ``u`` into ``data.ctrl``."""
         data.ctrl[self._ctrl] = np.asarray(u, dtype=float)
 
@@ -122,9 +120,7 @@ class StateMap:
         return np.concatenate([data.qvel[self._qvel], data.qacc[self._qvel]])
 
 
-def set_state(
-    model: mujoco.MjModel, data: mujoco.MjData, x: Sequence[float], u: Sequence[float]
-) -> None:
+def set_state(model: mujoco.MjModel, data: mujoco.MjData, x: ArrayLike, u: ArrayLike) -> None:
     """Write ``x = [qpos; qvel]`` and ``u`` into ``data`` by joint and actuator name."""
     StateMap.of(model).set(data, x, u)
 

@@ -13,7 +13,7 @@ import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Self
+from typing import TYPE_CHECKING, Any, Self
 
 from controllers.exceptions import InputError
 
@@ -51,17 +51,31 @@ def _check_value(name: str, value: Any, check: str | tuple[str, ...]) -> None:
         raise InputError(f"parameter {name} must be >= 0; got {value!r}")
 
 
+@dataclasses.dataclass(frozen=True)
 class RigParams:
-    """Base of the rigs' frozen parameter dataclasses (validation and named replacement)."""
+    """Base of the rigs' frozen parameter dataclasses (validation and named replacement).
+    Every rig's set has an input limit ``u_max`` (the actuator's ``ctrlrange``)."""
+
+    if TYPE_CHECKING:  # every rig declares it (a field, with its default, of its own set)
+        u_max: float = 0.0
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+        for f in dataclasses.fields(self):
             _check_value(f.name, getattr(self, f.name), f.metadata["check"])
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
         """The parameter names, in declaration order."""
-        return tuple(f.name for f in dataclasses.fields(cls))  # type: ignore[arg-type]
+        return tuple(f.name for f in dataclasses.fields(cls))
+
+    def values(self) -> dict[str, Any]:
+        """Every parameter by name, in declaration order."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def fields(cls) -> tuple[dataclasses.Field, ...]:
+        """The parameter fields (name, default, ``metadata``: unit, doc, check)."""
+        return dataclasses.fields(cls)
 
     @classmethod
     def unit(cls, name: str) -> str:
@@ -70,7 +84,7 @@ class RigParams:
 
     @classmethod
     def _field(cls, name: str) -> dataclasses.Field:
-        for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        for f in dataclasses.fields(cls):
             if f.name == name:
                 return f
         raise InputError(f"unknown parameter {name!r}; expected one of: {', '.join(cls.names())}")
@@ -79,7 +93,7 @@ class RigParams:
         """A copy with some values changed; an unknown name raises ``InputError``."""
         for name in changes:
             self._field(name)
-        return dataclasses.replace(self, **changes)  # type: ignore[type-var]
+        return dataclasses.replace(self, **changes)
 
     def replace_from_strings(self, changes: Mapping[str, str]) -> Self:
         """Like :meth:`replace` with values given as text (``{"m1": "0.07"}``), as on a CLI."""
@@ -101,7 +115,7 @@ class RigParams:
         """Rows ``(name, value, unit, meaning)`` for printing."""
         return [
             (f.name, getattr(self, f.name), f.metadata["unit"], f.metadata["doc"])
-            for f in dataclasses.fields(self)  # type: ignore[arg-type]
+            for f in dataclasses.fields(self)
         ]
 
     def write(self, path: str | os.PathLike, *, rig: str, note: Mapping | None = None) -> Path:
@@ -109,7 +123,7 @@ class RigParams:
         ``--params-file`` reads back."""
         from pendsim.files import write_text
 
-        values = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}  # type: ignore[arg-type]
+        values = self.values()
         payload = {"rig": rig, "params": values, **(note or {})}
         return write_text(path, json.dumps(payload, indent=1, ensure_ascii=False) + "\n")
 
@@ -134,6 +148,6 @@ class RigParams:
         if of != rig:
             raise InputError(f"{name} {str(path)!r} holds parameters of {of}, not {rig}")
         try:
-            return cls().replace(**payload["params"])  # type: ignore[call-arg]
+            return cls().replace(**payload["params"])
         except InputError as error:
             raise InputError(f"{name} {str(path)!r}: {error}") from None

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import mujoco
 import numpy as np
 from mujoco import rollout as mj_rollout
+from numpy.typing import ArrayLike
 
 from pendsim.errors import InputError
 from pendsim.mjstate import StateMap
@@ -44,7 +45,7 @@ def can_constrain(model: mujoco.MjModel) -> bool:
 class StepPhysics:
     """One run on one ``MjData``, stepped with ``mj_step``; its state as Python floats."""
 
-    def __init__(self, model: mujoco.MjModel, x0: Sequence[float], names: StateMap) -> None:
+    def __init__(self, model: mujoco.MjModel, x0: ArrayLike, names: StateMap) -> None:
         """The run of ``model`` from ``x0 = [qpos; qvel]``, states by ``names``."""
         self.model = model
         self.data = mujoco.MjData(model)

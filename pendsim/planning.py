@@ -20,8 +20,10 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -78,9 +80,7 @@ def _casadi_dynamics(rig: Rig, params: RigParams):
     n = len(q_s)
     order = list(model.order)
     x, u = ca.SX.sym("x", 2 * n), ca.SX.sym("u")
-    generalised = [None] * (2 * n)
-    for i, o in enumerate(order):
-        generalised[o] = x[i]
+    generalised: list[Any] = [x[order.index(o)] for o in range(2 * n)]
     q, qd = generalised[:n], generalised[n:]
     values = [float(v) for v in model.parameter_values]
     qdd = ca.solve(mass_of(q, values), force_of(q, qd, u, values))
@@ -150,13 +150,13 @@ def plan_spec(
     if x_max is not None:
         if rig.cart is None:
             raise InputError(f"x_max applies to a cart rig; {rig.name} has no cart")
-        half = float(rig.Params().travel) / 2
+        half = rig.rail_half_length()
         if not np.isfinite(x_max) or x_max <= 0 or x_max >= half:
             raise InputError(
                 f"x_max must be a positive distance inside the rail's ±{half:g} m; got {x_max}"
             )
     # the shipped plan's easier problems lead up to any horizon asked for
-    stages = tuple(tuple(stage) for stage in known.stages) if known else ()
+    stages = known.stages if known else ()
     return PlanSpec(
         start=start, goal=goal, horizon=horizon, interval=interval, x_max=x_max, stages=stages
     )
@@ -303,6 +303,7 @@ def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) ->
         {"print_time": False, "ipopt.sb": "yes"},
         {"print_level": 0, "max_iter": 3000, "tol": TOLERANCE},
     )
+    solution: Any  # casadi's OptiSol, or on failure its OptiAdvanced (the last iterate)
     try:
         solution = opti.solve()
         ok = True
@@ -347,6 +348,11 @@ def _sample(solved: dict, rig: Rig, per_interval: int, dt: float):
     return times, states, np.array(inputs)
 
 
+def _held(twin, u: float) -> Callable[[float, np.ndarray], np.ndarray]:
+    # the twin's ẋ = f(x, u) with the input held, as solve_ivp takes it
+    return lambda _t, x: twin.f(x, u)
+
+
 def defect(twin, solved: dict, interval: float) -> float:
     """The largest gap, over the intervals, between the next knot and the twin integrated
     from this knot with the input held (scipy's Radau, 1e-11): how well the collocation
@@ -357,7 +363,7 @@ def defect(twin, solved: dict, interval: float) -> float:
     worst = 0.0
     for k in range(len(u)):
         run = solve_ivp(
-            lambda _t, x, v=u[k]: twin.f(x, v),
+            _held(twin, float(u[k])),
             (0.0, interval),
             knots[:, k],
             method="Radau",

@@ -15,12 +15,13 @@ rig itself. Nothing here imports MuJoCo until a model is built.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from controllers.laws import Signals
 from pendsim.assets import spec_from_text
@@ -71,15 +72,15 @@ class ReportMap:
         block[n:, n:] = s
         return block[list(self.order), :]
 
-    def to_report(self, x_mujoco: Sequence[float] | np.ndarray) -> np.ndarray:
+    def to_report(self, x_mujoco: ArrayLike) -> np.ndarray:
         """MuJoCo ``[qpos; qvel]`` (relative angles) → report state (absolute angles)."""
         return self.matrix @ self._vector(x_mujoco)
 
-    def from_report(self, x_report: Sequence[float] | np.ndarray) -> np.ndarray:
+    def from_report(self, x_report: ArrayLike) -> np.ndarray:
         """Report state → MuJoCo ``[qpos; qvel]``; the inverse of :meth:`to_report`."""
         return np.linalg.solve(self.matrix, self._vector(x_report))
 
-    def _vector(self, x: Sequence[float] | np.ndarray) -> np.ndarray:
+    def _vector(self, x: ArrayLike) -> np.ndarray:
         array = np.asarray(x, dtype=float)
         if array.shape != (len(self.order),):
             raise InputError(f"state has shape {array.shape}; expected ({len(self.order)},)")
@@ -189,8 +190,9 @@ class Rig:
                 raise InputError(f"{self.name}: {by} names design {used!r}, which is not declared")
         declared: dict[str, DesignSpec] = {}
         for spec in self.designs:
-            for eq in (spec.goal, spec.start if isinstance(spec.start, str) else None):
-                if eq is not None and eq not in self.equilibria:
+            named = (spec.goal, spec.start if isinstance(spec.start, str) else None)
+            for eq in (e for e in named if e is not None):
+                if eq not in self.equilibria:
                     raise InputError(
                         f"{self.name}: design {spec.name!r} names equilibrium {eq!r}, "
                         "which is not declared"
@@ -238,6 +240,13 @@ class Rig:
         """The slide joint of a cart rig; None for an arm."""
         return self.joints[0] if self.kind == "cart" else None
 
+    def rail_half_length(self, params: RigParams | None = None) -> float:
+        """How far the cart may go either side of the rail's centre (m): the slide joint's
+        range in the model built from ``params``. ``InputError`` for an arm."""
+        if self.cart is None:
+            raise InputError(f"{self.name} is an arm; it has no rail")
+        return float(self.build_model(params).joint(self.cart.name).range[1])
+
     @property
     def pendulum_joints(self) -> tuple[Joint, ...]:
         """The hinges, in MuJoCo order."""
@@ -262,11 +271,11 @@ class Rig:
             f"unknown joint {name!r} for {self.name}; expected one of {self.joint_names}"
         )
 
-    def to_report(self, x: Sequence[float] | np.ndarray) -> np.ndarray:
+    def to_report(self, x: ArrayLike) -> np.ndarray:
         """MuJoCo ``[qpos; qvel]`` → the report's state."""
         return self.report_map.to_report(x)
 
-    def from_report(self, x: Sequence[float] | np.ndarray) -> np.ndarray:
+    def from_report(self, x: ArrayLike) -> np.ndarray:
         """The report's state → MuJoCo ``[qpos; qvel]``."""
         return self.report_map.from_report(x)
 
@@ -275,16 +284,14 @@ class Rig:
         index = self.joint_names.index(self.joint(joint).name)
         return self.report_map.state_names[self.report_map.order.index(index)]
 
-    def absolute_angles(self, qpos: Sequence[float] | np.ndarray) -> np.ndarray:
+    def absolute_angles(self, qpos: ArrayLike) -> np.ndarray:
         """The pendulum's absolute angles (the report's) from MuJoCo joint positions,
         ``(..., n_joints)`` → ``(..., n_hinges)``."""
         rows = [i for i, j in enumerate(self.joints) if j.kind == "hinge"]
         absolute = np.asarray(self.report_map.absolute, dtype=float)[rows]
         return np.asarray(qpos, dtype=float) @ absolute.T
 
-    def joint_positions(
-        self, angles: Sequence[float] | np.ndarray, cart: float = 0.0
-    ) -> np.ndarray:
+    def joint_positions(self, angles: ArrayLike, cart: float = 0.0) -> np.ndarray:
         """MuJoCo joint positions from absolute pendulum angles (and the cart's position):
         the inverse of :meth:`absolute_angles`."""
         generalised = np.zeros(len(self.joints))

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+from numpy.typing import ArrayLike
 
 from controllers.angles import wrap_angle
 from pendsim.declarations import Disturbance, Sensing
@@ -83,7 +84,7 @@ class Runs:
     def of(
         cls,
         models: mujoco.MjModel | Sequence[mujoco.MjModel],
-        x0: Sequence[Sequence[float]] | np.ndarray,
+        x0: ArrayLike,
         *,
         sensing: Sensing | None = None,
         noise_std=None,
@@ -108,10 +109,11 @@ class Runs:
         delay = sensing.delay_samples if delay_samples is None else delay_samples
         seeds = np.asarray(seeds, dtype=np.int64)
         seeds = seeds + np.arange(n) if seeds.ndim == 0 else seeds
-        if disturbances and isinstance(disturbances[0], Disturbance):
-            per_run = (tuple(disturbances),) * n
-        else:
-            per_run = tuple(tuple(d) for d in disturbances) or ((),) * n
+        per_run: tuple[tuple[Disturbance, ...], ...]
+        if all(isinstance(d, Disturbance) for d in disturbances):  # one list for every run
+            per_run = (tuple(d for d in disturbances if isinstance(d, Disturbance)),) * n
+        else:  # a list per run
+            per_run = tuple(tuple(d) for d in disturbances if not isinstance(d, Disturbance))
         delays = _per_run(delay, n, (), "delay_samples")
         if np.any(delays < 0) or np.any(delays != np.round(delays)):
             raise InputError(f"delay_samples must be whole numbers >= 0; got {delay}")

@@ -138,7 +138,7 @@ def _performance(scenario: Scenario, rig: Rig, run: Trajectory, x_target: np.nda
 
     def deviation(joint: str) -> np.ndarray:
         delta = run[joint] - target[joint]
-        return wrap_angle(delta) if rig.joint(joint).kind == "hinge" else delta
+        return np.asarray(wrap_angle(delta) if rig.joint(joint).kind == "hinge" else delta)
 
     final_error = max(abs(float(deviation(j)[-1])) for j in rig.joint_names)
     settling = None

@@ -29,9 +29,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
+from numpy.typing import ArrayLike
 
 from controllers.laws import Law, take_runs
 from pendsim.declarations import Disturbance, Sensing
@@ -59,19 +61,20 @@ class _Lanes:
     """Everything the loop carries per run, compacted together (once) when runs stop: each
     value a float (one run) or a column ``(N,)`` (a batch), per sensor where it is a list."""
 
+    # (a lane: a float for one run, a column for a batch; typed Any)
     alive: np.ndarray  # the original index of each running run
-    steps: list  # each sensor's encoder step
-    low: float | np.ndarray  # the actuator's range
-    high: float | np.ndarray
-    reference: float | np.ndarray
-    pushes: list  # each run's (dof, Disturbance) pairs
+    steps: list[Any]  # each sensor's encoder step, a lane
+    low: Any  # the actuator's range, lanes
+    high: Any
+    reference: Any
+    pushes: list[list[tuple[int, Disturbance]]]  # each run's (dof, Disturbance) pairs
     noise: Noise | None
     jitter: Noise | None
     delay: Delay | None
-    peak: float | np.ndarray = 0.0  # the largest |u| applied so far
-    saturated: int | np.ndarray = 0  # samples at the whole authority so far
+    peak: Any = 0.0  # the largest |u| applied so far, a lane
+    saturated: Any = 0  # samples at the whole authority so far, a lane
 
-    def values(self, read: list[int]) -> tuple:
+    def values(self, read: list[int]) -> tuple[Any, ...]:
         """The loop's locals: the running runs, (state index, encoder step) per sensor, the
         input range, the references, the kicks, the peaks and saturated counts so far."""
         encoders = list(zip(read, self.steps, strict=True))
@@ -90,10 +93,10 @@ class _Lanes:
         """Go on with the running runs ``rows`` (batch lanes only)."""
         self.alive = self.alive[rows]
         self.steps = [c[rows] for c in self.steps]
-        self.low, self.high = self.low[rows], self.high[rows]  # type: ignore[index]
-        self.reference = self.reference[rows]  # type: ignore[index]
+        self.low, self.high = self.low[rows], self.high[rows]
+        self.reference = self.reference[rows]
         self.pushes = [self.pushes[i] for i in rows]
-        self.peak, self.saturated = self.peak[rows], self.saturated[rows]  # type: ignore[index]
+        self.peak, self.saturated = self.peak[rows], self.saturated[rows]
         for part in (self.noise, self.jitter, self.delay):
             if part is not None:
                 part.keep(rows)
@@ -159,7 +162,12 @@ def _loop(
     input_offset: Callable[[float], float] | None,
 ) -> None:
     # The closed loop, written once for lanes of floats (one run) and of columns (a batch);
-    # the per-run values are locals here, read from ``lanes`` again after runs stop.
+    # the per-run values are locals here, read from ``lanes`` again after runs stop. A lane
+    # value is a float or a column: typed Any, checked by the tests bit for bit.
+    rint: Any
+    clip: Any
+    size: Any
+    larger: Any
     rint, clip, size, larger = (
         (round, _clip_float, abs, max) if one else (np.rint, _clip_columns, np.abs, np.maximum)
     )
@@ -168,13 +176,15 @@ def _loop(
     if one and law.linear() is not None:
         state = np.asarray(state, dtype=float).tolist()
     lanes_of = _as_floats if one else _as_columns
-    states = physics.state if one else physics.state_columns  # type: ignore[union-attr]
+    states: Callable[[], list[Any]] = (
+        physics.state if isinstance(physics, StepPhysics) else physics.state_columns
+    )
     record = _record_one if one else _record_batch
     noise, jitter, delay = lanes.noise, lanes.jitter, lanes.delay
     alive, encoders, low, high, refs, pushes, peak, saturated = lanes.values(read)
     pushing = any(pushes)
-    x: list = []
-    u: float | np.ndarray = 0.0
+    x: list[Any] = []
+    u: Any = 0.0
     for k in range(n_samples + 1):
         t = physics.time
         x = states()
@@ -217,14 +227,14 @@ def _loop(
                 alive, encoders, low, high, refs, pushes, peak, saturated = lanes.values(read)
                 pushing = any(pushes)
                 x = [c[keep] for c in x]
-                u = u[keep]  # type: ignore[index]
+                u = u[keep]
         if k == n_samples:
             break
         if pushing:
             forces = _forces(pushes, t, h, n_steps, nv)
-            physics.advance(u, n_steps, forces[0] if one else forces)  # type: ignore[arg-type]
+            physics.advance(u, n_steps, forces[0] if one else forces)
         else:
-            physics.advance(u, n_steps)  # type: ignore[arg-type]
+            physics.advance(u, n_steps)
     out["final"][alive] = np.array([x]) if one else np.column_stack(x)
     lanes.peak, lanes.saturated = peak, saturated
     _collect(out, lanes)
@@ -375,7 +385,7 @@ def simulate_batch(
         "u",
     )
     n_samples = round(duration / law.dt)
-    rows = None
+    rows: Any = None  # one run's rows as a list; a batch's (N, recorded, columns) array
     if record is not None:
         rows = [] if one else np.full((n, n_samples // record + 1, len(columns)), np.nan)
     out = {
@@ -427,7 +437,7 @@ def simulate_batch(
 def simulate(
     model: mujoco.MjModel,
     law: Law,
-    x0: Sequence[float],
+    x0: ArrayLike,
     *,
     duration: float,
     sensing: Sensing | None = None,
@@ -446,7 +456,7 @@ def simulate(
     constant = 0.0 if callable(reference) else float(reference)
     runs = Runs.of(
         model,
-        [np.asarray(x0, dtype=float)],
+        np.asarray(x0, dtype=float)[None],
         sensing=sensing,
         reference=constant,
         seeds=[seed],

@@ -46,7 +46,7 @@ def trajectory_tracker(
         )
     a, b = linearize_along(model, route.states, route.inputs[:, None], dt=dt)
     q = rig.report_weights(np.diag(tracking.q_report))
-    gains, _ = tvlqr(a, b, q, [[tracking.r_weight]])
+    gains, _ = tvlqr(a, b, q, np.array([[tracking.r_weight]]))
     lin = linearize(model, route.states[-1], np.zeros(1))
     steps = rig.encoder_resolutions(params)
     n = a.shape[1]

@@ -42,7 +42,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     target.mkdir(parents=True, exist_ok=True)
     for rig, scenario, at, name in STILLS:
         frame = Image.fromarray(still(Path(args.demo_dir) / rig / scenario / "video.mp4", at))
-        frame = frame.resize((WIDTH, round(WIDTH * frame.height / frame.width)), Image.LANCZOS)
+        size = (WIDTH, round(WIDTH * frame.height / frame.width))
+        frame = frame.resize(size, Image.Resampling.LANCZOS)
         with atomic_path(target / name) as temporary:
             frame.save(temporary, format="png", optimize=True)
         print(target / name)

@@ -1,7 +1,8 @@
 """The layout holds: no import cycles (and none hidden behind importlib), leaf helpers import
 nothing of pendsim, controllers/ never sees MuJoCo, a rig folder declares and is never imported
 by what runs it, every rig is one folder with the same parts, no module grows past 500 lines,
-one name for the rig, and the CLI starts light."""
+one name for the rig, the CLI starts light, and the lint and the type checker (pinned in the
+test extra, configured in pyproject.toml) find nothing."""
 
 from __future__ import annotations
 
@@ -254,3 +255,35 @@ def test_the_light_paths_load_no_heavy_library(code):
     # measured outside the test suite, never by a timed test): none of MuJoCo,
     # python-control, dm_control, sympy, scipy or matplotlib is imported on the way.
     assert _loaded_after(code) == []
+
+
+def _tool(module: str, *args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", module, *args], cwd=cwd, capture_output=True, text=True
+    )
+
+
+def test_the_type_checker_finds_nothing():
+    # mypy over pendsim/, controllers/ and scripts/ ([tool.mypy] in pyproject.toml)
+    found = _tool("mypy")
+    assert found.returncode == 0, found.stdout + found.stderr
+
+
+def test_the_type_checker_as_configured_catches_a_wrong_type(tmp_path):
+    # the command above is not vacuous: the same configuration, on a module that passes a
+    # string where the rig's parameter replacement returns a Params, reports it
+    wrong = tmp_path / "wrong.py"
+    wrong.write_text(
+        "from pendsim.rigs.cartpole.params import Params\n"
+        "p: Params = Params().replace(m=0.1)\n"
+        "q: int = p.u_max\n"
+    )
+    found = _tool("mypy", "--config-file", str(ROOT / "pyproject.toml"), str(wrong))
+    assert found.returncode == 1, found.stdout
+    assert "wrong.py:3: error" in found.stdout, found.stdout
+
+
+def test_the_lint_and_the_format_find_nothing():
+    for args in (("check", "."), ("format", "--check", ".")):
+        found = _tool("ruff", *args)
+        assert found.returncode == 0, found.stdout + found.stderr

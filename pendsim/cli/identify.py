@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> None:
         first = recording.matrix()[0]
         start = np.array([found.start[s] for s in rig.sensors])
         nominal, fitted = simulate_readings(
-            rig, [params, found.params], recording, offsets=[0 * first, start - first]
+            rig, [params, found.params], recording, offsets=np.array([0 * first, start - first])
         )
         units = {j.sensor: "m" if j.kind == "slide" else "rad" for j in rig.joints}
         plot = plots.plot_identification(

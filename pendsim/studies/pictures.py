@@ -9,6 +9,7 @@ import io
 import json
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from pendsim.studies.run import StudyResult
 from pendsim.studies.statistics import linear_estimate, summarize
 
 
-def write_study(result: StudyResult, directory) -> dict[str, object]:
+def write_study(result: StudyResult, directory) -> dict[str, Any]:
     """Write ``runs.csv`` (one row per run: what it varied, its outcome), ``summary.json`` and
     ``study.png`` into ``directory``, each atomically; returns the summary and the paths."""
     directory = Path(directory)

@@ -101,18 +101,18 @@ class StudyPlan:
         """The runs cut into chunks of ``size``, in order."""
         if int(size) != size or size < 1:
             raise InputError(f"chunk size must be a whole number of runs >= 1; got {size}")
-        common = {
-            "rig": self.rig,
-            "design": self.design,
-            "duration": self.duration,
-            "settle_band": self.settle_band,
-            "hold": self.hold,
-            "fail_band": self.fail_band,
-            "equilibrium": self.equilibrium,
-            "base": self.base,
-        }
         return [
-            Chunk(**common, runs=self.runs[i : i + int(size)])
+            Chunk(
+                rig=self.rig,
+                design=self.design,
+                duration=self.duration,
+                settle_band=self.settle_band,
+                hold=self.hold,
+                fail_band=self.fail_band,
+                equilibrium=self.equilibrium,
+                base=self.base,
+                runs=self.runs[i : i + int(size)],
+            )
             for i in range(0, len(self.runs), int(size))
         ]
 
@@ -221,7 +221,7 @@ def changes(rig: Rig, params: RigParams | None) -> Changes:
     documented = rig.Params()
     return tuple(
         (f.name, getattr(params, f.name))
-        for f in dataclasses.fields(params)  # type: ignore[arg-type]
+        for f in params.fields()
         if getattr(params, f.name) != getattr(documented, f.name)
     )
 

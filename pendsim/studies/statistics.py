@@ -6,6 +6,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -84,7 +85,7 @@ def summarize(result: StudyResult) -> dict:
     """The study's figures as plain data (what ``summary.json`` holds)."""
     plan = result.plan
     success = result.success
-    summary = {
+    summary: dict[str, Any] = {
         "rig": plan.rig,
         "design": plan.design,
         "study": plan.study,

@@ -137,8 +137,8 @@ class RigTask(base.Task):
                 low, high = -np.inf, np.inf
             out[joint.sensor] = specs.BoundedArray((1,), np.float64, low, high, name=joint.sensor)
         if self._observe_state:
-            for joint in self._rig.joint_names:
-                name = f"{joint}_velocity"
+            for joint_name in self._rig.joint_names:
+                name = f"{joint_name}_velocity"
                 out[name] = specs.BoundedArray(
                     (1,), np.float64, -VELOCITY_RANGE, VELOCITY_RANGE, name=name
                 )
