@@ -9,9 +9,9 @@ physics does something else. Bounds: the rig's input limit (with its drive law, 
 included, as the twin models it) and, on a cart rig, the rail less a margin.
 
 A plan is checked twice: each interval re-integrated from its start with the input held by a
-stiff solver (scipy's Radau) must land on the next knot (``Plan.defect``); and the MuJoCo
-closed loop of the plan with tracking feedback must reach the target (the swing-up
-scenarios). Plans the scenarios use ship with each rig (``pendsim/rigs/<rig>/plans/``),
+stiff solver (CVODES's BDF) must land on the next knot (the ``defect`` of ``Plan.stats``);
+and the MuJoCo closed loop of the plan with tracking feedback must reach the target (the
+swing-up scenarios). Plans the scenarios use ship with each rig (``pendsim/rigs/<rig>/plans/``),
 written by ``scripts/generate_plans.py``.
 """
 
@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import math
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -86,6 +85,27 @@ def _casadi_dynamics(rig: Rig, params: RigParams):
     qdd = ca.solve(mass_of(q, values), force_of(q, qd, u, values))
     rate = ca.vertcat(*qd, qdd)
     return ca.Function("f", [x, u], [ca.vertcat(*[rate[o] for o in order])]), model
+
+
+def _mirror_symmetric(twin, x0, xg, angles, u_max: float) -> bool:
+    # Whether the swing has a mirror image of the same cost: the twin odd under x → −x,
+    # u → −u (checked at a few seeded states; a rig with a bias would fail it) and start and
+    # goal their own mirrors modulo whole turns (equilibria at 0 or π). The mirror of the
+    # problem x0 → target is then x0 → 2·x0 − target.
+    def own_mirror(x: np.ndarray) -> bool:  # −x is x: its angles 0 or π (mod 2π), the rest 0
+        x = np.asarray(x, dtype=float)
+        doubled = np.remainder(2 * x[angles] + math.pi, 2 * math.pi) - math.pi
+        return bool(np.all(np.abs(doubled) < 1e-12) and np.all(np.delete(x, angles) == 0.0))
+
+    if not (own_mirror(x0) and own_mirror(xg)):
+        return False
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        x = rng.uniform(-3.0, 3.0, len(x0))
+        u = float(rng.uniform(-u_max, u_max))
+        if not np.allclose(twin.f(-x, -u), -twin.f(x, u), rtol=1e-9, atol=1e-12):
+            return False
+    return True
 
 
 def _radau_matrices(degree: int):
@@ -197,12 +217,17 @@ def plan(
     steps = (*stages, (horizon, x_max))
     best, tried, began = None, [], time.perf_counter()
     first_horizon, first_rail = steps[0]
+    mirrored = _mirror_symmetric(twin, x0, xg, angles, params.u_max)
+    targets: list[np.ndarray] = []
     for turns in np.ndindex(*(3,) * len(angles)):
         target = xg.copy()
         for index, turn in zip(angles, turns, strict=True):
             target[index] += 2 * math.pi * (turn - 1)
         if np.max(np.abs(target - x0)[angles]) > math.pi + 1e-9:
             continue  # more than half a turn further than needed: never the cheapest
+        if mirrored and any(np.allclose(2 * x0 - target, t, atol=1e-9) for t in targets):
+            continue  # the mirror image of a problem tried: the same cost, mirrored
+        targets.append(target)
         solved = _solve(
             dynamics,
             x0,
@@ -214,7 +239,10 @@ def plan(
             first_rail,
         )
         tried.append(solved["status"])
-        if solved["ok"] and (best is None or solved["objective"] < best["objective"]):
+        # the cheapest; of two within the solver's tolerance (mirror images the symmetry
+        # check could not see), the first tried, so the plan does not hang on round-off
+        margin = TOLERANCE * max(1.0, abs(best["objective"])) if best is not None else 0.0
+        if solved["ok"] and (best is None or solved["objective"] < best["objective"] - margin):
             best = solved
     for stage_horizon, stage_rail in steps[1:]:  # continuation from the easier problem
         if best is None:
@@ -248,7 +276,7 @@ def plan(
         "tried": len(tried),
         "peak_input": float(np.max(np.abs(inputs))),
         "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
-        "defect": float(defect(twin, best, interval)),
+        "defect": defect(dynamics, best, interval),
     }
     return Plan(rig=rig.name, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
 
@@ -260,20 +288,25 @@ def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) ->
     _, derivative, end, _ = _radau_matrices(DEGREE)
     opti = ca.Opti()
     knots = opti.variable(n, count + 1)
-    inner = opti.variable(n, count * DEGREE)
+    inner = opti.variable(n, count * DEGREE)  # interval k's points: columns kD … kD+D-1
     u = opti.variable(1, count)
-    cost = 0
-    for k in range(count):
-        xk = knots[:, k]
-        last = end[0] * xk
-        for j in range(1, DEGREE + 1):
-            slope = derivative[0, j] * xk
-            for r in range(DEGREE):
-                slope = slope + derivative[r + 1, j] * inner[:, k * DEGREE + r]
-            opti.subject_to(interval * dynamics(inner[:, k * DEGREE + j - 1], u[0, k]) == slope)
-            last = last + end[j] * inner[:, k * DEGREE + j - 1]
-        opti.subject_to(knots[:, k + 1] == last)
-        cost = cost + interval * u[0, k] ** 2
+    # The whole collocation as a few matrix products (one mapped call of the dynamics, not one
+    # per point): interval k's points stacked as a column of n·D, their slopes
+    # x_k·D[0, 1:] + X_k·D[1:, 1:] and end point x_k·e_0 + X_k·e[1:] by Kronecker products.
+    stacked = ca.reshape(inner, n * DEGREE, count)
+
+    def spread(matrix: np.ndarray):  # matrix ⊗ I_n, its zeros structural (a sparse Jacobian)
+        return ca.sparsify(ca.DM(np.kron(matrix, np.eye(n))))
+
+    slopes = ca.mtimes(spread(derivative[1:, 1:].T), stacked) + ca.mtimes(
+        spread(derivative[0, 1:].reshape(DEGREE, 1)), knots[:, :count]
+    )
+    held = ca.reshape(ca.repmat(u, DEGREE, 1), 1, count * DEGREE)  # u_k at each of its points
+    rates = dynamics.map(count * DEGREE)(inner, held)
+    opti.subject_to(interval * ca.reshape(rates, n * DEGREE, count) == slopes)
+    ends = end[0] * knots[:, :count] + ca.mtimes(spread(end[1:].reshape(1, DEGREE)), stacked)
+    opti.subject_to(knots[:, 1:] == ends)
+    cost = interval * ca.sumsqr(u)
     opti.minimize(cost)
     opti.subject_to(opti.bounded(-u_max, u, u_max))
     if cart is not None and x_max is not None:
@@ -301,7 +334,10 @@ def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) ->
     opti.solver(
         "ipopt",
         {"print_time": False, "ipopt.sb": "yes"},
-        {"print_level": 0, "max_iter": 3000, "tol": TOLERANCE},
+        # METIS orders MUMPS's factorisations (pivot order 5): on these banded KKT systems its
+        # inertia is found without the repeated regularisation the default ordering falls
+        # into (the double cart-pole's first solve: 33 iterations instead of 432)
+        {"print_level": 0, "max_iter": 3000, "tol": TOLERANCE, "mumps_pivot_order": 5},
     )
     solution: Any  # casadi's OptiSol, or on failure its OptiAdvanced (the last iterate)
     try:
@@ -348,30 +384,24 @@ def _sample(solved: dict, rig: Rig, per_interval: int, dt: float):
     return times, states, np.array(inputs)
 
 
-def _held(twin, u: float) -> Callable[[float, np.ndarray], np.ndarray]:
-    # the twin's ẋ = f(x, u) with the input held, as solve_ivp takes it
-    return lambda _t, x: twin.f(x, u)
-
-
-def defect(twin, solved: dict, interval: float) -> float:
-    """The largest gap, over the intervals, between the next knot and the twin integrated
-    from this knot with the input held (scipy's Radau, 1e-11): how well the collocation
-    resolves the dynamics (report units)."""
-    from scipy.integrate import solve_ivp
+def defect(dynamics, solved: dict, interval: float) -> float:
+    """The largest gap, over the intervals, between the next knot and the twin's dynamics
+    integrated from this knot with the input held (SUNDIALS' CVODES, stiff BDF, 1e-11; every
+    interval at once): how well the collocation resolves the dynamics (report units)."""
+    import casadi as ca
 
     knots, u = solved["knots"], solved["u"]
-    worst = 0.0
-    for k in range(len(u)):
-        run = solve_ivp(
-            _held(twin, float(u[k])),
-            (0.0, interval),
-            knots[:, k],
-            method="Radau",
-            rtol=1e-11,
-            atol=1e-11,
-        )
-        worst = max(worst, float(np.max(np.abs(run.y[:, -1] - knots[:, k + 1]))))
-    return worst
+    x, v = ca.SX.sym("x", knots.shape[0]), ca.SX.sym("u")
+    flow = ca.integrator(
+        "flow",
+        "cvodes",
+        {"x": x, "p": v, "ode": dynamics(x, v)},
+        0.0,
+        interval,
+        {"abstol": 1e-11, "reltol": 1e-11, "max_num_steps": 100000},
+    )
+    ends = flow.map(len(u))(x0=knots[:, :-1], p=np.asarray(u)[None, :])["xf"]
+    return float(np.max(np.abs(np.asarray(ends) - knots[:, 1:])))
 
 
 PLAN_HEADER = "time"

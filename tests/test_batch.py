@@ -73,6 +73,43 @@ def test_each_member_of_a_batch_is_the_run_it_would_be_alone():
         assert batch.saturated[i] == alone.saturated[0]
 
 
+@pytest.mark.slow
+def test_a_batch_is_its_runs_alone_while_dry_friction_and_an_end_stop_act():
+    # The runner's promise holds with MuJoCo's constraint solver at work: dry friction on
+    # both cart-pole joints (frictionloss, a constraint row every step) and the cart pushed
+    # against its end stop (a joint limit) by the report's unknown 7 V from t = 1 s, with no
+    # criteria stopping the runs there. Batch (rollout, 2 threads, four models) and each run
+    # alone (mj_step) agree bit for bit, sample by sample.
+    law = _law("cartpole", "servo")
+    frictions = [(0.05, 0.0005), (0.1, 0.001), (0.2, 0.002), (0.0, 0.0)]
+    models = [CART.build_model(CART.Params(fc_cart=c, fc_pivot=p)) for c, p in frictions]
+    starts = [CART.from_report([0.02 * i, 0.0, 0.05 - 0.02 * i, 0.0]) for i in range(4)]
+    runs = Runs.of(models, starts, noise_std=(1e-5, 1e-3), seeds=[1, 2, 3, 4])
+
+    def push(t: float) -> float:
+        return 7.0 if t >= 1.0 else 0.0
+
+    batch = simulate_batch(runs, law, duration=2.5, record=1, threads=2, input_offset=push)
+    for i in range(runs.n):
+        alone = simulate_batch(runs.take([i]), law, duration=2.5, record=1, input_offset=push)
+        _same(batch.trajectory(i).data, alone.trajectory(0).data)
+    # the constraints did act: every cart sat on its stop (within 1 mm, MuJoCo's soft limit)
+    # for a good part of the last second, and dry friction changed the motion
+    half = CART.Params().travel / 2
+    for i in range(runs.n):
+        run = batch.trajectory(i)
+        on_stop = np.abs(run["slider"][run["time"] >= 1.5]) >= half - 1e-3
+        assert on_stop.mean() > 0.5, i
+    same_start = simulate_batch(
+        Runs.of([models[0], models[3]], [starts[0]] * 2, noise_std=(1e-5, 1e-3), seeds=[1, 1]),
+        law,
+        duration=1.0,
+        record=1,
+    )
+    rubbed = same_start.trajectory(0)["hinge"] - same_start.trajectory(1)["hinge"]
+    assert np.max(np.abs(rubbed)) > 1e-4  # rad: 0.05 N on the rail moves the pole
+
+
 def test_simulate_is_the_batch_of_one():
     law = _law("unam_double_pendulum", "pole_placement_digital")
     x0 = UNAM.from_report([np.pi - 0.05, 0.0, np.pi, 0.0])

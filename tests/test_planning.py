@@ -6,7 +6,6 @@ answers bad requests in one line and solves one small plan to the shipped number
 from __future__ import annotations
 
 import json
-import math
 
 import numpy as np
 import pytest
@@ -46,39 +45,38 @@ def test_every_rig_ships_its_swingup_plans():
     }
 
 
-@pytest.mark.parametrize(("system", "spec"), SHIPPED)
-def test_shipped_plans_meet_their_constraints(system, spec):
-    module = rigs.get(system)
-    rig, params = module, module.Params()
-    route = read_plan(system, spec.name)
-    assert route.spec == spec  # the file is the solution of the declared problem
+def _meets_its_constraints(system: str, route, params=None) -> None:
+    # starts at its start, ends at its goal (angles modulo whole turns), inside the input
+    # limit and the cart's allowance, every collocation equation met
+    rig = rigs.get(system)
+    params = rig.Params() if params is None else params
+    spec = route.spec
     assert route.stats["status"] == "Solve_Succeeded"
     assert route.dt == pytest.approx(rig.control_period, abs=1e-15)
     assert len(route.time) == round(spec.horizon / rig.control_period) + 1
-    start = module.equilibrium_state(spec.start)
-    goal = module.equilibrium_state(spec.goal)
-    np.testing.assert_allclose(route.states[0], start, atol=EQUALITY_TOL)
-    gap = route.states[-1] - goal
-    for i, joint in enumerate(rig.joints):  # the goal's angles modulo whole turns
+    np.testing.assert_allclose(
+        route.states[0], rig.equilibrium_state(spec.start), atol=EQUALITY_TOL
+    )
+    gap = route.states[-1] - rig.equilibrium_state(spec.goal)
+    for i, joint in enumerate(rig.joints):
         if joint.kind == "hinge":
             gap[i] = wrap_angle(gap[i])
     assert np.max(np.abs(gap)) <= EQUALITY_TOL
     assert np.max(np.abs(route.inputs)) <= params.u_max * (1 + BOUND_RTOL)
     if spec.x_max is not None:
         assert np.max(np.abs(route.states[:, 0])) <= spec.x_max + BETWEEN_POINTS
-        assert spec.x_max < params.travel / 2  # a margin inside the rail
+        assert spec.x_max < rig.rail_half_length(params)  # a margin inside the rail
     assert route.stats["constraint_violation"] <= BOUND_RTOL * params.u_max
 
 
-@pytest.mark.parametrize(("system", "spec"), SHIPPED)
-def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec):
-    # The cart-pole's belt drive (a pole near −536 /s) is what explicit schemes get wrong;
-    # scipy's Radau (L-stable, implicit) re-integrates every seventh sample of the plan.
-    module = rigs.get(system)
-    twin = module.analytic_model()
-    route = read_plan(system, spec.name)
-    report = np.array([module.to_report(x) for x in route.states])
-    scale = np.max(np.abs(report), axis=0)
+def _resimulation_gaps(system: str, route, params=None) -> np.ndarray:
+    # The cart-pole's belt drive (a pole near −536 /s) is what explicit schemes get wrong:
+    # scipy's Radau (L-stable, implicit) on the numpy twin, not the casadi graph the planner
+    # solved on, re-integrates every seventh sample of the plan with its input held. The
+    # largest gap at the next sample of each state, as a share of that state's range.
+    rig = rigs.get(system)
+    twin = rig.analytic_model(params)
+    report = np.array([rig.to_report(x) for x in route.states])
     worst = np.zeros(report.shape[1])
     for k in range(0, len(report) - 1, 7):
         run = solve_ivp(
@@ -90,9 +88,21 @@ def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec)
             atol=1e-11,
         )
         worst = np.maximum(worst, np.abs(run.y[:, -1] - report[k + 1]))
-    assert np.all(worst <= RESIMULATION_RTOL[system] * scale), dict(
-        zip(module.report_map.state_names, worst / scale, strict=True)
-    )
+    return worst / np.max(np.abs(report), axis=0)
+
+
+@pytest.mark.parametrize(("system", "spec"), SHIPPED)
+def test_shipped_plans_meet_their_constraints(system, spec):
+    route = read_plan(system, spec.name)
+    assert route.spec == spec  # the file is the solution of the declared problem
+    _meets_its_constraints(system, route)
+
+
+@pytest.mark.parametrize(("system", "spec"), SHIPPED)
+def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec):
+    gaps = _resimulation_gaps(system, read_plan(system, spec.name))
+    names = rigs.get(system).report_map.state_names
+    assert np.all(gaps <= RESIMULATION_RTOL[system]), dict(zip(names, gaps, strict=True))
 
 
 # Each swing-up: the scenario (real sensing: quantised encoders), its catch deadline (the
@@ -119,7 +129,16 @@ def test_swingups_catch_in_time_and_stay(system, name):
     assert result.settling_time is not None
     assert result.settling_time <= deadline
     assert run["time"][-1] - result.settling_time >= HOLD
-    assert result.peak_input <= module.Params().u_max
+    # the plan carries the swing and the tracker only corrects it: the applied input stays
+    # near the planned one (RMS gap measured 1.3–8.8 % of the limit over the plan, against
+    # 22–65 % for the planned input itself: a law that dropped the feedforward, or whose
+    # feedback fought the plan, is far off; the clip at the limit cannot make this pass)
+    tracker = designs_for(system)[module.scenario(name).design].law.first
+    planned = tracker.inputs[:, 0]
+    gap = run["u"][: len(planned)] - planned
+    u_max = module.Params().u_max
+    assert np.sqrt(np.mean(gap**2)) <= 0.12 * u_max
+    assert np.sqrt(np.mean(planned**2)) >= 0.2 * u_max
     if allowance is not None:
         assert np.max(np.abs(run[module.cart.name])) <= allowance
 
@@ -193,42 +212,68 @@ def test_plan_requests_that_cannot_be_met_get_one_line(capsys, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.slow
-def test_pendsim_plan_solves_a_shipped_plan_again_to_its_numbers(tmp_path, capsys):
-    # The one solve of the suite (about 10 s): the UNAM rig's hanging → down-up.
+def _plan_cli(capsys, tmp_path, system: str, start: str, goal: str, *extra: str) -> dict:
     from pendsim.cli import main
 
-    assert (
-        main(
-            [
-                "plan",
-                "unam_double_pendulum",
-                "--from",
-                "down_down",
-                "--to",
-                "down_up",
-                "--out",
-                str(tmp_path),
-            ]
-        )
-        == 0
-    )
+    argv = ["plan", system, "--from", start, "--to", goal, *extra, "--out", str(tmp_path)]
+    assert main(argv) == 0
     out = capsys.readouterr().out
     assert "reached the goal" in out
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "down_down-down_up.csv",
+        f"{start}-{goal}.csv",
         "plan.png",
         "stats.json",
     ]
-    solved = read_plan("unam_double_pendulum", "down_down-down_up", tmp_path)
-    shipped = read_plan("unam_double_pendulum", "down_down-down_up")
+    return json.loads((tmp_path / "stats.json").read_text())
+
+
+# Each rig's swing-up solved from scratch (a straight-line guess, through its declared easier
+# problems) as `pendsim plan` solves it: the cart-pole's about a minute, the others ~10 s.
+FRESH = {
+    "cartpole": ("down", "up"),
+    "double_cartpole": ("down", "up"),
+    "unam_double_pendulum": ("down_down", "up_up"),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("system", list(FRESH))
+def test_each_rig_plans_its_swingup_from_scratch_to_the_shipped_numbers(system, tmp_path, capsys):
+    # The shipped file is what the planner finds today (the same local optimum, to the plan
+    # tolerance), and the fresh solution passes the independent checks on its own: its
+    # constraints, scipy's stiff re-integration of the numpy twin, and MuJoCo with tracking.
+    start, goal = FRESH[system]
+    stats = _plan_cli(capsys, tmp_path, system, start, goal)
+    solved = read_plan(system, f"{start}-{goal}", tmp_path)
+    shipped = read_plan(system, f"{start}-{goal}")
+    assert solved.spec == shipped.spec
     assert np.max(np.abs(solved.states - shipped.states)) <= PLAN_TOLERANCE
     assert np.max(np.abs(solved.inputs - shipped.inputs)) <= PLAN_TOLERANCE
-    stats = json.loads((tmp_path / "stats.json").read_text())
-    assert stats["solve"]["status"] == "Solve_Succeeded"
+    _meets_its_constraints(system, solved)
+    assert np.all(_resimulation_gaps(system, solved) <= RESIMULATION_RTOL[system])
+    # the planner's own check (CVODES on its casadi graph) agrees with scipy's to its scale
+    assert stats["solve"]["defect"] <= RESIMULATION_RTOL[system] * np.max(np.abs(solved.states))
     assert stats["solve"]["iterations"] > 0
-    assert stats["solve"]["solve_seconds"] > 0
-    assert stats["solve"]["constraint_violation"] <= 1e-9
     assert stats["mujoco"]["reached"] is True
     assert stats["mujoco"]["final_error"] <= 0.05
-    assert math.isclose(stats["spec"]["horizon"], 3.0)
+
+
+@pytest.mark.slow
+def test_plan_param_plans_for_the_changed_rig(tmp_path, capsys):
+    # --param reaches the planner and the MuJoCo check: a UNAM motor 20 % stronger (ka) asks
+    # for less voltage on the same swing; the plan re-integrates on the stronger twin as
+    # closely as a shipped plan does on the documented one, and misses on the documented
+    # twin by far more (the same volts move the weaker motor 20 % less).
+    rig = rigs.get("unam_double_pendulum")
+    stronger = rig.Params().replace(ka=1.2 * rig.Params().ka)
+    param = ["--param", f"ka={stronger.ka!r}"]
+    stats = _plan_cli(capsys, tmp_path, rig.name, "down_down", "down_up", *param)
+    solved = read_plan(rig, "down_down-down_up", tmp_path)
+    shipped = read_plan(rig, "down_down-down_up")
+    _meets_its_constraints(rig.name, solved, stronger)
+    assert np.max(np.abs(solved.inputs)) < np.max(np.abs(shipped.inputs))
+    assert stats["solve"]["objective"] < shipped.stats["objective"]
+    tolerance = RESIMULATION_RTOL[rig.name]
+    assert np.all(_resimulation_gaps(rig.name, solved, stronger) <= tolerance)
+    assert np.max(_resimulation_gaps(rig.name, solved)) > 10 * tolerance
+    assert stats["mujoco"]["reached"] is True

@@ -13,8 +13,10 @@ import time
 import numpy as np
 import pytest
 
+from controllers.angles import wrap_angle
 from pendsim import rigs, studies
 from pendsim.cli import main
+from pendsim.simulate import Criteria, Disturbance, Runs, simulate_batch
 from tests.conftest import cli_error, coloured_fraction
 
 UNAM, DESIGN = "unam_double_pendulum", "pole_placement_digital"
@@ -94,27 +96,153 @@ def test_robustness_varies_one_factor_at_a_time_over_21_values():
             assert run.params == ()
 
 
+def _loop_with_reading_delay(design: str, delay: int) -> np.ndarray:
+    # The law's linear loop (its own controller on the model it was designed on) with the
+    # readings ``delay`` samples late: state [x; z; y(k−1) … y(k−d)].
+    linear = studies.chunk_law(UNAM, design).linear()
+    plant, ctrl = linear.design_model(), linear.linear_controller()
+    n, p, m = plant.A.shape[0], plant.C.shape[0], ctrl.A.shape[0]
+    size = n + m + p * delay
+    seen = np.zeros((p, size))  # what the law reads: C·x now, or the oldest held reading
+    if delay == 0:
+        seen[:, :n] = plant.C
+    else:
+        seen[:, size - p :] = np.eye(p)
+    u = ctrl.D[:, :p] @ seen
+    u[:, n : n + m] += ctrl.C
+    loop = np.zeros((size, size))
+    loop[:n, :n] = plant.A
+    loop[:n] += plant.B @ u
+    loop[n : n + m, n : n + m] = ctrl.A
+    loop[n : n + m] += ctrl.B[:, :p] @ seen
+    if delay:
+        loop[n + m : n + m + p, :n] = plant.C
+        for j in range(1, delay):
+            rows, cols = n + m + p * j, n + m + p * (j - 1)
+            loop[rows : rows + p, cols : cols + p] = np.eye(p)
+    return loop
+
+
 @pytest.mark.slow
-def test_robustness_at_the_nominal_value_of_every_factor_succeeds():
+def test_a_robustness_study_breaks_where_the_linear_loop_does(tmp_path):
+    # All 315 runs (21 values of 15 factors, ~18 s). What can fail here: a study that marks
+    # every run a success (or every one a failure), or a summary that is not its runs.
     plan = studies.plan_study(UNAM, DESIGN, "robustness")
-    nominal_value = {
-        "measurement_noise": 0.0,
-        "input_noise": 0.0,
-        "input_delay": 0,
-        "encoder_resolution": 1.0,
-        "impulses": 0.0,
+    assert len({run.start for run in plan.runs}) == 1  # all from the design's documented start
+    result = studies.run_study(plan, progress=False)
+    written = studies.write_study(result, tmp_path)
+    summary = written["summary"]
+    outcome = {
+        (dict(run.label)["factor"], dict(run.label)["value"]): o["success"]
+        for run, o in zip(plan.runs, result.outcomes, strict=True)
     }
-    keep = [
-        i
-        for i, run in enumerate(plan.runs)
-        if dict(run.label)["value"] == nominal_value.get(dict(run.label)["factor"], 1.0)
-    ]
-    assert len(keep) == len(plan.axes)  # one nominal run per factor
-    subset = dataclasses.replace(plan, runs=tuple(plan.runs[i] for i in keep))
-    result = studies.run_study(subset, progress=False)
-    assert result.success.all()
-    starts = {run.start for run in subset.runs}
-    assert len(starts) == 1  # all from the design's documented start
+    nominal = {"measurement_noise": 0.0, "input_noise": 0.0, "input_delay": 0.0}
+    nominal |= {"encoder_resolution": 1.0, "impulses": 0.0}
+    for factor, curve in summary["factors"].items():
+        values = [float(v) for v in curve["values"]]
+        assert curve["success_fraction"] == [float(outcome[(factor, v)]) for v in values]
+        assert outcome[(factor, nominal.get(factor, 1.0))], factor  # the documented rig holds
+    fractions = [f for c in summary["factors"].values() for f in c["success_fraction"]]
+    assert summary["score"] == pytest.approx(np.mean(fractions), abs=1e-15)
+    # Late readings: the MuJoCo runs (quantised, saturating, from 0.05 rad off) hold exactly
+    # as long as the linear loop with that many samples of delay is stable — its spectral
+    # radius below 1 (0–4 samples here; from 5 it grows by ≥ 0.4 % a sample, 5 s is ≥ 1000
+    # samples: no run that starts off target settles).
+    delays = [int(v) for v in summary["factors"]["input_delay"]["values"]]
+    stable = [max(abs(np.linalg.eigvals(_loop_with_reading_delay(DESIGN, d)))) < 1 for d in delays]
+    assert any(stable)
+    assert not all(stable)
+    assert [outcome[("input_delay", float(d))] for d in delays] == stable
+    # the table and the picture hold the same runs
+    rows = (tmp_path / "runs.csv").read_text().splitlines()
+    assert len(rows) == 1 + len(plan.runs)
+    column = rows[0].split(",").index("success")
+    assert sum(r.split(",")[column] == "True" for r in rows[1:]) == sum(outcome.values())
+    assert coloured_fraction(tmp_path / "study.png") > 0.01  # 15 coloured curves
+
+
+def test_each_run_of_a_chunk_keeps_its_own_perturbation():
+    # One chunk: the documented run and one run per kind of perturbation a run carries
+    # (parameters, reading noise, input noise, late readings, kicks). Each outcome is the run
+    # built by hand from what its spec says, through the runner on its own, and none is the
+    # documented run's: a chunk that dropped any of them is caught.
+    rig = rigs.get(UNAM)
+    plan = studies.plan_study(UNAM, DESIGN, "robustness")
+    start = plan.runs[0].start  # the design's documented start, 0.05 rad off
+    runs = (
+        studies.RunSpec(start=start, seed=1),
+        studies.RunSpec(start=start, params=(("ka", 0.06),), seed=1),
+        studies.RunSpec(start=start, noise_counts=2.0, seed=1),
+        studies.RunSpec(start=start, input_noise=1.0, seed=1),
+        studies.RunSpec(start=start, delay=3, seed=1),
+        studies.RunSpec(start=start, kicks=(("elbow", 0.5, 0.02, 0.01),), seed=1),
+    )
+    chunk = dataclasses.replace(plan.chunks(len(plan.runs))[0], runs=runs)
+    outcomes = studies.run_chunk(chunk)
+    law = studies.chunk_law(UNAM, DESIGN)
+    criteria = Criteria(
+        target=rig.equilibrium_state(chunk.equilibrium),
+        joints=("shoulder", "elbow"),
+        settle_band=chunk.settle_band,
+        fail_band=chunk.fail_band,
+    )
+    for spec, got in zip(runs, outcomes, strict=True):
+        params = rig.Params().replace(**dict(spec.params))
+        steps = rig.encoder_resolutions(params)
+        alone = Runs.of(
+            rig.build_model(params),
+            [rig.from_report(spec.start)],
+            noise_std=[[spec.noise_counts * steps[s] for s in rig.sensors]],
+            delay_samples=[spec.delay],
+            input_noise_std=[spec.input_noise],
+            seeds=[spec.seed],
+            disturbances=[tuple(Disturbance(*kick) for kick in spec.kicks)],
+        )
+        expected = simulate_batch(alone, law, duration=chunk.duration, criteria=criteria)
+        assert got["final_error"] == expected.final_error[0]
+        assert got["peak_input"] == expected.peak_input[0]
+        assert got["status"] == expected.status[0]
+    documented = outcomes[0]
+    for got in outcomes[1:]:
+        assert (got["peak_input"], got["final_error"]) != (
+            documented["peak_input"],
+            documented["final_error"],
+        )
+
+
+def test_a_run_that_settles_after_the_deadline_fails():
+    # A run succeeds only if it has settled by duration − hold. The documented run's settling
+    # time, read off its recorded trajectory; the same run judged with the deadline 50 ms
+    # before it fails, 50 ms after it succeeds.
+    rig = rigs.get(UNAM)
+    chunk = studies.plan_study(UNAM, DESIGN, "robustness").chunks(1)[0]  # from 0.05 rad off
+    chunk = dataclasses.replace(chunk, runs=(studies.RunSpec(start=chunk.runs[0].start),))
+    criteria = Criteria(
+        target=rig.equilibrium_state(chunk.equilibrium),
+        joints=("shoulder", "elbow"),
+        settle_band=chunk.settle_band,
+    )
+    record = simulate_batch(
+        Runs.of(rig.build_model(), [rig.from_report(chunk.runs[0].start)]),
+        studies.chunk_law(UNAM, DESIGN),
+        duration=chunk.duration,
+        criteria=criteria,
+        record=1,
+    ).trajectory(0)
+    target = rig.equilibrium_state(chunk.equilibrium)
+    deviation = np.maximum(
+        np.abs(wrap_angle(record["shoulder"] - target[0])), np.abs(record["elbow"] - target[1])
+    )
+    settled = record["time"][np.flatnonzero(deviation > chunk.settle_band)[-1] + 1]
+    assert 0.1 < settled < chunk.duration - 0.1  # off target at first, settled well inside
+    late = dataclasses.replace(chunk, hold=chunk.duration - (settled - 0.05))
+    early = dataclasses.replace(chunk, hold=chunk.duration - (settled + 0.05))
+    ((judged_late,),) = [studies.run_chunk(late)]
+    ((judged_early,),) = [studies.run_chunk(early)]
+    assert judged_late["settling_time"] == pytest.approx(settled, abs=1e-12)
+    assert judged_late["status"] == "ran"
+    assert not judged_late["success"]
+    assert judged_early["success"]
 
 
 def test_perturbed_draws_every_factor_at_once_within_ten_percent():
@@ -146,6 +274,8 @@ def test_the_swingup_with_noise_and_delay_alone_always_succeeds(monkeypatch):
     plan = studies.plan_study(UNAM, "swingup", "perturbed", n=6)
     result = studies.run_study(plan, progress=False)
     assert result.success.all()
+    # six runs of one rig, each with its own noise (its seed): six different motions
+    assert len({o["peak_input"] for o in result.outcomes}) == 6
     summary = studies.summarize(result)
     assert summary["ci95"][0] > 0.5  # Wilson's lower bound for 6 of 6
     assert "up_up" in summary["criterion"]["text"]

@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> None:
         f"{figures['solve_seconds']:.1f} s, constraint violation "
         f"{figures['constraint_violation']:.1e}"
     )
-    print(f"  re-simulated  largest knot gap {figures['defect']:.1e} (stiff Radau, input held)")
+    print(f"  re-simulated  largest knot gap {figures['defect']:.1e} (stiff BDF, input held)")
     print(f"  peak input    {figures['peak_input']:.4g} {unit} (limit {params.u_max:g})")
     if figures["largest_cart"] is not None:
         print(f"  largest |x|   {figures['largest_cart']:.4g} m (allowed {spec.x_max})")
