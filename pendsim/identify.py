@@ -40,6 +40,10 @@ STEP = 1e-4  # forward-difference step on each scaled variable
 # Residuals whose sample-to-sample correlation exceeds this many standard errors (1/√N) are
 # taken as correlated: then the intervals sum the scores' covariances over lags as well.
 CORRELATED_RESIDUALS = 3.0
+# A fitted residual RMS above this many times the readings' own error (their floor) is more
+# than the encoders explain: the model misses something the recording shows.
+MISSES = 2.0
+ROUNDING = 1 / math.sqrt(12)  # counts RMS: a whole-count rounding, dithered
 
 
 @dataclass(frozen=True)
@@ -68,6 +72,8 @@ class Fit:
     residual_rms_nominal: dict
     residual_rms_fitted: dict
     residual_lag: int
+    reading_floor: dict
+    misses: tuple[str, ...]
     start: dict
     params: RigParams  # the whole fitted parameter set
     samples: int
@@ -89,6 +95,8 @@ class Fit:
                 "fitted": self.residual_rms_fitted,
             },
             "residuals_correlated_over_samples": self.residual_lag,
+            "reading_floor_counts": self.reading_floor,
+            "model_misses": list(self.misses),
             "samples": self.samples,
             "status": self.status,
         }
@@ -267,6 +275,7 @@ def fit(
     nominal_rms = _rms(residuals_of([theta0])[0], len(steps))
     fitted_rms = _rms(residual, len(steps))
     sensors = rig.sensors
+    floor = reading_floor(measured / steps)
     return Fit(
         rig=rig.name,
         names=names,
@@ -284,12 +293,26 @@ def fit(
         residual_rms_nominal=dict(zip(sensors, nominal_rms, strict=True)),
         residual_rms_fitted=dict(zip(sensors, fitted_rms, strict=True)),
         residual_lag=lag,
+        reading_floor=dict(zip(sensors, floor.tolist(), strict=True)),
+        misses=tuple(
+            s for s, rms, f in zip(sensors, fitted_rms, floor, strict=True) if rms > MISSES * f
+        ),
         start=dict(zip(sensors, measured[0] + theta[k:] * steps, strict=True)),
         params=params_of(theta),
         samples=len(recording.time),
         evaluations=evaluations[0],
         status=str(solution.message),
     )
+
+
+def reading_floor(counts: np.ndarray) -> np.ndarray:
+    """Each sensor's own reading error, counts RMS, from its readings alone ``(N, p)`` in
+    counts: independent errors of variance σ² give second differences of variance 6σ², and a
+    smooth motion adds little at a rig's sample period (its curvature over one period² is a
+    small part of a count); never below a dithered count's rounding, 1/√12 (a joint at rest
+    reads one count, its second differences zero)."""
+    second = np.diff(np.asarray(counts, dtype=float), n=2, axis=0)
+    return np.maximum(np.sqrt(np.mean(second**2, axis=0) / 6), ROUNDING)
 
 
 def residual_lag(residual: np.ndarray, p: int) -> int:
@@ -336,4 +359,4 @@ def _rms(residual: np.ndarray, p: int) -> list[float]:
     return [float(v) for v in np.sqrt(np.mean(per**2, axis=0))]
 
 
-__all__ = ["Fit", "check_names", "fit", "fittable", "residual_lag"]
+__all__ = ["Fit", "check_names", "fit", "fittable", "reading_floor", "residual_lag"]

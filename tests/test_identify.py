@@ -27,38 +27,66 @@ SAMPLE = rigs.get(UNAM).folder / "recordings" / "sample.csv"
 # dry frictions and its motor constant moved, as an identification on a real rig would find.
 TRUTH = {"b1": 0.0026, "b2": 0.00028, "fc1": 0.002, "fc2": 0.0002, "ka": 0.07467 * 0.95}
 NOISE = 0.5  # counts σ before rounding (it also dithers the rounding)
-# Each reading's error: the noise plus whole-count rounding of a dithered value, uniform over
-# one count: σ² + 1/12 counts².
-READING_RMS = math.sqrt(NOISE**2 + 1 / 12)
+
+
+def _reading_rms(noise: float) -> float:
+    # Each reading's error: the noise plus whole-count rounding, uniform over one count while
+    # the joint moves (dithered by the noise or by the motion itself): σ² + 1/12 counts².
+    return math.sqrt(noise**2 + 1 / 12)
+
+
 # A fitted residual's RMS over N readings of a sensor is that, within about 1/√(2N) of it
 # (3.5 % at N = 400, 2.2 % at 1000); ±10 % is 3 of those at the shortest recording here.
+READING_RMS = _reading_rms(NOISE)
 RMS_BAND = (0.9 * READING_RMS, 1.1 * READING_RMS)
+# Over 20 seeds the estimates' spread about the truth (RMS) is itself known to 1/√(2·20),
+# 16 %: right intervals put it within 3 of those of the mean standard error, [0.5, 1.5];
+# intervals twice too wide or too narrow fall outside.
+SPREAD_BAND = (0.5, 1.5)
+# The readings' floor from their second differences (identify.reading_floor) is known less
+# well: neighbouring differences share readings, and the motion's own curvature adds a
+# little; over 20 seeds of 400 readings it came within 0.88–1.13 of the truth, so ±15 %.
+FLOOR_BAND = (0.85, 1.15)
 
 
-def _synthetic(seed: int, duration: float = 2.0) -> recordings.Recording:
+def _synthetic(seed: int, duration: float = 2.0, noise: float = NOISE) -> recordings.Recording:
     module = rigs.get(UNAM)
     u = recordings.random_steps(duration, module.control_period, amplitude=8.0, seed=seed)
-    return recordings.synthetic_recording(UNAM, module.Params(**TRUTH), u, noise=NOISE, seed=seed)
+    return recordings.synthetic_recording(UNAM, module.Params(**TRUTH), u, noise=noise, seed=seed)
 
 
 @pytest.mark.slow
-def test_the_fit_recovers_the_truth_within_its_95_percent_intervals_over_20_seeds():
-    # 20 recordings of 2 s (random ±8 V steps from rest hanging, different noise each), b1,
-    # b2, fc1, fc2 and ka fitted at once from the documented values. A 95 % interval that is
-    # right holds the truth 19 times in 20; the issue's floor is 18 of 20, per parameter.
-    # The fitted residual must be the readings' own error, no more: nothing left unexplained.
+@pytest.mark.parametrize("noise", [NOISE, 0.0], ids=["noise", "rounding_only"])
+def test_the_intervals_are_as_wide_as_the_estimates_spread_over_20_seeds(noise):
+    # 20 recordings of 2 s (random ±8 V steps from rest hanging, each its own), b1, b2, fc1,
+    # fc2 and ka fitted at once from the documented values; with 0.5 count of noise, and
+    # with none (the readings only rounded). A 95 % interval that is right holds the truth
+    # 19 times in 20 (the issue's floor: 18 of 20, per parameter) and its standard error is
+    # the estimates' actual spread (SPREAD_BAND): too narrow fails the first, too wide the
+    # second. The fitted residual is the readings' own error, and the fit's estimate of that
+    # floor from the readings alone finds it (FLOOR_BAND).
     names = tuple(TRUTH)
+    expected = _reading_rms(noise)
     held = dict.fromkeys(names, 0)
+    estimates, errors = [], []
     for seed in range(20):
-        found = identify.fit(UNAM, _synthetic(seed), names)
+        found = identify.fit(UNAM, _synthetic(seed, noise=noise), names)
         for name in names:
             low, high = found.interval[name]
             held[name] += low <= TRUTH[name] <= high
+        estimates.append([found.estimate[n] for n in names])
+        errors.append([found.std_error[n] for n in names])
         for sensor, rms in found.residual_rms_fitted.items():
-            assert RMS_BAND[0] < rms < RMS_BAND[1], (seed, sensor, rms)
+            assert 0.9 * expected < rms < 1.1 * expected, (seed, sensor, rms)
+            floor = found.reading_floor[sensor] / expected
+            assert FLOOR_BAND[0] < floor < FLOOR_BAND[1], (seed, sensor, floor)
             # the documented rig misses the truth by many counts (13–35 on the sample)
             assert found.residual_rms_nominal[sensor] > 5 * READING_RMS
+        assert found.misses == ()
     assert all(count >= 18 for count in held.values()), held
+    spread = np.sqrt(np.mean((np.array(estimates) - list(TRUTH.values())) ** 2, axis=0))
+    ratio = dict(zip(names, spread / np.mean(errors, axis=0), strict=True))
+    assert all(SPREAD_BAND[0] < r < SPREAD_BAND[1] for r in ratio.values()), ratio
 
 
 CART_RIGS = {  # friction on every joint that has one, and a drive or mass number
@@ -88,6 +116,25 @@ def test_the_cart_rigs_are_identified_the_same_way(system):
         assert abs(found.estimate[name] - value) < 5 * found.std_error[name], name
     for rms in found.residual_rms_fitted.values():
         assert RMS_BAND[0] < rms < RMS_BAND[1]
+
+
+def test_a_fit_the_model_cannot_close_says_the_model_misses_something(capsys, tmp_path):
+    # The sample's rig has dry friction on both joints and a weaker motor: b1 and b2 alone
+    # leave residuals of several counts against the readings' own ~0.58 (half a count of
+    # noise, then rounding). The fit says the model misses something, per sensor, with both
+    # figures; the floor it judges by is the readings' known error (FLOOR_BAND).
+    argv = ["identify", UNAM, "--measured", str(SAMPLE), "--fit", "b1,b2"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    fit = json.loads((tmp_path / "params.json").read_text())["fit"]
+    floor, fitted = fit["reading_floor_counts"], fit["residual_rms_counts"]["fitted"]
+    assert fit["model_misses"] == list(rigs.get(UNAM).sensors)
+    for sensor in rigs.get(UNAM).sensors:
+        assert FLOOR_BAND[0] < floor[sensor] / READING_RMS < FLOOR_BAND[1]
+        assert fitted[sensor] > identify.MISSES * floor[sensor]
+        assert (
+            f"the model misses something: {sensor}'s fitted residual is {fitted[sensor]:.3g}" in out
+        )
 
 
 def test_parameters_that_brake_the_shoulder_alike_are_reported_as_not_identifiable():
@@ -137,6 +184,8 @@ def test_identify_on_the_sample_prints_and_writes_the_same_fit(capsys, tmp_path)
     for sensor, rms in fit["residual_rms_counts"]["fitted"].items():
         assert RMS_BAND[0] < rms < RMS_BAND[1]
         assert f"{sensor} {fit['residual_rms_counts']['nominal'][sensor]:.3g} nominal" in out
+    assert fit["model_misses"] == []  # every parameter the truth moved is fitted
+    assert "misses something" not in out
     # three coloured traces over 1000×800 px: about 1.5 % of the pixels; an empty frame, none
     assert coloured_fraction(tmp_path / "identify.png") > 0.005
     assert sorted(p.name for p in tmp_path.iterdir()) == ["identify.png", "params.json"]

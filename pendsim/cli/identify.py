@@ -84,7 +84,15 @@ def run(args: argparse.Namespace) -> None:
         f"{found.residual_rms_fitted[s]:.3g} fitted"
         for s in rig.sensors
     )
-    print(f"  residual RMS in counts: {rms} (rounding alone gives 0.289)")
+    floor = ", ".join(f"{s} {found.reading_floor[s]:.3g}" for s in rig.sensors)
+    print(f"  residual RMS in counts: {rms}; the readings' own error: {floor}")
+    for s in found.misses:
+        print(
+            f"  the model misses something: {s}'s fitted residual is "
+            f"{found.residual_rms_fitted[s]:.3g} counts RMS, above {identify.MISSES:g}× the "
+            f"readings' own {found.reading_floor[s]:.3g}; fit more parameters, or the rig does "
+            "something the model lacks"
+        )
     for a, b, r in found.confounded:
         print(
             f"  not identifiable from this recording: {a} and {b} (correlation {r:+.3f}); "
