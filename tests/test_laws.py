@@ -3,6 +3,7 @@ models, the hysteresis switch and the energy pump. No MuJoCo here."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -19,7 +20,7 @@ from controllers.laws import (
 from controllers.observer import ObserverFeedback
 from controllers.openloop import OpenLoop
 from controllers.pid import OutputPID
-from controllers.swingup import CartPendulumPlant, EnergyPump
+from controllers.swingup import RATE_DEADBAND, CartPendulumPlant, EnergyPump
 from controllers.switch import CatchRegion, HysteresisSwitch
 from tests.conftest import assert_poles_match, assert_same_state, state_row, step_batch_and_each
 
@@ -350,6 +351,74 @@ def test_pump_swings_a_hanging_pendulum_up_inside_its_travel():
     assert cart < 1.1 * law.travel
 
 
+def _reference_pump_step(law: EnergyPump, state: tuple, y: list) -> tuple:
+    # The pump's documented sample in plain Python floats: the tracking observer's correction
+    # (gains 2ζω_o·h, ω_o²·h, ζ = 0.7), the weighted square-wave cart target held by the
+    # position loop, the input for that acceleration, and the prediction of the next sample.
+    def wrap(angle: float) -> float:  # into (−π, π]
+        return math.pi - (math.pi - angle) % (2 * math.pi)
+
+    def sign(v: float) -> float:
+        return float((v > 0) - (v < 0))
+
+    (x_p, th_p, xd_p, thd_p), last, primed = state
+    outputs = law.signals.outputs
+    x, theta = y[outputs.index(law.x_output)], wrap(y[outputs.index(law.theta_output)])
+    h, bandwidth, plant = law.dt, law.observer_bandwidth, law.plant
+    if primed:
+        error_x, error_th = x - x_p, wrap(theta - th_p)
+        x_c, th_c = x_p + 1.4 * bandwidth * h * error_x, wrap(th_p + 1.4 * bandwidth * h * error_th)
+        xd_c, thd_c = xd_p + bandwidth**2 * h * error_x, thd_p + bandwidth**2 * h * error_th
+    else:
+        x_c, th_c, xd_c, thd_c = x, theta, 0.0, 0.0
+    m, g, l = plant.m, plant.g, plant.l
+    e_down = 2 * m * g * l
+    energy = 0.5 * m * l * l * thd_c**2 + m * g * l * (math.cos(th_c) - 1.0)
+    weight = min(max((-energy - law.energy_margin * e_down) / e_down, 0.0), 1.0)
+    direction = sign(thd_c * math.cos(th_c)) if abs(thd_c) > RATE_DEADBAND else last
+    target = law.travel * weight * direction
+    a = min(max(law.kp_cart * (target - x_c) - law.kd_cart * xd_c, -law.a_max), law.a_max)
+    s, c = math.sin(th_c), math.cos(th_c)
+    force = (plant.M + m * s * s) * a + m * g * s * c - m * l * thd_c**2 * s
+    u = min(max((force + plant.c_v * xd_c) / plant.c_u, -law.u_max), law.u_max)
+    thdd = (g * s - a * c) / l
+    predicted = (
+        x_c + xd_c * h + 0.5 * a * h * h,
+        th_c + thd_c * h + 0.5 * thdd * h * h,
+        xd_c + a * h,
+        thd_c + thdd * h,
+    )
+    return (predicted, direction, True), u, (x_c, th_c, xd_c, thd_c)
+
+
+def test_a_batch_of_pumps_is_its_documented_sample_in_plain_python():
+    # Three pumps swinging three point-mass cart-poles from near hanging (RK4 at 1 ms, as
+    # above) for 0.6 s: every input and estimate is the plain-Python reference's, to the
+    # rounding of a few transcendental functions and products in another order, carried
+    # through the observer (1e-9 relative).
+    law = pump_law()
+    plant, h = law.plant, law.dt
+    xs = [np.array([0.0, np.pi - d, 0.0, 0.0]) for d in (0.01, -0.02, 0.05)]
+    batch = law.initial_state(3)
+    reference = [((0.0, 0.0, 0.0, 0.0), 1.0, False) for _ in range(3)]
+    pushed = set()
+    for _ in range(600):
+        y = np.array([x[:2] for x in xs])
+        batch, u_batch, estimates = law.step(batch, y)
+        for i in range(3):
+            reference[i], u, estimate = _reference_pump_step(law, reference[i], y[i].tolist())
+            assert u_batch[i, 0] == pytest.approx(u, rel=1e-9, abs=1e-9)
+            np.testing.assert_allclose(estimates[i], estimate, rtol=1e-9, atol=1e-9)
+            pushed.add(reference[i][1])
+            ui = float(u_batch[i, 0])
+            k1 = _cart_pendulum(plant, xs[i], ui)
+            k2 = _cart_pendulum(plant, xs[i] + h / 2 * k1, ui)
+            k3 = _cart_pendulum(plant, xs[i] + h / 2 * k2, ui)
+            k4 = _cart_pendulum(plant, xs[i] + h * k3, ui)
+            xs[i] = xs[i] + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    assert pushed == {-1.0, 1.0}  # both directions of the push were taken
+
+
 def test_open_loop_schedule():
     law = LAWS["open_loop"]()
     state, out = law.initial_state(), []
@@ -358,6 +427,12 @@ def test_open_loop_schedule():
         out.append(float(u[0]))
         assert estimate.shape == (0,)
     assert out == [0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0]  # level from 0.02 s until 0.05 s
+    # a batch follows the same clock in every member: its samples' times, not its readings
+    state, out = law.initial_state(3), []
+    for _ in range(7):
+        state, u, _ = law.step(state, np.ones((3, 2)))
+        out.append(u[:, 0].tolist())
+    assert out == [[level] * 3 for level in (0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0)]
 
 
 def test_wrap_angle_keeps_shapes_and_lands_in_the_half_open_interval():

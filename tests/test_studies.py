@@ -94,6 +94,18 @@ def test_robustness_varies_one_factor_at_a_time_over_21_values():
             assert counts == max(1, round(nominal.encoder_cpr / label["value"]))
         else:
             assert run.params == ()
+        if label["factor"] == "impulses":  # three kicks of the labelled size, random sign
+            assert len(run.kicks) == studies.plan.KICKS_PER_RUN
+            for joint, at, value, length in run.kicks:
+                assert joint in {j.name for j in module.pendulum_joints}
+                assert 0.0 < at < plan.duration - plan.hold  # before the window it is judged on
+                assert abs(value) == label["value"]
+                assert length == studies.plan.KICK_DURATION
+        else:
+            assert run.kicks == ()
+    sizes = [dict(r.label)["value"] for r in plan.runs if dict(r.label)["factor"] == "impulses"]
+    assert max(sizes) > 0  # kicks that are there, up to the largest the setup names
+    assert max(sizes) == pytest.approx(setup.impulse, rel=1e-12)
 
 
 def _loop_with_reading_delay(design: str, delay: int) -> np.ndarray:
@@ -454,13 +466,32 @@ def test_sweep_scheduler_without_a_port_is_one_line_and_writes_nothing(tmp_path,
 
 
 @pytest.mark.slow
-def test_bench_runs_and_says_its_targets(capsys):
-    # A tiny bench, to see it works: it prints every figure with its target. No time is
-    # asserted (the machine is shared; the figures are for people to read).
+def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_so(capsys):
+    # A tiny bench (--quick): no time is asserted (the machine is shared; the figures are
+    # for people to read). What is: at least five repeats of every figure, min ≤ median ≤
+    # max, each target judged on its median, and the printed report saying exactly that.
+    from pendsim import bench
+
     assert main(["bench", "--quick", "--json"]) == 0
     figures = json.loads(capsys.readouterr().out)
-    for name in ("single_closed_loop", "batch_closed_loop", "linearize", "cli"):
-        assert figures[name]["target"]
-        assert isinstance(figures[name]["meets_target"], bool)
+    for name, (sense, target) in bench.TARGETS.items():
+        spread = bench.headline(figures, name)
+        assert len(spread["values"]) >= 5
+        assert spread["min"] == min(spread["values"])
+        assert spread["max"] == max(spread["values"])
+        assert spread["median"] == float(np.median(spread["values"]))
+        met = spread["median"] >= target if sense == ">=" else spread["median"] <= target
+        assert figures[name]["meets_target"] is met
+        assert figures[name]["target"] == f"{sense} {target:g}"
     assert figures["sweep"]["same_outcomes"] is True
     assert figures["sweep"]["dask_workers"] == 2
+    lines = bench.report(figures).splitlines()
+    assert lines[0].startswith("pendsim bench (quick")
+    assert "medians of 5 alternated repeats (min, max)" in lines[0]
+    single = figures["single_closed_loop"]["ratio"]
+    shown = f"{single['median']:.2f} (min {single['min']:.2f}, max {single['max']:.2f})"
+    assert shown in lines[1]
+    for line, name in zip(lines[1:], ["single_closed_loop", "batch_closed_loop"], strict=False):
+        word = "meets" if figures[name]["meets_target"] else "misses"
+        assert line.endswith(f"{figures[name]['target']}: {word})"), line
+    assert "same outcomes: yes" in lines[3]

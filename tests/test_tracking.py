@@ -3,6 +3,7 @@ plan with them; the hysteresis switch's hand-over across whole encoder turns. No
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -120,15 +121,52 @@ def test_the_tracker_pulls_an_offset_start_onto_the_plan():
     assert errors[-1] < 0.2 * errors[0]
 
 
-def test_a_batch_of_trackers_equals_its_members():
+def _reference_tracker_step(law: TrajectoryTracker, k: int, error: list, y: list):
+    # The tracker's documented sample in plain Python floats, loops and all: ē = e⁻ +
+    # L_k·(y − C·(x_k + e⁻)), u = clip(u_k − K_k·ē), e⁻ = A_k·ē + B_k·(u − u_k); past the last
+    # sample it holds the goal's model, gain and filter.
+    k = min(k, law.samples - 1)
+    n, p = len(error), len(y)
+    c, x_k = law.C.tolist(), law.states[k].tolist()
+    innovation = [y[i] - sum(c[i][j] * (x_k[j] + error[j]) for j in range(n)) for i in range(p)]
+    filters, gains = law.filters[k].tolist(), law.gains[k].tolist()
+    corrected = [error[j] + sum(filters[j][i] * innovation[i] for i in range(p)) for j in range(n)]
+    u_k = float(law.inputs[k][0])
+    u = u_k - sum(gains[0][j] * corrected[j] for j in range(n))
+    u = min(max(u, -law.u_max), law.u_max)
+    a, b = law.A[k].tolist(), law.B[k].tolist()
+    predicted = [
+        sum(a[i][j] * corrected[j] for j in range(n)) + b[i][0] * (u - u_k) for i in range(n)
+    ]
+    estimate = [x_k[j] + corrected[j] for j in range(n)]
+    return min(k + 1, law.samples - 1), predicted, u, estimate
+
+
+def test_a_batch_of_trackers_is_its_documented_sample_in_plain_python():
+    # Three runs of a plan's tracker past its end (holding the goal), the input limit cutting
+    # in: each member's input and estimate are the plain-Python reference's, to the rounding
+    # of sums of a few O(1) products in another order (1e-12).
     law, a = _tracker()
+    law = dataclasses.replace(law, u_max=0.8 * float(np.max(np.abs(law.inputs))))
     starts = law.states[0] + np.array([[0.0] * N, [0.01, 0, 0, 0], [0, -0.02, 0.01, 0]])
     batch_state, xs = law.initial_state(3), starts.copy()
     singles = [law.initial_state() for _ in range(3)]
-    for k in range(10):
+    reference = [(0, [0.0] * N) for _ in range(3)]
+    clipped = 0
+    for k in range(law.samples + 5):
         y = xs @ law.C.T
-        batch_state, u_batch, _ = step_batch_and_each(law, batch_state, singles, y, np.zeros(3))
-        xs = xs @ a[k].T + u_batch @ law.B[k].T
+        batch_state, u_batch, estimates = step_batch_and_each(
+            law, batch_state, singles, y, np.zeros(3)
+        )
+        for i in range(3):
+            step, error = reference[i]
+            step, error, u, estimate = _reference_tracker_step(law, step, error, y[i].tolist())
+            reference[i] = (step, error)
+            assert u_batch[i, 0] == pytest.approx(u, rel=1e-12, abs=1e-12)
+            np.testing.assert_allclose(estimates[i], estimate, rtol=1e-12, atol=1e-12)
+            clipped += abs(u) == law.u_max
+        xs = xs @ a[min(k, law.samples - 1)].T + u_batch @ law.B[min(k, law.samples - 1)].T
+    assert clipped > 0  # the limit did cut in
 
 
 def test_a_run_handed_back_is_held_at_the_goal_not_started_again():
