@@ -105,6 +105,44 @@ def encoder_numerics(rig: Rig, steps: Mapping[str, float], indent: str = "    ")
     )
 
 
+def head(rig: Rig, steps: Mapping[str, float], *, gravity: float) -> str:
+    """What every rig's MJCF opens with, after its comment: ``<mujoco>`` named for the rig,
+    radians, inertias as written, the RK4 step of :data:`TIMESTEP` with ``gravity`` (m/s²,
+    down) and contacts off, the shared assets, each encoder's step in ``<custom>``, and the
+    default that makes every geom massless to contacts and every site small (the rig's own
+    defaults follow, before ``</default>``)."""
+    return f"""<mujoco model="{rig.name}">
+  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
+  <option timestep="{num(TIMESTEP)}" integrator="RK4" gravity="0 0 {num(-gravity)}">
+    <flag contact="disable"/>
+  </option>
+{include_lines()}
+
+  <custom>
+{encoder_numerics(rig, steps)}
+  </custom>
+
+  <default>
+    <geom contype="0" conaffinity="0"/>
+    <site group="5" size="0.005"/>"""
+
+
+def tail(rig: Rig, actuator: str) -> str:
+    """What every rig's MJCF closes with, after its ``</worldbody>``: its one actuator, an
+    encoder per joint and its equilibria as keyframes."""
+    return f"""  <actuator>
+    {actuator}
+  </actuator>
+
+  <sensor>
+{encoder_sensors(rig)}
+  </sensor>
+
+{keyframes_of(rig)}
+</mujoco>
+"""
+
+
 def encoder_sensors(rig: Rig, indent: str = "    ") -> str:
     """One ``jointpos`` sensor per joint, named as the rig declares its encoders."""
     return "\n".join(f'{indent}<jointpos name="{j.sensor}" joint="{j.name}"/>' for j in rig.joints)

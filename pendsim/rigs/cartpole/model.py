@@ -13,16 +13,13 @@ from controllers.swingup import CartPendulumPlant
 from pendsim.mjcf import (
     FRICTION_SOLREF,
     POINT_MASS_INERTIA,
-    TIMESTEP,
     actuator_element,
     camera_distance,
-    encoder_numerics,
-    encoder_sensors,
-    include_lines,
-    keyframes_of,
+    head,
     num,
     rail_defaults,
     rail_geoms,
+    tail,
     vec,
 )
 from pendsim.rig import Rig
@@ -133,20 +130,7 @@ def mjcf(rig: Rig, p: Params) -> str:
     l = {num(p.l)} m (rod mass neglected), carrying {num(POINT_MASS_INERTIA)} kg·m² because MuJoCo
     refuses a smaller principal inertia. Visual geoms are massless and contacts are off.
 -->
-<mujoco model="cartpole">
-  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
-  <option timestep="{num(TIMESTEP)}" integrator="RK4" gravity="0 0 {num(-p.g)}">
-    <flag contact="disable"/>
-  </option>
-{include_lines()}
-
-  <custom>
-{encoder_numerics(rig, steps)}
-  </custom>
-
-  <default>
-    <geom contype="0" conaffinity="0"/>
-    <site group="5" size="0.005"/>
+{head(rig, steps, gravity=p.g)}
 {rail_defaults(stop_size=(STOP_HALF_WIDTH, 0.02, 0.025), post_radius=0.008)}
   </default>
 
@@ -171,14 +155,4 @@ def mjcf(rig: Rig, p: Params) -> str:
     </body>
   </worldbody>
 
-  <actuator>
-    {actuator}
-  </actuator>
-
-  <sensor>
-{encoder_sensors(rig)}
-  </sensor>
-
-{keyframes_of(rig)}
-</mujoco>
-"""
+{tail(rig, actuator)}"""

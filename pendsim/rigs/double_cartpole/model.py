@@ -11,16 +11,13 @@ import math
 from pendsim.mjcf import (
     FRICTION_SOLREF,
     POINT_MASS_INERTIA,
-    TIMESTEP,
     actuator_element,
     camera_distance,
-    encoder_numerics,
-    encoder_sensors,
-    include_lines,
-    keyframes_of,
+    head,
     num,
     rail_defaults,
     rail_geoms,
+    tail,
     vec,
 )
 from pendsim.rig import Rig
@@ -87,20 +84,7 @@ def mjcf(rig: Rig, p: Params) -> str:
     {num(POINT_MASS_INERTIA)} kg·m² about its own axis (MuJoCo's floor). Visual geoms are massless
     and contacts are off.
 -->
-<mujoco model="double_cartpole">
-  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
-  <option timestep="{num(TIMESTEP)}" integrator="RK4" gravity="0 0 {num(-p.g)}">
-    <flag contact="disable"/>
-  </option>
-{include_lines()}
-
-  <custom>
-{encoder_numerics(rig, steps)}
-  </custom>
-
-  <default>
-    <geom contype="0" conaffinity="0"/>
-    <site group="5" size="0.005"/>
+{head(rig, steps, gravity=p.g)}
 {rail_defaults(stop_size=(0.01, 0.03, 0.04), post_radius=0.012)}
     <default class="hub">
       <geom type="cylinder" fromto="0 -0.015 0 0 0.015 0" material="dark"/>
@@ -140,14 +124,4 @@ def mjcf(rig: Rig, p: Params) -> str:
     </body>
   </worldbody>
 
-  <actuator>
-    {actuator}
-  </actuator>
-
-  <sensor>
-{encoder_sensors(rig)}
-  </sensor>
-
-{keyframes_of(rig)}
-</mujoco>
-"""
+{tail(rig, actuator)}"""

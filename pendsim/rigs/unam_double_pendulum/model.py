@@ -14,14 +14,11 @@ import math
 from pendsim.mjcf import (
     FRICTION_SOLREF,
     POINT_MASS_INERTIA,
-    TIMESTEP,
     actuator_element,
     camera_distance,
-    encoder_numerics,
-    encoder_sensors,
-    include_lines,
-    keyframes_of,
+    head,
     num,
+    tail,
     vec,
 )
 from pendsim.rig import Rig
@@ -116,20 +113,7 @@ def mjcf(rig: Rig, p: Params) -> str:
     elbow at l1 = {num(p.l1)} m), each carrying {num(POINT_MASS_INERTIA)} kg·m² because MuJoCo refuses
     a smaller principal inertia. Visual geoms are massless and contacts are off.
 -->
-<mujoco model="unam_double_pendulum">
-  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
-  <option timestep="{num(TIMESTEP)}" integrator="RK4" gravity="0 0 {num(-p.g)}">
-    <flag contact="disable"/>
-  </option>
-{include_lines()}
-
-  <custom>
-{encoder_numerics(rig, steps)}
-  </custom>
-
-  <default>
-    <geom contype="0" conaffinity="0"/>
-    <site group="5" size="0.005"/>
+{head(rig, steps, gravity=p.g)}
     <default class="link">
       <joint type="hinge" axis="0 -1 0"/>
       <geom type="capsule"/>
@@ -172,14 +156,4 @@ def mjcf(rig: Rig, p: Params) -> str:
     </fixed>
   </tendon>
 
-  <actuator>
-    {actuator}
-  </actuator>
-
-  <sensor>
-{encoder_sensors(rig)}
-  </sensor>
-
-{keyframes_of(rig)}
-</mujoco>
-"""
+{tail(rig, actuator)}"""
