@@ -1,7 +1,7 @@
 """pendsim: real pendulum rigs in MuJoCo, their analytic twins and their linear models.
 
 >>> from pendsim import rigs, linearize_rig
->>> lin = linearize_rig("cartpole", at="up")          # continuous A, B, C, D from MuJoCo
+>>> lin = linearize_rig(rigs.get("cartpole"), at="up")   # continuous A, B, C, D from MuJoCo
 >>> model = rigs.get("unam_double_pendulum").build_model()   # with documented parameters
 
 Importing pendsim is cheap: the names below load MuJoCo, sympy or python-control only when

@@ -97,9 +97,8 @@ def designs_for(rig: str | Rig, params: RigParams | None = None) -> dict[str, De
     return dict(_designs(rigs.get(rig), params))
 
 
-def runnable_law(rig: str | Rig, name: str, params: RigParams | None = None) -> Law:
+def runnable_law(rig: Rig, name: str, params: RigParams | None = None) -> Law:
     """The discrete law of one design; ``InputError`` naming the runnable ones otherwise."""
-    rig = rigs.get(rig)
     rig.runnable(name)  # an unknown or continuous-time design fails here, naming the others
     return _law_of(designs_for(rig, params)[name])
 

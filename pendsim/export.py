@@ -30,9 +30,9 @@ from pendsim.rig import Rig
 LANGUAGES = ("c", "json")
 
 
-def prefix(rig: str | Rig, design: str) -> str:
+def prefix(rig: Rig, design: str) -> str:
     """The C identifier prefix and file stem: ``pendsim_<rig>_<design>``."""
-    return f"pendsim_{rigs.get(rig).name}_{design}"
+    return f"pendsim_{rig.name}_{design}"
 
 
 def describe(rig: Rig, design: str, law: Law) -> str:
@@ -50,7 +50,7 @@ def describe(rig: Rig, design: str, law: Law) -> str:
     return "\n".join([*lines, *state_lines(linear)])
 
 
-def check_exportable(rig: str | Rig, design: str, params: RigParams | None = None) -> None:
+def check_exportable(rig: Rig, design: str, params: RigParams | None = None) -> None:
     """``InputError`` (one line) unless ``design`` is runnable and its law exports."""
     exportable(runnable_law(rig, design, params))
 

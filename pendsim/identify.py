@@ -119,10 +119,9 @@ def fittable(rig: Rig, params: RigParams | None = None) -> tuple[str, ...]:
     return tuple(names)
 
 
-def check_names(rig: str | Rig, names, params: RigParams | None = None) -> tuple[str, ...]:
+def check_names(rig: Rig, names, params: RigParams | None = None) -> tuple[str, ...]:
     """``names`` (stripped, deduplicated) if each is :func:`fittable`; otherwise one line
     naming those that are not, with what may be fitted."""
-    rig = rigs.get(rig)
     allowed = fittable(rig, params)
     names = tuple(dict.fromkeys(n.strip() for n in names if n.strip()))
     if not names:

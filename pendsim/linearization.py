@@ -26,7 +26,6 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from controllers.laws import Signals
-from pendsim import rigs
 from pendsim.errors import InputError, NotAnEquilibriumError
 from pendsim.mjstate import StateMap, steps_per_sample
 from pendsim.params import RigParams
@@ -215,18 +214,17 @@ def linearize_along(
 
 
 def linearize_rig(
-    rig: str | Rig,
+    rig: Rig,
     *,
     at: str | None = None,
     params: RigParams | None = None,
     dt: float | None = None,
 ) -> Linearization:
-    """Linearise a rig (or the rig of that name) about one of its named equilibria (default:
+    """Linearise a rig about one of its named equilibria (default:
     the rig's ``default_equilibrium``), continuous or sampled at ``dt``.
 
     ``params`` is the rig's ``Params`` (default: the documented values).
     """
-    rig = rigs.get(rig)
     model = rig.build_model(params)
     name = at or rig.default_equilibrium
     x0 = rig.equilibrium_state(name)

@@ -129,7 +129,7 @@ def _radau_matrices(degree: int):
 
 
 def plan_spec(
-    rig: str | Rig,
+    rig: Rig,
     start: str,
     goal: str,
     *,
@@ -144,7 +144,6 @@ def plan_spec(
         InputError: an unknown equilibrium, or a horizon or interval that is not a whole
             number of control periods and intervals.
     """
-    rig = rigs.get(rig)
     for name in (start, goal):
         rig.equilibrium_state(name)  # an unknown one fails here, listing the rig's
     if start == goal:
@@ -420,9 +419,8 @@ def write_plan(plan: Plan, directory: str | Path) -> Path:
     return write_text(Path(directory) / f"{plan.spec.name}.csv", "\n".join(lines) + "\n")
 
 
-def read_plan(rig: str | Rig, name: str, directory: str | Path | None = None) -> Plan:
+def read_plan(rig: Rig, name: str, directory: str | Path | None = None) -> Plan:
     """A plan written by :func:`write_plan` (default: the rig's shipped one)."""
-    rig = rigs.get(rig)
     path = Path(directory or rig.plans_dir) / f"{name}.csv"
     if not path.is_file():
         known = sorted(p.stem for p in path.parent.glob("*.csv"))

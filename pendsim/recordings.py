@@ -44,9 +44,9 @@ class Recording:
         return np.column_stack([self.readings[s] for s in self.rig.sensors])
 
 
-def columns(rig: str | Rig) -> list[str]:
+def columns(rig: Rig) -> list[str]:
     """A recording's columns for ``rig``: ``time``, each encoder, ``u``."""
-    return ["time", *rigs.get(rig).sensors, "u"]
+    return ["time", *rig.sensors, "u"]
 
 
 def read_recording(
@@ -105,7 +105,7 @@ def write_recording(recording: Recording, path: str | os.PathLike, *, comment: s
 
 
 def simulate_readings(
-    rig: str | Rig,
+    rig: Rig,
     params_list,
     recording: Recording,
     *,
@@ -115,7 +115,6 @@ def simulate_readings(
     """Each parameter set's encoder positions (unrounded) at every sample of ``recording``,
     its input held over each period, from rest at the first readings plus ``offsets``
     (``(B, p)``, rad or m; default none): ``(B, N, p)``."""
-    rig = rigs.get(rig)
     joints = len(rig.joints)
     models = [_model(rig, p) for p in params_list]
     n_steps = steps_per_sample(models[0], rig.control_period)

@@ -57,7 +57,7 @@ def test_linearize_json_contract(capsys, system):
     assert np.shape(result["A"]) == (n, n)
     assert np.shape(result["B"]) == (n, 1)
     assert np.shape(result["C"]) == (len(module.sensors), n)
-    reference = linearize_rig(system)
+    reference = linearize_rig(rigs.get(system))
     np.testing.assert_array_equal(result["A"], reference.A)  # same arithmetic, same numbers
     eig = np.array([complex(re, im) for re, im in result["eigenvalues"]])
     assert len(eig) == n
@@ -87,7 +87,7 @@ def test_linearize_discrete_with_params(capsys):
     result = json.loads(out)
     assert result["dt"] == 0.005
     params = rigs.get("unam_double_pendulum").Params(m1=0.07, damping_convention="absolute")
-    expected = linearize_rig("unam_double_pendulum", params=params, dt=0.005)
+    expected = linearize_rig(rigs.get("unam_double_pendulum"), params=params, dt=0.005)
     np.testing.assert_array_equal(result["A"], expected.A)
     # discrete: eigenvalues are z-plane, the up-up equilibrium has two outside the unit circle
     assert sum(np.hypot(re, im) > 1 for re, im in result["eigenvalues"]) == 2

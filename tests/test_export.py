@@ -51,7 +51,7 @@ def test_exactly_the_linear_designs_export_and_the_rest_are_refused():
         assert EXPORTABLE[system] <= runnable
         for design in sorted(runnable - EXPORTABLE[system]):  # the swing-ups
             with pytest.raises(ValueError, match=r"does not export"):
-                export.check_exportable(system, design)
+                export.check_exportable(rigs.get(system), design)
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,7 @@ def compiled(tmp_path_factory, cc):
         library = export.compile_library(source, folder)
         law = designs_for(system)[design].law
         laws[(system, design)] = export.CompiledLaw.load(
-            library, export.prefix(system, design), law
+            library, export.prefix(rigs.get(system), design), law
         )
     return laws
 

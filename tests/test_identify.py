@@ -199,7 +199,7 @@ def test_the_simulated_readings_are_mj_step_held_input_sampled_every_period():
     params = module.Params(**TRUTH)
     recording = _synthetic(3, duration=0.5)
     offsets = np.array([[0.01, -0.02]])
-    got = recordings.simulate_readings(UNAM, [params], recording, offsets=offsets)[0]
+    got = recordings.simulate_readings(module, [params], recording, offsets=offsets)[0]
     model = module.build_model(params)
     data = mujoco.MjData(model)
     start = recording.matrix()[0] + offsets[0]
@@ -385,8 +385,8 @@ def test_a_sweep_studies_the_fitted_rig_with_its_design_for_it(capsys, tmp_path)
     assert model.joint("shoulder").damping[0] == 0.0026
     assert model.joint("shoulder").frictionloss[0] == 0.002
     law = studies.chunk_law(UNAM, design, chunk.base)
-    np.testing.assert_array_equal(law.K, runnable_law(UNAM, design, fitted).K)
-    assert not np.array_equal(law.K, runnable_law(UNAM, design).K)
+    np.testing.assert_array_equal(law.K, runnable_law(rigs.get(UNAM), design, fitted).K)
+    assert not np.array_equal(law.K, runnable_law(rigs.get(UNAM), design).K)
 
 
 @pytest.mark.slow

@@ -28,7 +28,7 @@ assert assets.models_dir() == here.parent / "models", assets.models_dir()
 from pendsim.planning import read_plan
 for name, module in rigs.RIGS.items():
     model = module.build_model()
-    plans = [len(read_plan(name, spec.name).time) for spec in rigs.get(name).plans]
+    plans = [len(read_plan(module, spec.name).time) for spec in rigs.get(name).plans]
     print(name, model.nq, model.nu, *plans)
 from pendsim import recordings
 sample = here.parent / "rigs" / "unam_double_pendulum" / "recordings" / "sample.csv"

@@ -93,14 +93,14 @@ def _resimulation_gaps(system: str, route, params=None) -> np.ndarray:
 
 @pytest.mark.parametrize(("system", "spec"), SHIPPED)
 def test_shipped_plans_meet_their_constraints(system, spec):
-    route = read_plan(system, spec.name)
+    route = read_plan(rigs.get(system), spec.name)
     assert route.spec == spec  # the file is the solution of the declared problem
     _meets_its_constraints(system, route)
 
 
 @pytest.mark.parametrize(("system", "spec"), SHIPPED)
 def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec):
-    gaps = _resimulation_gaps(system, read_plan(system, spec.name))
+    gaps = _resimulation_gaps(system, read_plan(rigs.get(system), spec.name))
     names = rigs.get(system).report_map.state_names
     assert np.all(gaps <= RESIMULATION_RTOL[system]), dict(zip(names, gaps, strict=True))
 
@@ -244,8 +244,8 @@ def test_each_rig_plans_its_swingup_from_scratch_to_the_shipped_numbers(system, 
     # constraints, scipy's stiff re-integration of the numpy twin, and MuJoCo with tracking.
     start, goal = FRESH[system]
     stats = _plan_cli(capsys, tmp_path, system, start, goal)
-    solved = read_plan(system, f"{start}-{goal}", tmp_path)
-    shipped = read_plan(system, f"{start}-{goal}")
+    solved = read_plan(rigs.get(system), f"{start}-{goal}", tmp_path)
+    shipped = read_plan(rigs.get(system), f"{start}-{goal}")
     assert solved.spec == shipped.spec
     assert np.max(np.abs(solved.states - shipped.states)) <= PLAN_TOLERANCE
     assert np.max(np.abs(solved.inputs - shipped.inputs)) <= PLAN_TOLERANCE

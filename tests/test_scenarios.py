@@ -87,7 +87,7 @@ def test_balanced_scenarios_end_inside_their_derived_bounds(system, name):
     result = scenarios.run_scenario(system, name)
     scenario, run = result.scenario, result.trajectory
     module = rigs.get(system)
-    law = runnable_law(system, scenario.design)
+    law = runnable_law(module, scenario.design)
     balance = law.second if isinstance(law, HysteresisSwitch) else law
     noise = 0.0 if not scenario.sensing.quantize else scenario.sensing.noise_std
     bound = quantisation_bound(system, balance, noise, at=scenario.equilibrium)

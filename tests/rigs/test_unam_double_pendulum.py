@@ -247,7 +247,7 @@ def test_the_motor_cannot_hold_the_arm_level_so_the_swingup_plan_pumps():
     stall = p.ka / p.R * p.u_max
     level = p.g * (p.m1 * p.lc1 + p.m2 * (p.l1 + p.l2))
     assert stall < level  # ≈ 0.11 N·m against ≈ 0.15 N·m
-    route = read_plan(RIG.name, "down_down-up_up")
+    route = read_plan(RIG, "down_down-up_up")
     rate = route.states[:, len(RIG.joints) + RIG.joint_names.index("shoulder")]
     before = route.time < route.time[np.argmax(np.abs(route.states[:, 0]) > 2.5)]
     reversals = np.count_nonzero(np.diff(np.sign(rate[before][np.abs(rate[before]) > 0.1])))
