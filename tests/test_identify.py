@@ -302,7 +302,7 @@ def test_the_documented_recording_columns_and_periods_are_the_rigs():
     rows = re.findall(r"^\| `(\w+)` \| `([\w,]+)` \| ([\d.]+) s \|$", text, flags=re.M)
     assert {r[0] for r in rows} == set(rigs.RIGS)
     for name, header, period in rows:
-        assert header.split(",") == recordings.columns(name)
+        assert header.split(",") == recordings.columns(rigs.get(name))
         assert float(period) == rigs.get(name).control_period
 
 
