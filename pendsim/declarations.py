@@ -21,14 +21,40 @@ from pendsim.errors import InputError
 PURPOSES = ("balance", "swingup", "continuous")  # what a design is for
 
 
+DISTURBANCE_SHAPES = ("step", "gaussian")
+GAUSSIAN_REACH = 8.0  # a Gaussian pulse acts within this many widths of its centre (e^-32)
+
+
 @dataclass(frozen=True)
 class Disturbance:
-    """A generalised force ``value`` (N or N·m) on ``joint`` from ``time`` for ``duration`` s."""
+    """A generalised force on ``joint`` (N or N·m): ``value`` from ``time`` for ``duration``
+    s (``shape="step"``), or the pulse ``value·exp(−(t − time)²/(2·duration²))`` centred on
+    ``time`` with width ``duration`` (``"gaussian"``: the RealAIGym perturbations), within
+    :data:`GAUSSIAN_REACH` widths of its centre."""
 
     joint: str
     time: float
     value: float
     duration: float = 0.01
+    shape: str = "step"
+
+    def __post_init__(self) -> None:
+        if self.shape not in DISTURBANCE_SHAPES:
+            raise InputError(
+                f"disturbance shape must be one of {', '.join(DISTURBANCE_SHAPES)}; "
+                f"got {self.shape!r}"
+            )
+        if not self.duration > 0:
+            raise InputError(f"disturbance duration must be > 0 s; got {self.duration}")
+
+    def force(self, t: float) -> float:
+        """The force at time ``t``."""
+        if self.shape == "step":
+            return self.value if self.time <= t < self.time + self.duration else 0.0
+        offset = t - self.time
+        if abs(offset) > GAUSSIAN_REACH * self.duration:
+            return 0.0
+        return self.value * math.exp(-(offset**2) / (2 * self.duration**2))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -160,6 +186,13 @@ class Kalman:
     measurement_noise: float = 1.0
 
 
+@dataclass(frozen=True)
+class Measured:
+    """No estimator: the rig measures its whole state (an encoder and a velocity sensor on
+    every joint), and the law feeds back the readings themselves (``C`` square and
+    invertible)."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class Balance:
     """A balance design: the state feedback ``gain`` on the ``estimator``'s estimate, computed
@@ -177,7 +210,7 @@ class Balance:
     summary: str
     model: LinearModel
     gain: Placement | LQR | LQI | None
-    estimator: Luenberger | Kalman | None
+    estimator: Luenberger | Kalman | Measured | None
     shows: str = "gain"
     start: tuple[float, ...] | None = None
 
@@ -282,6 +315,24 @@ class EnergySwingup:
 DesignSpec = Balance | PIDDesign | PlannedSwingup | EnergySwingup
 
 
+@dataclass(frozen=True)
+class ModelLevel:
+    """One parameter the RealAIGym model criterion varies, over 21 evenly spaced levels from
+    ``low`` to ``high``: factors of the documented value (``relative``) or the value itself;
+    ``label`` is what the level means (``"m1·r1"`` varied through ``r1`` with ``m1`` kept)."""
+
+    param: str
+    low: float
+    high: float
+    relative: bool = True
+    label: str = ""
+
+    @property
+    def name(self) -> str:
+        """What the level is called in the study's tables."""
+        return self.label or self.param
+
+
 @dataclass(frozen=True, kw_only=True)
 class StudySetup:
     """How a rig's Monte Carlo studies are set up.
@@ -294,6 +345,8 @@ class StudySetup:
     multiplied, by up to 16); ``impulse``: the largest kick (N·m or N for 10 ms) it tries;
     ``noise_counts``: the largest reading noise, in encoder counts; ``delay``: the largest
     input delay, in samples; the rest is the success criterion and run length.
+    ``benchmark_model``: the parameters the RealAIGym model criterion varies, where the rig
+    has the leaderboard's own (empty: every ``model_factors`` entry, ×0.75 … ×1.25).
     """
 
     plane: tuple[str, str]
@@ -309,6 +362,7 @@ class StudySetup:
     settle_band: float = 0.05  # rad
     hold: float = 1.0  # s
     fail_band: float | None = math.pi / 2  # rad; None: no run fails on a joint's excursion
+    benchmark_model: tuple[ModelLevel, ...] = ()
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -406,6 +460,7 @@ class FreeResponse:
 
 __all__ = [
     "DISCRETIZATIONS",
+    "DISTURBANCE_SHAPES",
     "LQI",
     "LQR",
     "PURPOSES",
@@ -419,6 +474,8 @@ __all__ = [
     "Kalman",
     "LinearModel",
     "Luenberger",
+    "Measured",
+    "ModelLevel",
     "PIDDesign",
     "Placement",
     "PlanSpec",

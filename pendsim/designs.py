@@ -35,6 +35,7 @@ from pendsim.declarations import (
     Kalman,
     LinearModel,
     Luenberger,
+    Measured,
     PIDDesign,
     Placement,
     PlannedSwingup,
@@ -185,12 +186,24 @@ def _gain(rig: Rig, gain: Placement | LQR | LQI, m: _Model) -> tuple[ctl.Gain, n
 
 
 def _estimator(
-    estimator: Luenberger | Kalman, m: _Model
+    estimator: Luenberger | Kalman | Measured, m: _Model
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, str]:
     # (the gain the law runs, the predictor gain whose poles are the observer's, the filter
     # gain if any, the estimator form)
     dt = m.dt
     match estimator:
+        case Measured():
+            # the current estimate x̂ = x̂⁻ + C⁻¹·(y − C·x̂⁻) = C⁻¹·y: the readings themselves
+            n = m.a.shape[0]
+            if m.c.shape != (n, n) or np.linalg.matrix_rank(m.c) < n:
+                raise InputError(
+                    f"a measured state needs a sensor for every state ({n}); the model has "
+                    f"{m.c.shape[0]} of rank {np.linalg.matrix_rank(m.c)}"
+                )
+            if dt is None:
+                raise InputError("a measured-state law is designed in discrete time")
+            direct = np.linalg.inv(m.c)
+            return direct, m.a @ direct, direct, "current"
         case Luenberger():
             poles = estimator.poles if dt is None else ctl.map_poles(estimator.poles, dt=dt)
             gain = ctl.luenberger(m.a, m.c, poles)

@@ -28,7 +28,7 @@ ASPECT = 4 / 3
 FRAME_MARGIN = 1.15  # the framed circle's radius is the reach plus 15 %
 
 
-TIMESTEP = 0.001  # s: every rig's physics step
+TIMESTEP = 0.001  # s: the physics step of every rig but dfki_pendubot (its benchmark's 2 ms)
 # Dry friction (a joint's frictionloss) is a soft constraint that steers the joint's
 # acceleration towards a reference −b·v and is bounded by ±fc: Coulomb friction −fc·sign(v)
 # while the joint slides faster than |a|/b (a: what else accelerates it), held below. b must
@@ -98,22 +98,27 @@ def camera_distance(radius: float, *, half_width: float | None = None) -> float:
 
 
 def encoder_numerics(rig: Rig, steps: Mapping[str, float], indent: str = "    ") -> str:
-    """The ``<custom>`` numerics holding each encoder's step (``<sensor>_resolution``, what
-    the runner rounds to), in the rig's sensor order."""
+    """The ``<custom>`` numerics holding each sensor's step (``<sensor>_resolution``, what
+    the runner rounds to; 0: read exactly), in the rig's sensor order."""
+    exact = {j.rate_sensor: 0.0 for j in rig.joints if j.rate_sensor}
     return "\n".join(
-        f'{indent}<numeric name="{s}_resolution" data="{num(steps[s])}"/>' for s in rig.sensors
+        f'{indent}<numeric name="{s}_resolution" data="{num({**steps, **exact}[s])}"/>'
+        for s in rig.sensors
     )
 
 
-def head(rig: Rig, steps: Mapping[str, float], *, gravity: float) -> str:
+def head(
+    rig: Rig, steps: Mapping[str, float], *, gravity: float, timestep: float = TIMESTEP
+) -> str:
     """What every rig's MJCF opens with, after its comment: ``<mujoco>`` named for the rig,
-    radians, inertias as written, the RK4 step of :data:`TIMESTEP` with ``gravity`` (m/s²,
+    radians, inertias as written, the RK4 step ``timestep`` (default :data:`TIMESTEP`; a
+    whole fraction of the rig's control period) with ``gravity`` (m/s²,
     down) and contacts off, the shared assets, each encoder's step in ``<custom>``, and the
     default that makes every geom massless to contacts and every site small (the rig's own
     defaults follow, before ``</default>``)."""
     return f"""<mujoco model="{rig.name}">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
-  <option timestep="{num(TIMESTEP)}" integrator="RK4" gravity="0 0 {num(-gravity)}">
+  <option timestep="{num(timestep)}" integrator="RK4" gravity="0 0 {num(-gravity)}">
     <flag contact="disable"/>
   </option>
 {include_lines()}
@@ -129,7 +134,8 @@ def head(rig: Rig, steps: Mapping[str, float], *, gravity: float) -> str:
 
 def tail(rig: Rig, actuator: str) -> str:
     """What every rig's MJCF closes with, after its ``</worldbody>``: its one actuator, an
-    encoder per joint and its equilibria as keyframes."""
+    encoder per joint (and the velocity sensors it declares) and its equilibria as
+    keyframes."""
     return f"""  <actuator>
     {actuator}
   </actuator>
@@ -144,8 +150,15 @@ def tail(rig: Rig, actuator: str) -> str:
 
 
 def encoder_sensors(rig: Rig, indent: str = "    ") -> str:
-    """One ``jointpos`` sensor per joint, named as the rig declares its encoders."""
-    return "\n".join(f'{indent}<jointpos name="{j.sensor}" joint="{j.name}"/>' for j in rig.joints)
+    """One ``jointpos`` sensor per joint, named as the rig declares its encoders, then a
+    ``jointvel`` for each joint that declares a velocity sensor."""
+    lines = [f'{indent}<jointpos name="{j.sensor}" joint="{j.name}"/>' for j in rig.joints]
+    lines += [
+        f'{indent}<jointvel name="{j.rate_sensor}" joint="{j.name}"/>'
+        for j in rig.joints
+        if j.rate_sensor
+    ]
+    return "\n".join(lines)
 
 
 def keyframes_of(rig: Rig, indent: str = "  ") -> str:

@@ -18,8 +18,9 @@ from typing import TYPE_CHECKING, Any, Self
 from controllers.exceptions import InputError
 
 # What a field may hold. "positive": finite and > 0 (masses, lengths, resistances...);
-# "nonnegative": finite and >= 0 (friction, gravity); "count": an integer >= 1.
-CHECKS = ("positive", "nonnegative", "count")
+# "nonnegative": finite and >= 0 (friction, gravity); "count": an integer >= 1; "finite":
+# any finite real (a coefficient a study may make negative); "whole": an integer >= 0.
+CHECKS = ("positive", "nonnegative", "count", "finite", "whole")
 
 
 def param(default: Any, unit: str, doc: str, *, check: str | tuple[str, ...] = "positive") -> Any:
@@ -37,9 +38,10 @@ def _check_value(name: str, value: Any, check: str | tuple[str, ...]) -> None:
         if value not in check:
             raise InputError(f"parameter {name} must be one of {', '.join(check)}; got {value!r}")
         return
-    if check == "count":
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise InputError(f"parameter {name} must be an integer >= 1; got {value!r}")
+    if check in ("count", "whole"):
+        least = 1 if check == "count" else 0
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise InputError(f"parameter {name} must be an integer >= {least}; got {value!r}")
         return
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(f"parameter {name} must be a real number; got {value!r}")

@@ -73,7 +73,7 @@ def _casadi_dynamics(rig: Rig, params: RigParams):
         return ca.vertcat(*[ca.horzcat(*row) for row in rows])
 
     names = {"ImmutableDenseMatrix": matrix, "MutableDenseMatrix": matrix}
-    names |= {"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt}
+    names |= {"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt, "atan": ca.atan}
     mass_of = sp.lambdify((q_s, p_s), mass, modules=[names])
     force_of = sp.lambdify((q_s, qd_s, u_s, p_s), forcing, modules=[names])
     n = len(q_s)

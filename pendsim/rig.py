@@ -89,12 +89,14 @@ class ReportMap:
 
 @dataclass(frozen=True, kw_only=True)
 class Joint:
-    """One joint: its MJCF name, ``kind`` ("slide": metres, "hinge": radians) and the encoder
-    sensor that reads it."""
+    """One joint: its MJCF name, ``kind`` ("slide": metres, "hinge": radians), the encoder
+    sensor that reads its position and, where the rig measures it, the sensor that reads its
+    velocity (``rate_sensor``, a ``jointvel``; None: the law estimates it)."""
 
     name: str
     kind: str
     sensor: str
+    rate_sensor: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in JOINT_KINDS:
@@ -227,7 +229,21 @@ class Rig:
 
     @property
     def sensors(self) -> tuple[str, ...]:
-        """The encoder sensors in MuJoCo order (one per joint)."""
+        """Every sensor in MuJoCo order: the encoders (one per joint), then the velocity
+        sensors of the joints that have one."""
+        return self.encoders + tuple(j.rate_sensor for j in self.joints if j.rate_sensor)
+
+    def readings(self, x: ArrayLike) -> np.ndarray:
+        """What the sensors read at MuJoCo state ``x = [qpos; qvel]``, unrounded, in
+        :attr:`sensors` order: each joint's position, then the measured velocities."""
+        x = np.asarray(x, dtype=float)
+        n = len(self.joints)
+        rates = [n + i for i, j in enumerate(self.joints) if j.rate_sensor]
+        return np.concatenate([x[:n], x[rates]])
+
+    @property
+    def encoders(self) -> tuple[str, ...]:
+        """The position sensors (one per joint), in joint order."""
         return tuple(j.sensor for j in self.joints)
 
     @property
@@ -386,8 +402,11 @@ class Rig:
         return spec.compile()
 
     def encoder_resolutions(self, params: RigParams | None = None) -> dict[str, float]:
-        """Each encoder sensor's quantisation step (m or rad per count)."""
-        return self.parts.encoder_resolutions(self._params(params))
+        """Each sensor's quantisation step (m or rad per count; 0: read exactly, as every
+        velocity sensor is)."""
+        steps = dict(self.parts.encoder_resolutions(self._params(params)))
+        steps.update({j.rate_sensor: 0.0 for j in self.joints if j.rate_sensor})
+        return steps
 
     def analytic_model(self, params: RigParams | None = None) -> AnalyticModel:
         """The Euler–Lagrange twin in the report's coordinates (independent of MuJoCo)."""

@@ -7,7 +7,7 @@ what each run did (:class:`BatchResult`)."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -67,7 +67,10 @@ class Runs:
     sensors, actuators and timestep); ``x0 (N, nx)``: starts ``[qpos; qvel]``;
     ``noise_std (N, p)``; ``delay_samples (N,)``; ``input_noise_std (N,)`` (the input's unit);
     ``reference (N,)``; ``seeds (N,)``: each run's noise comes from its own seed only;
-    ``disturbances``: a tuple of :class:`Disturbance` per run; ``quantize`` for all.
+    ``disturbances``: a tuple of :class:`Disturbance` per run; ``input_response (N,)``: the
+    first-order response ``k`` of the applied input to the clipped command,
+    ``u_k = u_(k−1) + k·(u_cmd − u_(k−1))`` from 0 (1: none; above 1 it overshoots, past
+    the range if need be); ``quantize`` for all.
     """
 
     models: tuple[mujoco.MjModel, ...]
@@ -78,7 +81,12 @@ class Runs:
     reference: np.ndarray
     seeds: np.ndarray
     disturbances: tuple[tuple[Disturbance, ...], ...]
+    input_response: np.ndarray = field(default_factory=lambda: np.ones(0))  # none: all 1
     quantize: bool = True
+
+    def __post_init__(self) -> None:
+        if self.input_response.size == 0:
+            object.__setattr__(self, "input_response", np.ones(self.x0.shape[0]))
 
     @classmethod
     def of(
@@ -93,6 +101,7 @@ class Runs:
         reference=0.0,
         seeds=0,
         disturbances: Sequence[Disturbance] | Sequence[Sequence[Disturbance]] = (),
+        input_response=1.0,
     ) -> Runs:
         """Runs from ``x0 (N, nx)``, everything else broadcast to them: ``models`` one or one
         per run, ``noise_std`` and ``delay_samples`` default to ``sensing``'s, ``seeds`` one
@@ -126,12 +135,15 @@ class Runs:
             reference=_per_run(reference, n, (), "reference"),
             seeds=_per_run(seeds, n, (), "seeds").astype(np.int64),
             disturbances=per_run,
+            input_response=_per_run(input_response, n, (), "input_response"),
             quantize=sensing.quantize,
         )
         if len(runs.disturbances) != n:
             raise InputError(f"disturbances has {len(runs.disturbances)} lists; x0 gives {n} runs")
         if np.any(runs.noise_std < 0) or np.any(runs.input_noise_std < 0):
             raise InputError("noise_std and input_noise_std must be >= 0")
+        if not np.all(np.isfinite(runs.input_response) & (runs.input_response > 0)):
+            raise InputError(f"input_response must be > 0 (1: none); got {input_response}")
         return runs
 
     @property
@@ -151,6 +163,7 @@ class Runs:
             reference=self.reference[rows],
             seeds=self.seeds[rows],
             disturbances=tuple(self.disturbances[i] for i in rows),
+            input_response=self.input_response[rows],
             quantize=self.quantize,
         )
 

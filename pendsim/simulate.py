@@ -28,7 +28,6 @@ not return, every control period starts from a zero warm start on both back-ends
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import mujoco
@@ -39,6 +38,8 @@ from controllers.laws import Law, take_runs
 from pendsim.declarations import Disturbance, Sensing
 from pendsim.encoders import resolutions
 from pendsim.errors import InputError
+from pendsim.lanes import Lanes
+from pendsim.loads import atan_friction, input_gain, period_forces
 from pendsim.mjstate import StateMap, steps_per_sample
 from pendsim.physics import RolloutPhysics, StepPhysics
 from pendsim.physics import threads as physics_threads
@@ -54,64 +55,14 @@ from pendsim.runs import (
 )
 
 AT_LIMIT = 1 - 1e-12  # the law asked for its whole authority, to rounding
+READABLE = (int(mujoco.mjtSensor.mjSENS_JOINTPOS), int(mujoco.mjtSensor.mjSENS_JOINTVEL))
 
 
-@dataclass
-class _Lanes:
-    """Everything the loop carries per run, compacted together (once) when runs stop: each
-    value a float (one run) or a column ``(N,)`` (a batch), per sensor where it is a list."""
-
-    # (a lane: a float for one run, a column for a batch; typed Any)
-    alive: np.ndarray  # the original index of each running run
-    steps: list[Any]  # each sensor's encoder step, a lane
-    low: Any  # the actuator's range, lanes
-    high: Any
-    reference: Any
-    pushes: list[list[tuple[int, Disturbance]]]  # each run's (dof, Disturbance) pairs
-    noise: Noise | None
-    jitter: Noise | None
-    delay: Delay | None
-    peak: Any = 0.0  # the largest |u| applied so far, a lane
-    saturated: Any = 0  # samples at the whole authority so far, a lane
-
-    def values(self, read: list[int]) -> tuple[Any, ...]:
-        """The loop's locals: the running runs, (state index, encoder step) per sensor, the
-        input range, the references, the kicks, the peaks and saturated counts so far."""
-        encoders = list(zip(read, self.steps, strict=True))
-        return (
-            self.alive,
-            encoders,
-            self.low,
-            self.high,
-            self.reference,
-            self.pushes,
-            self.peak,
-            self.saturated,
-        )
-
-    def keep(self, rows: np.ndarray) -> None:
-        """Go on with the running runs ``rows`` (batch lanes only)."""
-        self.alive = self.alive[rows]
-        self.steps = [c[rows] for c in self.steps]
-        self.low, self.high = self.low[rows], self.high[rows]
-        self.reference = self.reference[rows]
-        self.pushes = [self.pushes[i] for i in rows]
-        self.peak, self.saturated = self.peak[rows], self.saturated[rows]
-        for part in (self.noise, self.jitter, self.delay):
-            if part is not None:
-                part.keep(rows)
-
-
-def _forces(pushes, t: float, h: float, n_steps: int, nv: int) -> np.ndarray:
-    # the generalised forces on each running run during each physics step of this period
-    forces = np.zeros((len(pushes), n_steps, nv))
-    for row, run in enumerate(pushes):
-        for j in range(n_steps):
-            now = t + j * h
-            for dof, d in run:
-                if d.time <= now < d.time + d.duration:
-                    forces[row, j, dof] += d.value
-    return forces
+def _state_index(model: mujoco.MjModel, sensor: str, joints: Sequence[str]) -> int:
+    # where a sensor's joint position (jointpos) or velocity (jointvel) sits in [qpos; qvel]
+    found = model.sensor(sensor)
+    at = joints.index(model.joint(found.objid[0]).name)
+    return at + len(joints) if int(found.type[0]) == int(mujoco.mjtSensor.mjSENS_JOINTVEL) else at
 
 
 def _clip_float(u: float, low: float, high: float) -> float:
@@ -145,7 +96,7 @@ def _stepper(law: Law, one: bool) -> Callable:
 def _loop(
     law: Law,
     physics: StepPhysics | RolloutPhysics,
-    lanes: _Lanes,
+    lanes: Lanes,
     judge: Judge | None,
     out: dict,
     *,
@@ -156,6 +107,7 @@ def _loop(
     n_steps: int,
     h: float,
     nv: int,
+    actuated: int,
     rows,
     every: int,
     reference: Callable[[float], float] | None,
@@ -182,14 +134,20 @@ def _loop(
     record = _record_one if one else _record_batch
     noise, jitter, delay = lanes.noise, lanes.jitter, lanes.delay
     alive, encoders, low, high, refs, pushes, peak, saturated = lanes.values(read)
+    response, applied, gain, friction = lanes.response, lanes.applied, lanes.gain, lanes.friction
     pushing = any(pushes)
+    joints = nv  # one dof per joint: the velocities follow the positions in x
     x: list[Any] = []
     u: Any = 0.0
     for k in range(n_samples + 1):
         t = physics.time
         x = states()
         # encoder counts (round() like np.rint rounds half to even)
-        y = [c * rint(x[i] / c) for i, c in encoders] if quantize else [x[i] for i, _ in encoders]
+        y = (
+            [x[i] if c is None else c * rint(x[i] / c) for i, c in encoders]
+            if quantize
+            else [x[i] for i, _ in encoders]
+        )
         if noise is not None:
             y = [v + e for v, e in zip(y, lanes_of(noise.draw()), strict=True)]
         if delay is not None:
@@ -201,6 +159,11 @@ def _loop(
         if jitter is not None:
             u = u + lanes_of(jitter.draw())[0]
         u = clip(u, low, high)
+        beyond: Any = None  # the applied input past the range, applied as a force
+        if response is not None:  # τ_k = τ_(k−1) + k·(τ_cmd − τ_(k−1)), from 0, written
+            u = (1.0 - response) * applied + response * u  # so that k = 1 gives τ_cmd exactly
+            applied = u
+            beyond = u - clip(u, low, high)
         peak = larger(peak, size(u))
         saturated = saturated + (size(u_law) >= high * AT_LIMIT)
         if rows is not None and k % every == 0:
@@ -214,6 +177,7 @@ def _loop(
                 out["status"][gone], out["stop_time"][gone] = reasons[stopped], t
                 out["final"][gone] = (np.array([x]) if one else np.column_stack(x))[stopped]
                 lanes.peak, lanes.saturated = peak, saturated
+                lanes.applied = applied
                 _collect(out, lanes)  # the stopped runs' peaks and counts
                 if one:
                     return
@@ -225,18 +189,35 @@ def _loop(
                 if not lanes.alive.size:
                     return
                 alive, encoders, low, high, refs, pushes, peak, saturated = lanes.values(read)
+                response, applied, gain = lanes.response, lanes.applied, lanes.gain
+                friction = lanes.friction
                 pushing = any(pushes)
                 x = [c[keep] for c in x]
                 u = u[keep]
+                if beyond is not None:
+                    beyond = beyond[keep]
         if k == n_samples:
             break
-        if pushing:
-            forces = _forces(pushes, t, h, n_steps, nv)
+        if pushing or friction is not None or beyond is not None:
+            forces = period_forces(
+                pushes if pushing else None,
+                len(alive),
+                t,
+                h,
+                n_steps,
+                nv,
+                rates=x[joints:],
+                friction=friction,
+                beyond=None if beyond is None else (actuated, gain * beyond),
+            )
+            if beyond is not None:
+                u = u - beyond  # what the actuator takes; the rest is in the forces
             physics.advance(u, n_steps, forces[0] if one else forces)
         else:
             physics.advance(u, n_steps)
     out["final"][alive] = np.array([x]) if one else np.column_stack(x)
     lanes.peak, lanes.saturated = peak, saturated
+    lanes.applied = applied
     _collect(out, lanes)
 
 
@@ -264,7 +245,7 @@ def _record_batch(rows, at, alive, t, x, y, estimate, r, u_law, u) -> None:
     )
 
 
-def _collect(out: dict, lanes: _Lanes) -> None:
+def _collect(out: dict, lanes: Lanes) -> None:
     # the running runs' peaks and saturated counts into the outcomes
     out["peak"][lanes.alive] = lanes.peak
     out["saturated"][lanes.alive] = lanes.saturated
@@ -285,9 +266,10 @@ def _check(models, law: Law, names: StateMap) -> None:
         ):
             raise InputError("every run's model must have the same joints and timestep")
     for sensor in signals.outputs:
-        if first.sensor(sensor).type[0] != mujoco.mjtSensor.mjSENS_JOINTPOS:
+        if int(first.sensor(sensor).type[0]) not in READABLE:
             raise InputError(
-                f"sensor {sensor!r} is not an encoder (jointpos); the runner reads only those"
+                f"sensor {sensor!r} is neither an encoder (jointpos) nor a joint velocity "
+                "sensor (jointvel); the runner reads only those"
             )
 
 
@@ -335,16 +317,19 @@ def simulate_batch(
         )
     n, one = runs.n, runs.n == 1
     outputs = law.signals.outputs
-    read = [joints.index(models[0].joint(models[0].sensor(s).objid[0]).name) for s in outputs]
+    read = [_state_index(models[0], s, joints) for s in outputs]
     steps = np.array([resolutions(m, outputs) for m in models])
+    exact = (steps == 0).all(axis=0)
+    if ((steps == 0) != exact).any():
+        raise InputError("a sensor is read exactly (step 0) in some runs' models and not others")
     ranges = np.array([m.actuator_ctrlrange[0] for m in models])  # one actuator
     dof = {j: int(models[0].joint(j).dofadr[0]) for j in joints}
     judge = Judge(criteria, models, names) if criteria is not None else None
     physics: StepPhysics | RolloutPhysics
     if one:  # floats: each value as a Python float
-        lanes = _Lanes(
+        lanes = Lanes(
             alive=np.zeros(1, dtype=int),
-            steps=steps[0].tolist(),
+            steps=[None if e else c for c, e in zip(steps[0].tolist(), exact, strict=True)],
             low=float(ranges[0, 0]),
             high=float(ranges[0, 1]),
             reference=float(runs.reference[0]),
@@ -355,9 +340,9 @@ def simulate_batch(
         )
         physics = StepPhysics(models[0], runs.x0[0], names)
     else:  # columns: each value a column (N,)
-        lanes = _Lanes(
+        lanes = Lanes(
             alive=np.arange(n),
-            steps=list(steps.T),
+            steps=[None if e else c for c, e in zip(steps.T, exact, strict=True)],
             low=ranges[:, 0].copy(),
             high=ranges[:, 1].copy(),
             reference=runs.reference.copy(),
@@ -375,6 +360,21 @@ def simulate_batch(
         lanes.jitter = Noise(runs.seeds, 1, 1, runs.input_noise_std[:, None])
     if runs.delay_samples.any():
         lanes.delay = Delay(runs.delay_samples.copy(), len(outputs))
+    if np.any(runs.input_response != 1.0):
+        gains = np.array([input_gain(m) for m in models])
+        if one:
+            lanes.response, lanes.gain = float(runs.input_response[0]), float(gains[0])
+        else:
+            lanes.response, lanes.gain = runs.input_response.copy(), gains
+            lanes.applied = np.zeros(n)
+    friction = np.array([atan_friction(m, joints) for m in models])  # (N, joints, 2)
+    if friction[:, :, 0].any():
+        if one:
+            lanes.friction = [(float(cf), float(s)) for cf, s in friction[0]]
+        else:
+            lanes.friction = [
+                (friction[:, j, 0].copy(), friction[:, j, 1].copy()) for j in range(len(joints))
+            ]
     columns = (
         "time",
         *names.state_names,
@@ -411,6 +411,7 @@ def simulate_batch(
             n_steps=n_steps,
             h=models[0].opt.timestep,
             nv=models[0].nv,
+            actuated=int(models[0].jnt_dofadr[models[0].actuator_trnid[0, 0]]),
             rows=rows,
             every=record or 1,
             reference=reference,

@@ -22,6 +22,7 @@ from pendsim.simulate import simulate
 # How far from the plan's start a run may begin, as the tracking filter first believes it
 # (one standard deviation, rad or m, and per second): a dm_control episode starts within 0.02.
 START_SPREAD = 0.05
+EXACT = 1e-6  # the standard deviation the filter gives a reading that is exact (no rounding)
 
 
 def trajectory_tracker(
@@ -50,7 +51,8 @@ def trajectory_tracker(
     lin = linearize(model, route.states[-1], np.zeros(1))
     steps = rig.encoder_resolutions(params)
     n = a.shape[1]
-    counts = np.array([steps[s] ** 2 for s in lin.output_names])
+    # a sensor read exactly (step 0) is trusted to 1e-6 of its unit
+    counts = np.array([max(steps[s] ** 2, 12 * EXACT**2) for s in lin.output_names])
     start = START_SPREAD**2 * np.eye(n)
     filters = tv_kalman(
         a, b, lin.C, tracking.input_noise**2, 1e-10 * np.eye(n), np.diag(counts / 12), start

@@ -192,7 +192,7 @@ def test_console_script_bad_system_has_no_traceback():
     )
     assert result.returncode == 2
     assert len(result.stderr.strip().splitlines()) == 1
-    assert "cartpole, double_cartpole, unam_double_pendulum" in result.stderr.replace("'", "")
+    assert ", ".join(rigs.RIGS) in result.stderr.replace("'", "")
 
 
 DESIGN_NAMES = {
@@ -228,7 +228,9 @@ def test_gains_json_contract(capsys, system):
     assert status == 0
     result = json.loads(out)
     assert result["rig"] == system
-    assert DESIGN_NAMES[system] <= result["designs"].keys()
+    # every design the rig declares, and the documented ones by name where a report has them
+    declared = {d.name for d in rigs.get(system).designs}
+    assert declared | DESIGN_NAMES.get(system, set()) == result["designs"].keys()
     module = rigs.get(system)
     joints = list(module.joint_names)
     for name, design in result["designs"].items():

@@ -35,7 +35,7 @@ def test_a_batch_of_runs_steps_like_its_members_one_by_one(system, name):
     assert law.signals.outputs == module.sensors
     assert law.signals.inputs == (module.actuator,)
     x_op = module.equilibrium_state()
-    y_op = x_op[: len(module.joints)]  # the encoders read the joint positions
+    y_op = module.readings(x_op)  # the encoders read the joint positions (rates: velocities)
     rng = np.random.default_rng(4)
     batch, singles = law.initial_state(BATCH), [law.initial_state() for _ in range(BATCH)]
     for _ in range(25):

@@ -76,7 +76,7 @@ DRY = {
 }
 
 
-@pytest.mark.parametrize("system", list(rigs.RIGS))
+@pytest.mark.parametrize("system", list(DRY))  # the rigs whose dry friction is MuJoCo's
 def test_dry_friction_while_sliding_is_the_twins_coulomb_law(system):
     # MuJoCo's frictionloss (a bounded soft constraint, see pendsim.rigs._mjcf) against
     # the twin's ideal −fc·sign(joint rate): equal while every joint slides, to the same
@@ -102,7 +102,7 @@ def test_dry_friction_while_sliding_is_the_twins_coulomb_law(system):
         assert np.max(np.abs(bare.f(module.to_report(x), u) - expected)) > 1e-3 * scale
 
 
-@pytest.mark.parametrize("system", list(rigs.RIGS))
+@pytest.mark.parametrize("system", list(DRY))
 def test_the_linearisation_leaves_dry_friction_out_as_the_twin_does(system):
     # At rest dry friction is a constraint holding the joint; finite differences through it
     # would see its reference damping (300–5000 /s). Left out, the linear model with friction
@@ -158,13 +158,14 @@ SAMPLED_RTOL = 1e-7
 
 
 @pytest.mark.parametrize(("system", "equilibrium"), EQUILIBRIA)
-@pytest.mark.parametrize("dt", [1e-3, 5e-3])
-def test_sampled_model_matches_zoh_discretisation(system, equilibrium, dt):
+@pytest.mark.parametrize("steps", [1, 5])
+def test_sampled_model_matches_zoh_discretisation(system, equilibrium, steps):
+    # one and five physics steps (1 and 5 ms on every rig stepping at 1 ms)
     module = rigs.get(system)
+    h = module.build_model().opt.timestep
+    dt = steps * h
     lin = linearize_rig(module, at=equilibrium, dt=dt)
     a_c, b_c = module.analytic_linearization(lin.x0, 0.0)
-    h = module.build_model().opt.timestep
-    steps = round(dt / h)
     exact = control.c2d(control.ss(a_c, b_c, np.eye(len(a_c)), 0), dt, method="zoh")
     phi_rk4, gamma_rk4 = _rk4_zoh(a_c, b_c, h, steps)
     _assert_matrix_close(lin.A, phi_rk4, SAMPLED_RTOL, "A vs RK4 map")
@@ -259,8 +260,8 @@ def test_coordinate_maps_are_inverse_and_absolute(system):
         np.testing.assert_allclose(
             module.from_report(module.to_report(x)), x, rtol=1e-14, atol=1e-14
         )
-    # the report's θ2 is absolute: the relative elbow/hinge_2 angle adds to the first hinge
-    if system != "cartpole":
+    # where the report's θ2 is absolute, the relative elbow/hinge_2 angle adds to the first
+    if "theta2" in module.report_map.state_names:
         n = len(module.joint_names)
         x = np.zeros(2 * n)
         x[n - 2], x[n - 1] = 0.25, 0.5  # first hinge 0.25, relative 0.5

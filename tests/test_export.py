@@ -19,7 +19,9 @@ from pendsim.designs import designs_for
 from pendsim.simulate import simulate
 from tests.conftest import cli_error, quantisation_bound, require_tool
 
-EXPORTABLE = {
+# The reports' linear designs, by name; any other rig's linear designs are its balance
+# designs (a swing-up switches between laws and is not linear).
+DOCUMENTED = {
     "cartpole": {"pid", "pole_placement", "lqr", "servo", "observer", "kalman", "lqg"},
     "double_cartpole": {"lqr", "observer"},
     "unam_double_pendulum": {
@@ -28,6 +30,12 @@ EXPORTABLE = {
         "lqr_down_up",
         "lqr_up_down",
     },
+}
+EXPORTABLE = {
+    system: DOCUMENTED.get(
+        system, {d.name for d in rigs.get(system).designs if d.runs and d.purpose == "balance"}
+    )
+    for system in rigs.RIGS
 }
 CASES = [(s, d) for s, names in EXPORTABLE.items() for d in sorted(names)]
 IDS = [f"{s}-{d}" for s, d in CASES]
@@ -195,10 +203,22 @@ def test_the_compiled_c_closes_the_loop_on_mujoco_where_python_does(compiled, sy
     c_worst = _worst(module, c_run.states[late], target)
     if law.linear().design_model() is not None:
         # inside what the readings' rounding alone allows the linear loop (1.5× as the
-        # balanced scenarios), or the Python run's own excursion over the same window
-        bound = 1.5 * quantisation_bound(system, law, at=_equilibrium_name(system, law))
+        # balanced scenarios), or the Python run's own excursion over the same window; plus
+        # what float32 adds: each reading off by up to 4 ulps of itself (its conversion, the
+        # offset's subtraction, the sums), through the same loop (the ℓ1 bound is linear in
+        # the reading errors: the difference of the two bounds is that part alone)
+        at = _equilibrium_name(system, law)
+        bound = 1.5 * quantisation_bound(system, law, at=at)
+        y_op = np.abs(law.linear().design_model().y_op)
+        ulps = EPS * np.maximum(y_op, 1.0)  # 4σ of this "noise" is 4 ulps
+        float32 = 1.5 * (quantisation_bound(system, law, noise_std=ulps, at=at) - bound / 1.5)
         python = _worst(module, py_run.states[late], target)
-        assert np.all(c_worst <= np.maximum(bound, python) + 1e-9), (c_worst, bound, python)
+        assert np.all(c_worst <= np.maximum(bound, python) + float32 + 1e-9), (
+            c_worst,
+            bound,
+            python,
+            float32,
+        )
     else:  # the PID holds θ only: within 4 counts, as in Python
         step = module.encoder_resolutions(module.Params())["hinge_encoder"]
         assert np.max(np.abs(c_run["hinge"][c_run["time"] >= 0.5])) < 4 * step

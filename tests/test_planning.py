@@ -13,6 +13,7 @@ from scipy.integrate import solve_ivp
 
 from controllers.angles import wrap_angle
 from pendsim import rigs, scenarios
+from pendsim.declarations import PlannedSwingup
 from pendsim.designs import designs_for
 from pendsim.planning import PLAN_TOLERANCE, read_plan
 from tests.conftest import cli_error
@@ -34,15 +35,21 @@ BETWEEN_POINTS = 1e-5  # m
 # order: ~1e-5 of motions of up to 25 rad/s over 5–25 ms intervals. The cart-pole's belt
 # drive is the exception: after each 10 ms input step its −536 /s transient (λ·h ≈ −5.4
 # across the interval) is followed to ~2e-3 of the cart's speed range.
-RESIMULATION_RTOL = {"cartpole": 3e-3, "double_cartpole": 1e-4, "unam_double_pendulum": 1e-4}
+# the cart-pole's stiff belt drive; every other rig (no pole beyond the plan's resolution)
+RESIMULATION_RTOL = {"cartpole": 3e-3}
+NONSTIFF_RTOL = 1e-4
 
 
 def test_every_rig_ships_its_swingup_plans():
-    assert {name: {s.name for s in rigs.get(name).plans} for name in rigs.RIGS} == {
-        "cartpole": {"down-up"},
-        "double_cartpole": {"down-up"},
-        "unam_double_pendulum": {"down_down-up_up", "down_down-down_up", "down_down-up_down"},
-    }
+    # every rig swings up along a plan, and ships the file of every plan it declares
+    # (docs/swingups.md names them: tests/test_docs.py)
+    for name in rigs.RIGS:
+        rig = rigs.get(name)
+        followed = {d.plan for d in rig.designs if isinstance(d, PlannedSwingup)}
+        assert followed, name
+        assert followed <= {s.name for s in rig.plans}
+        for spec in rig.plans:
+            assert (rig.plans_dir / f"{spec.name}.csv").is_file(), spec.name
 
 
 def _meets_its_constraints(system: str, route, params=None) -> None:
@@ -102,7 +109,9 @@ def test_shipped_plans_meet_their_constraints(system, spec):
 def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec):
     gaps = _resimulation_gaps(system, read_plan(rigs.get(system), spec.name))
     names = rigs.get(system).report_map.state_names
-    assert np.all(gaps <= RESIMULATION_RTOL[system]), dict(zip(names, gaps, strict=True))
+    assert np.all(gaps <= RESIMULATION_RTOL.get(system, NONSTIFF_RTOL)), dict(
+        zip(names, gaps, strict=True)
+    )
 
 
 # Each swing-up: the scenario (real sensing: quantised encoders), its catch deadline (the
@@ -250,9 +259,13 @@ def test_each_rig_plans_its_swingup_from_scratch_to_the_shipped_numbers(system, 
     assert np.max(np.abs(solved.states - shipped.states)) <= PLAN_TOLERANCE
     assert np.max(np.abs(solved.inputs - shipped.inputs)) <= PLAN_TOLERANCE
     _meets_its_constraints(system, solved)
-    assert np.all(_resimulation_gaps(system, solved) <= RESIMULATION_RTOL[system])
+    assert np.all(
+        _resimulation_gaps(system, solved) <= RESIMULATION_RTOL.get(system, NONSTIFF_RTOL)
+    )
     # the planner's own check (CVODES on its casadi graph) agrees with scipy's to its scale
-    assert stats["solve"]["defect"] <= RESIMULATION_RTOL[system] * np.max(np.abs(solved.states))
+    assert stats["solve"]["defect"] <= RESIMULATION_RTOL.get(system, NONSTIFF_RTOL) * np.max(
+        np.abs(solved.states)
+    )
     assert stats["solve"]["iterations"] > 0
     assert stats["mujoco"]["reached"] is True
     assert stats["mujoco"]["final_error"] <= 0.05
@@ -273,7 +286,7 @@ def test_plan_param_plans_for_the_changed_rig(tmp_path, capsys):
     _meets_its_constraints(rig.name, solved, stronger)
     assert np.max(np.abs(solved.inputs)) < np.max(np.abs(shipped.inputs))
     assert stats["solve"]["objective"] < shipped.stats["objective"]
-    tolerance = RESIMULATION_RTOL[rig.name]
+    tolerance = RESIMULATION_RTOL.get(rig.name, NONSTIFF_RTOL)
     assert np.all(_resimulation_gaps(rig.name, solved, stronger) <= tolerance)
     assert np.max(_resimulation_gaps(rig.name, solved)) > 10 * tolerance
     assert stats["mujoco"]["reached"] is True

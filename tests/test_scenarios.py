@@ -40,24 +40,16 @@ EXPECTED = {
     },
     "double_cartpole": {"balance", "pulse", "swingup"},
 }
-# The experiments that end balanced; the others (open loop, the falling observer test, the
-# unknown 7 V that drives the cart to its stop) do not claim to settle.
+# The experiments that end balanced: those that judge their joints' settling, but the one
+# that is meant not to (the cart-pole's unknown 7 V drives the cart to its stop); the others
+# (open loop, the falling observer test) do not claim to settle.
+DRIVEN_TO_THE_STOP = {("cartpole", "step_input")}
 BALANCED = {
-    ("cartpole", "disturbance"),
-    ("cartpole", "servo_step"),
-    ("cartpole", "kalman"),
-    ("cartpole", "swingup"),
-    ("cartpole", "swingup_energy"),
-    ("unam_double_pendulum", "balance"),
-    ("unam_double_pendulum", "linear_vs_nonlinear"),
-    ("unam_double_pendulum", "balance_down_up"),
-    ("unam_double_pendulum", "balance_up_down"),
-    ("unam_double_pendulum", "swingup"),
-    ("unam_double_pendulum", "swingup_down_up"),
-    ("unam_double_pendulum", "swingup_up_down"),
-    ("double_cartpole", "balance"),
-    ("double_cartpole", "swingup"),
-}
+    (s, n)
+    for s, known in scenarios.all_scenarios().items()
+    for n in known
+    if rigs.get(s).scenario(n).settle_joints
+} - DRIVEN_TO_THE_STOP
 # Nonlinearity and the differencing of the sampled model on top of the linear bounds: the
 # runs measure at 0.1–0.7 of them.
 BOUND_SLACK = 1.5
@@ -65,7 +57,10 @@ FINAL_WINDOW = 2.0  # s: the end of the run the bounds are held over
 
 
 def test_every_documented_scenario_is_there():
-    assert {s: set(k) for s, k in scenarios.all_scenarios().items()} == EXPECTED
+    # the reports' experiments by name (every rig's are in its docs/rigs.md table too)
+    found = {s: set(k) for s, k in scenarios.all_scenarios().items()}
+    assert {s: found[s] for s in EXPECTED} == EXPECTED
+    assert {("cartpole", "swingup"), ("unam_double_pendulum", "balance")} <= BALANCED
 
 
 def _cases(pairs):

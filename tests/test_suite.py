@@ -20,23 +20,15 @@ from pendsim.policies import check_timestep, policy
 from pendsim.suite import environment
 
 ROOT = Path(__file__).resolve().parent.parent
-EXPECTED_TASKS = {
-    "cartpole": {"balance", "balance_sparse", "swingup", "swingup_sparse"},
-    "double_cartpole": {"balance", "balance_sparse", "swingup", "swingup_sparse"},
-    "unam_double_pendulum": {
-        "balance",
-        "balance_sparse",
-        "swingup",
-        "swingup_sparse",
-        "balance_down_up",
-        "balance_up_down",
-    },
-}
+# every rig's balance and swing-up, smooth and sparse, as dm_control's own domains have
+BASIC_TASKS = {"balance", "balance_sparse", "swingup", "swingup_sparse"}
+EXTRA_TASKS = {"unam_double_pendulum": {"balance_down_up", "balance_up_down"}}
 
 
 def test_task_registry_is_shaped_like_dm_control_suite():
-    assert {d: set(t) for d, t in suite.TASKS_BY_DOMAIN.items()} == EXPECTED_TASKS
-    assert set(suite.ALL_TASKS) == {(d, t) for d, ts in EXPECTED_TASKS.items() for t in ts}
+    expected = {r: BASIC_TASKS | EXTRA_TASKS.get(r, set()) for r in rigs.RIGS}
+    assert {d: set(t) for d, t in suite.TASKS_BY_DOMAIN.items()} == expected
+    assert set(suite.ALL_TASKS) == {(d, t) for d, ts in expected.items() for t in ts}
     assert set(suite.BENCHMARKING) <= set(suite.ALL_TASKS)
     assert ("cartpole", "balance") in suite.BENCHMARKING
 

@@ -7,14 +7,17 @@ import argparse
 from pendsim.cli.common import add_params, add_rig, params_from, rig_from
 
 NAME = "sweep"
-HELP = "a Monte Carlo study of a design: roa, robustness, trials or perturbed"
+HELP = "a Monte Carlo study of a design: roa, robustness, trials, perturbed, realaigym, global"
 DESCRIPTION = (
     "Run many closed loops of one design, batched (here, or on a Dask scheduler): roa maps "
     "success over a grid of initial deviations beside the design's linear estimate; "
     "robustness perturbs the plant one factor at a time, 21 values each, and scores the mean "
     "success; trials gives success with a 95 % interval against the size of random initial "
     "perturbations; perturbed draws every model factor at once within ±10 %, with noisy "
-    "encoders and the input a sample late. Writes DIR/runs.csv, summary.json, study.png."
+    "encoders and the input a sample late; realaigym scores the design by the RealAIGym "
+    "leaderboard's six robustness criteria (722 runs of 10 s) and its performance score; "
+    "global is the ICRA 2025 global-policy test (60 s, 15 random resets, the share of time "
+    "with the tip up). Writes DIR/runs.csv, summary.json, study.png."
 )
 
 
@@ -22,7 +25,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_rig(parser)
     parser.add_argument("--design", metavar="NAME", required=True, help="a runnable design")
     parser.add_argument(
-        "--study", metavar="STUDY", required=True, help="roa, robustness, trials or perturbed"
+        "--study",
+        metavar="STUDY",
+        required=True,
+        help="roa, robustness, trials, perturbed, realaigym or global",
     )
     parser.add_argument(
         "--n",
@@ -30,7 +36,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="N",
         help="roa: map points (441); robustness: repeats per value (1); trials: runs per "
-        "size (100); perturbed: runs (100)",
+        "size (100); perturbed: runs (100); global: runs (10); realaigym: fixed, none",
     )
     parser.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
     parser.add_argument(
@@ -91,6 +97,25 @@ def run(args: argparse.Namespace) -> None:
         print(f"  recomputed    {result.recomputed} chunk(s) whose worker was lost")
     if plan.study == "robustness":
         print(f"  score         {summary['score']:.3f} (mean success over every factor's values)")
+    if plan.study == "realaigym":
+        for name, score in summary["categories"].items():
+            print(f"  {name:<16}{score:.3f}")
+        print(f"  robustness    {summary['score']:.3f} (the plain mean of the six)")
+        perf = summary["performance"]
+        up = perf["costs"]["swingup_time"]
+        print(
+            f"  performance   {perf['score']:.3f} (swing-up "
+            + ("never" if up != up else f"{up:.2f} s")
+            + ", "
+            + ", ".join(f"{k} {v:.3g}" for k, v in perf["costs"].items() if k != "swingup_time")
+            + ")"
+        )
+    if plan.study == "global":
+        low, high = summary["uptime_range"]
+        print(
+            f"  uptime        {summary['uptime']:.3f} of {plan.duration:g} s with the tip "
+            f"above {plan.height:.3g} m (runs {low:.3f}–{high:.3f})"
+        )
     if plan.study == "perturbed":
         low, high = summary["ci95"]
         print(f"  95 % interval {low:.1%}–{high:.1%}; {summary['perturbation']}")

@@ -3,11 +3,10 @@
 A rig is a folder ``pendsim/rigs/<rig>/`` holding its whole story (see any rig's
 ``__init__.py``): ``params.py`` (``Params``), ``model.py`` (the MJCF written from ``Params``
 and its encoder resolutions), ``analytic.py`` (the Euler–Lagrange twin), ``designs.py`` (what
-each design is for, its weights and poles, the plans and their tracking), ``synthesis.py``
-(the designs computed from the MuJoCo linearisation), ``scenarios.py`` (the experiments, the
-studies' setup, the free response), and ``plans/``. Its ``__init__.py`` builds ``RIG``, a
-:class:`pendsim.rig.Rig`. Every folder here that does not start with ``_`` is a rig; nothing
-else needs to be told about a new one.
+each design is for, its weights and poles, the plans and their tracking), ``scenarios.py``
+(the experiments, the studies' setup, the free response), ``plans/`` and ``recordings/``.
+Its ``__init__.py`` builds ``RIG``, a :class:`pendsim.rig.Rig`. Every folder here that does
+not start with ``_`` is a rig; nothing else needs to be told about a new one.
 
 >>> from pendsim import rigs
 >>> rig = rigs.get("cartpole")       # the one Rig of that name

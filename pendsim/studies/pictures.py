@@ -57,7 +57,41 @@ def plot_study(summary: dict, target: str | os.PathLike, *, estimates=None) -> P
 
     study = summary["study"]
     head = f"{summary['rig']} / {summary['design']}: {study}"
-    if study == "roa":
+    if study == "global":
+        fig, axis = plt.subplots(figsize=(7.0, 4.0), dpi=DPI)
+        uptimes = summary["uptimes"]
+        axis.bar(range(len(uptimes)), uptimes, color="#5b8cc0")
+        axis.axhline(summary["uptime"], color="k", ls="--", lw=1, label="mean")
+        axis.set_xlabel("run")
+        axis.set_ylabel(f"share of the run with the tip above {summary['height_threshold']:.3g} m")
+        axis.set_ylim(0, 1.05)
+        axis.legend(loc="upper right", fontsize=8)
+        axis.grid(True, axis="y", alpha=0.3)
+        title = f"{head}: uptime {summary['uptime']:.3f} (ICRA 2025 global-policy test)"
+    elif study == "realaigym":
+        fig, axis = plt.subplots(figsize=(10.0, 4.8), dpi=DPI)
+        names = list(summary["categories"])
+        entries = [(f"pendsim {summary['design']}", list(summary["categories"].values()))]
+        for name, entry in summary["leaderboard"]["entries"].items():
+            if entry["categories"] is not None:  # only those whose six categories are known
+                entries.append((f"leaderboard: {name}", list(entry["categories"])))
+        width = 0.8 / len(entries)
+        place = np.arange(len(names))
+        for i, (label, values) in enumerate(entries):
+            axis.bar(place + (i - (len(entries) - 1) / 2) * width, values, width, label=label)
+        axis.set_xticks(place, [n.replace("_", " ") for n in names])
+        axis.set_ylim(0, 1.05)
+        axis.set_ylabel("fraction of levels passed")
+        axis.grid(True, axis="y", alpha=0.3)
+        axis.legend(loc="lower left", fontsize=8)
+        board = ", ".join(
+            f"{n} {e['overall']:.3f}" for n, e in summary["leaderboard"]["entries"].items()
+        )
+        title = (
+            f"{head}: robustness {summary['score']:.3f}, performance "
+            f"{summary['performance']['score']:.3f}; leaderboard (theirs): {board}"
+        )
+    elif study == "roa":
         fig, axis = plt.subplots(figsize=(7.0, 6.0), dpi=DPI)
         names = list(summary["map"]["axes"])
         a, b = (np.array(summary["map"]["axes"][n]) for n in names)

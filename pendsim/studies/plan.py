@@ -17,13 +17,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import pendsim.studies.realaigym as realaigym
 from pendsim import rigs
 from pendsim.declarations import DesignSpec, StudySetup
 from pendsim.errors import InputError
 from pendsim.params import RigParams
 from pendsim.rig import Rig
 
-STUDIES = ("roa", "robustness", "trials", "perturbed")
+STUDIES = ("roa", "robustness", "trials", "perturbed", "realaigym", "global")
+FIXED_SIZE = ("realaigym",)  # studies whose runs are fixed by their definition: no --n
 PERTURBED_SPREAD = 0.1  # ±10 % on every model factor at once
 PERTURBED_NOISE_COUNTS = 0.5  # σ of the reading noise, encoder counts
 PERTURBED_DELAY = 1  # samples of input delay
@@ -48,18 +50,24 @@ Changes = tuple[tuple[str, float | int | str], ...]  # Params changes, as plain 
 @dataclass(frozen=True)
 class RunSpec:
     """One run as plain data. ``start``: the report's state; ``params``: ``Params`` changes;
-    ``noise_counts``: reading noise σ in counts of each encoder; ``input_noise``: σ in the
-    input's unit; ``delay``: samples; ``kicks``: ``(joint, time, value, duration)``;
-    ``seed``; ``label``: what the study varied, for the table of runs."""
+    ``noise_counts``: reading noise σ in counts of each encoder; ``reading_noise``:
+    ``(sensor, σ)`` pairs in the sensors' units, on top; ``input_noise``: σ in the input's
+    unit; ``input_response``: the applied input's first-order response k (1: none);
+    ``delay``: samples; ``kicks``: ``(joint, time, value, duration[, shape])``, as
+    :class:`pendsim.declarations.Disturbance` takes them; ``seed``; ``label``: what the
+    study varied, for the table of runs."""
 
     start: tuple[float, ...]
     params: Changes = ()
     noise_counts: float = 0.0
     input_noise: float = 0.0
     delay: int = 0
-    kicks: tuple[tuple[str, float, float, float], ...] = ()
+    kicks: tuple[tuple, ...] = ()
     seed: int = 0
     label: Changes = ()
+    reading_noise: tuple[tuple[str, float], ...] = ()
+    input_response: float = 1.0
+    resets: tuple[tuple[float, float, float], ...] = ()  # (start s, duration s, target)
 
 
 @dataclass(frozen=True)
@@ -76,6 +84,13 @@ class Chunk:
     runs: tuple[RunSpec, ...]
     equilibrium: str
     base: Changes = ()  # the rig: Params changes
+    # "settle": within settle_band of the target over the last hold s; "final": the final
+    # state within ``tolerance`` of it (per MuJoCo state, hinge angles wrapped)
+    # "uptime": the share of the run with the tip above ``height`` m over the first hinge,
+    # the law interrupted by each run's ``resets``
+    judge: str = "settle"
+    tolerance: tuple[float, ...] = ()
+    height: float = math.nan
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -96,6 +111,9 @@ class StudyPlan:
     # The rig the study is about, as changes to its documented Params (a fitted set): the
     # design is computed for it and every run's changes apply on top of it.
     base: Changes = ()
+    judge: str = "settle"  # how a run succeeds (see Chunk)
+    tolerance: tuple[float, ...] = ()
+    height: float = math.nan
 
     def chunks(self, size: int = CHUNK) -> list[Chunk]:
         """The runs cut into chunks of ``size``, in order."""
@@ -111,6 +129,9 @@ class StudyPlan:
                 fail_band=self.fail_band,
                 equilibrium=self.equilibrium,
                 base=self.base,
+                judge=self.judge,
+                tolerance=self.tolerance,
+                height=self.height,
                 runs=self.runs[i : i + int(size)],
             )
             for i in range(0, len(self.runs), int(size))
@@ -172,6 +193,17 @@ def plan_study(
         )
     if n is not None and (int(n) != n or n < 1):
         raise InputError(f"n must be a whole number of runs >= 1; got {n}")
+    if n is not None and study in FIXED_SIZE:
+        raise InputError(
+            f"the {study} study has a fixed size (its criteria's levels and repeats); "
+            f"n is for {', '.join(s for s in STUDIES if s not in FIXED_SIZE)}"
+        )
+    if study in ("realaigym", "global"):  # the leaderboard's run: its length, from the start
+        setup = dataclasses.replace(setup, fail_band=None)
+        if duration is None and study == "global":
+            duration = realaigym.GLOBAL_DURATION
+        if duration is None:
+            duration = max(realaigym.DURATION, spec.duration or 0.0)
     duration = setup.duration if duration is None else float(duration)
     band = setup.settle_band if settle_band is None else float(settle_band)
     if not (math.isfinite(duration) and duration > setup.hold):
@@ -195,9 +227,20 @@ def plan_study(
         runs, axes = _robustness_runs(rig, nominal, setup, start, repeats, seed, duration)
     elif study == "trials":
         runs, axes = _trial_runs(setup, names, target, 100 if n is None else int(n), seed)
+    elif study == "realaigym":
+        start = design_start(rig, spec)
+        found, axes = realaigym.runs(rig, spec, nominal, start, seed, duration)
+        runs = [RunSpec(**run) for run in found]
+    elif study == "global":
+        start = design_start(rig, spec)
+        runs, axes = _global_runs(rig, nominal, start, 10 if n is None else int(n), seed, duration)
     else:
         start = design_start(rig, spec)
         runs, axes = _perturbed_runs(nominal, setup, start, 100 if n is None else int(n), seed)
+    judged = study == "realaigym"
+    height = math.nan
+    if study == "global":
+        height = realaigym.height_threshold(rig, rig.physics_model(nominal), spec.goal)
     return StudyPlan(
         rig=rig.name,
         design=design,
@@ -211,6 +254,9 @@ def plan_study(
         axes=axes,
         equilibrium=spec.goal,
         base=base,
+        judge="final" if judged else ("uptime" if study == "global" else "settle"),
+        tolerance=tuple(realaigym.tolerance(rig, nominal)) if judged else (),
+        height=height,
     )
 
 
@@ -330,6 +376,25 @@ def _perturbed_runs(nominal, setup: StudySetup, start, n: int, seed: int):
         "spread": PERTURBED_SPREAD,
         "noise_counts": PERTURBED_NOISE_COUNTS,
         "delay": PERTURBED_DELAY,
+    }
+    return runs, axes
+
+
+def _global_runs(rig: Rig, nominal, start, n: int, seed: int, duration: float):
+    # the ICRA 2025 test: each run its own random resets (instants spread evenly, jittered,
+    # each a short PID drive of the driven joint to a random position)
+    rng = np.random.default_rng(seed)
+    seeds = np.random.SeedSequence(seed).generate_state(n)
+    spread = None if rig.joint(rig.actuated).kind == "hinge" else rig.rail_half_length(nominal) / 2
+    runs = []
+    for trial in range(n):
+        resets = realaigym.reset_schedule(rng, spread=spread, duration=duration)
+        label = (("trial", trial),)
+        runs.append(RunSpec(start=tuple(start), seed=int(seeds[trial]), label=label, resets=resets))
+    axes = {
+        "resets": realaigym.RESETS,
+        "duration": duration,
+        "pid": list(realaigym.reset_gains(nominal)),
     }
     return runs, axes
 

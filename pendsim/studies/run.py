@@ -18,7 +18,10 @@ from functools import lru_cache
 
 import numpy as np
 
+import pendsim.studies.realaigym as realaigym
+from controllers.angles import wrap_angle
 from controllers.laws import Law
+from controllers.reset import ResetSchedule
 from pendsim import rigs
 from pendsim.declarations import Disturbance
 from pendsim.designs import runnable_law
@@ -53,23 +56,30 @@ def chunk_model(rig_name: str, base: Changes, params: Changes):
 
 
 def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:
-    """The outcomes of one chunk's runs, in order (each a dict of :data:`OUTCOMES`): a pure
+    """The outcomes of one chunk's runs, in order (each a dict of :data:`OUTCOMES`, and with
+    a final-state criterion each state's last value as ``final_<state>``): a pure
     function of ``chunk`` (what any Dask worker computes, and what this process computes
     alone)."""
     rig = rigs.get(chunk.rig)
     law = chunk_law(chunk.rig, chunk.design, chunk.base)
     models = [chunk_model(chunk.rig, chunk.base, run.params) for run in chunk.runs]
-    steps = np.array(
-        [[m.numeric(f"{s}_resolution").data[0] for s in law.signals.outputs] for m in models]
-    )
+    outputs = law.signals.outputs
+    steps = np.array([[m.numeric(f"{s}_resolution").data[0] for s in outputs] for m in models])
+    extra = np.zeros((len(chunk.runs), len(outputs)))
+    for i, run in enumerate(chunk.runs):
+        for sensor, sigma in run.reading_noise:
+            if sensor not in outputs:
+                raise InputError(f"reading noise on {sensor!r}; the law reads {outputs}")
+            extra[i, outputs.index(sensor)] += sigma
     runs = Runs.of(
         models,
         [rig.from_report(run.start) for run in chunk.runs],
-        noise_std=np.array([run.noise_counts for run in chunk.runs])[:, None] * steps,
+        noise_std=np.array([run.noise_counts for run in chunk.runs])[:, None] * steps + extra,
         delay_samples=[run.delay for run in chunk.runs],
         input_noise_std=[run.input_noise for run in chunk.runs],
         seeds=[run.seed for run in chunk.runs],
         disturbances=[tuple(Disturbance(*kick) for kick in run.kicks) for run in chunk.runs],
+        input_response=[run.input_response for run in chunk.runs],
     )
     criteria = Criteria(
         target=rig.equilibrium_state(chunk.equilibrium),
@@ -77,12 +87,35 @@ def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:
         settle_band=chunk.settle_band,
         fail_band=chunk.fail_band,
     )
-    result = simulate_batch(runs, law, duration=chunk.duration, criteria=criteria, threads=threads)
+    every, heights = None, None
+    if chunk.judge == "uptime":  # the law interrupted by each run's resets; the tip recorded
+        law = _interrupted(rig, law, chunk)
+        every = max(1, round(realaigym.BENCHMARK_PERIOD / law.dt))
+    result = simulate_batch(
+        runs, law, duration=chunk.duration, criteria=criteria, threads=threads, record=every
+    )
+    if every is not None:
+        model = models[0]
+        samples = round(chunk.duration / law.dt) // every + 1
+        heights = [
+            realaigym.tip_height(rig, model, result.trajectory(i).states) for i in range(runs.n)
+        ]
     deadline = chunk.duration - chunk.hold
+    target = rig.equilibrium_state(chunk.equilibrium)
+    hinges = np.array([j.kind == "hinge" for j in rig.joints] + [False] * len(rig.joints))
     outcomes = []
     for i in range(runs.n):
         settled = result.settling_time[i]
-        success = bool(result.status[i] == "ran" and np.isfinite(settled) and settled <= deadline)
+        if heights is not None:  # judged by its uptime; a success ran to the end
+            success = bool(result.status[i] == "ran")
+        elif chunk.judge == "final":  # the final state inside the tolerance, angles wrapped
+            gap = result.final_state[i] - target
+            gap = np.abs(np.where(hinges, wrap_angle(gap), gap))
+            success = bool(result.status[i] == "ran" and np.all(gap <= chunk.tolerance))
+        else:
+            success = bool(
+                result.status[i] == "ran" and np.isfinite(settled) and settled <= deadline
+            )
         outcomes.append(
             {
                 "status": str(result.status[i]),
@@ -92,9 +125,40 @@ def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:
                 "peak_input": float(result.peak_input[i]),
                 "saturated_samples": int(result.saturated[i]),
                 "success": success,
+                # what a final-state criterion judged: the last state, MuJoCo's order
+                **(
+                    {
+                        f"final_{name}": float(value)
+                        for name, value in zip(
+                            result.state_names, result.final_state[i], strict=True
+                        )
+                    }
+                    if chunk.judge == "final"
+                    else {}
+                ),
+                **(
+                    {"uptime": realaigym.uptime(heights[i], chunk.height, samples)}
+                    if heights is not None
+                    else {}
+                ),
             }
         )
     return outcomes
+
+
+def _interrupted(rig, law: Law, chunk: Chunk) -> ResetSchedule:
+    # the chunk's law with each run's resets: a PID on the driven joint's reading (and its
+    # measured rate, where the rig has one)
+    joint = rig.joint(rig.actuated)
+    nominal = rig.Params().replace(**dict(chunk.base))
+    return ResetSchedule(
+        inner=law,
+        output=joint.sensor,
+        rate_output=joint.rate_sensor,
+        gains=realaigym.reset_gains(nominal),
+        schedule=np.array([run.resets for run in chunk.runs], dtype=float),
+        angle=joint.kind == "hinge",
+    )
 
 
 @dataclass(frozen=True)

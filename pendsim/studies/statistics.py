@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+import pendsim.studies.realaigym as realaigym
 from controllers.laws import closed_loop_matrix
 from pendsim import rigs
 from pendsim.simulate import STATUSES
@@ -114,7 +115,31 @@ def summarize(result: StudyResult) -> dict:
         "statuses": {s: int(sum(o["status"] == s for o in result.outcomes)) for s in STATUSES},
     }
     labels = [dict(run.label) for run in plan.runs]
-    if plan.study == "roa":
+    if plan.judge == "final":
+        summary["criterion"]["text"] = (
+            f"the final state after {plan.duration:g} s within "
+            + ", ".join(f"{t:g}" for t in plan.tolerance)
+            + f" of the target ({plan.equilibrium}) on MuJoCo's state, angles wrapped; "
+            "no divergence or end stop"
+        )
+    if plan.study == "realaigym":
+        summary.update(realaigym_summary(plan, labels, success))
+    elif plan.study == "global":
+        uptimes = np.array([o["uptime"] for o in result.outcomes])
+        summary["criterion"]["text"] = (
+            f"the share of {plan.duration:g} s with the tip above {plan.height:.3g} m over the "
+            f"first hinge, the law interrupted {plan.axes['resets']} times by a PID reset to a "
+            "random position (a run that diverges counts as down from then on)"
+        )
+        summary["uptime"] = float(uptimes.mean())
+        summary["uptime_range"] = [float(uptimes.min()), float(uptimes.max())]
+        summary["uptime_standard_error"] = (
+            float(uptimes.std(ddof=1) / np.sqrt(len(uptimes))) if len(uptimes) > 1 else None
+        )
+        summary["uptimes"] = uptimes.tolist()
+        summary["height_threshold"] = plan.height
+        summary["reset_pid"] = plan.axes["pid"]
+    elif plan.study == "roa":
         names = list(plan.axes)
         side = (len(plan.axes[names[0]]), len(plan.axes[names[1]]))
         summary["map"] = {
@@ -192,6 +217,38 @@ def summarize(result: StudyResult) -> dict:
     return summary
 
 
+def realaigym_summary(plan: StudyPlan, labels: Sequence[dict], success: np.ndarray) -> dict:
+    """The RealAIGym criteria's levels and scores, the nominal run's performance score, the
+    scaling used and the leaderboard's figures (marked as theirs)."""
+    rig = rigs.get(plan.rig)
+    nominal = rig.Params().replace(**dict(plan.base))
+    found = realaigym.scores(labels, success.tolist())
+    performance = realaigym.nominal_performance(
+        rig, plan.design, nominal, plan.runs[0].start, plan.duration
+    )
+    return {
+        "criteria": found["criteria"],
+        "categories": {c: found["criteria"][c]["score"] for c in realaigym.CRITERIA},
+        "score": found["score"],
+        "performance": performance,
+        "scaling": {
+            "model": plan.axes["model"],
+            "velocity_noise_on": plan.axes["velocity_noise_sensors"],
+            "input_fraction_of_6_Nm": plan.axes["input_fraction"],
+            "force_per_input": plan.axes["force_per_input"],
+            "tolerance": plan.axes["tolerance"],
+        },
+        "leaderboard": {
+            "source": realaigym.LEADERBOARD_SOURCE,
+            "entries": {
+                name: {**entry, "categories": entry["categories"]}
+                for name, entry in realaigym.LEADERBOARD.items()
+            },
+            "performance": realaigym.PERFORMANCE_LEADERBOARD,
+        },
+    }
+
+
 def crossing(curve: Sequence[dict], level: float) -> float | None:
     """The perturbation size at which the success curve first falls through ``level``
     (linear between the sizes tried); None if it never does."""
@@ -202,4 +259,11 @@ def crossing(curve: Sequence[dict], level: float) -> float | None:
     return None
 
 
-__all__ = ["Z95", "crossing", "linear_estimate", "summarize", "wilson_interval"]
+__all__ = [
+    "Z95",
+    "crossing",
+    "linear_estimate",
+    "realaigym_summary",
+    "summarize",
+    "wilson_interval",
+]

@@ -44,9 +44,11 @@ class RigPhysics(dm_mujoco.Physics):
         return float(np.ravel(self.named.data.qvel[joint])[0])
 
     def encoder(self, sensor: str) -> float:
-        """What the encoder reads: the joint position rounded to whole counts."""
+        """What the sensor reads: an encoder's joint position rounded to whole counts (a
+        sensor of step 0, a velocity sensor say, as it is)."""
         step = float(self.named.model.numeric_data[f"{sensor}_resolution"][0])
-        return float(quantize(self.named.data.sensordata[sensor][0], step))
+        value = float(self.named.data.sensordata[sensor][0])
+        return value if step == 0 else float(quantize(value, step))
 
     def control_input(self) -> float:
         """The actuator's input (V or N)."""
@@ -136,6 +138,11 @@ class RigTask(base.Task):
             else:
                 low, high = -np.inf, np.inf
             out[joint.sensor] = specs.BoundedArray((1,), np.float64, low, high, name=joint.sensor)
+        for joint in self._rig.joints:
+            if joint.rate_sensor:  # a measured velocity
+                out[joint.rate_sensor] = specs.BoundedArray(
+                    (1,), np.float64, -VELOCITY_RANGE, VELOCITY_RANGE, name=joint.rate_sensor
+                )
         if self._observe_state:
             for joint_name in self._rig.joint_names:
                 name = f"{joint_name}_velocity"

@@ -1,0 +1,57 @@
+"""DFKI's pendubot's designs, declared: LQR about upright on the measured state, and the
+swing-up from hanging along the shipped plan (time-varying LQR along it, on the measured
+state through a time-varying Kalman filter), caught by that LQR — the design the RealAIGym
+leaderboard's TVLQR entry is. Plain data: :mod:`pendsim.designs` computes them on the MuJoCo
+linearisation."""
+
+from __future__ import annotations
+
+import math
+
+from pendsim.declarations import (
+    LQR,
+    Balance,
+    LinearModel,
+    Measured,
+    PlannedSwingup,
+    PlanSpec,
+    Tracking,
+)
+
+UPRIGHT = LinearModel(at="upright", discretization="zoh")
+# LQR on DFKI's state (q1, q2, q̇1, q̇2) by Bryson's rule: 0.3 rad on either angle and
+# 1.5 rad/s on either rate weigh as much as 3 N·m of torque (half the limit).
+BALANCE_WEIGHTS = LQR(q=(1 / 0.3**2, 1 / 0.3**2, 1 / 1.5**2, 1 / 1.5**2), r=1 / 3.0**2)
+NEAR_UPRIGHT = (math.pi - 0.1, 0.1, 0.0, 0.0)
+
+# The swing-up from hanging (shipped in plans/, solved by scripts/generate_plans.py): 3 s,
+# the torque held over 10 ms (five control periods).
+PLANS = (PlanSpec(start="hanging", goal="upright", horizon=3.0, interval=0.01),)
+# Tracking it: time-varying LQR with the balance weights' angles and rates, the filter's
+# input noise 0.5 N·m (what the twin's torque may be off by); caught by the LQR inside 0.2
+# rad of upright on both joints, handed back beyond 0.6 rad.
+TRACKING = Tracking(
+    q_report=(1 / 0.1**2, 1 / 0.1**2, 1 / 1.0**2, 1 / 1.0**2), r_weight=1 / 3.0**2, input_noise=0.5
+)
+CATCH_ANGLE, RELEASE_ANGLE = 0.2, 0.6
+
+DESIGNS = (
+    Balance(
+        name="lqr",
+        kind="state_feedback",
+        summary="discrete LQR at 2 ms about upright on the measured state",
+        model=UPRIGHT,
+        gain=BALANCE_WEIGHTS,
+        estimator=Measured(),
+        start=NEAR_UPRIGHT,
+    ),
+    PlannedSwingup(
+        name="swingup",
+        summary="along the shipped 3 s plan from hanging (time-varying LQR), caught by lqr",
+        plan="hanging-upright",
+        balance="lqr",
+        catch=CATCH_ANGLE,
+        release=RELEASE_ANGLE,
+        duration=10.0,
+    ),
+)
