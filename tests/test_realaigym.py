@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +26,7 @@ from pendsim.studies import realaigym
 from tests.conftest import cli_error
 
 RIG = rigs.get("dfki_pendubot")
+ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
@@ -308,3 +312,34 @@ def test_realaigym_refuses_a_count_and_an_unknown_design(capsys):
     message = cli_error(capsys, [*base, "--design", "nope"])
     assert "unknown design 'nope'" in message
     assert "lqr, swingup" in message
+
+
+def test_the_docs_tables_are_the_shipped_summaries():
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "realaigym_table.py"), "--check"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    shipped = sorted((ROOT / "docs" / "realaigym").glob("*.json"))
+    studied = {json.loads(p.read_text())["rig"] for p in shipped}
+    assert studied == set(rigs.RIGS)  # every rig, scored
+
+
+@pytest.mark.parametrize(
+    "path",
+    sorted((ROOT / "docs" / "realaigym").glob("*-realaigym.json")),
+    ids=lambda p: p.stem,
+)
+def test_each_shipped_summary_scores_its_own_levels_by_the_rule(path):
+    summary = json.loads(path.read_text())
+    for name, criterion in summary["criteria"].items():
+        rows = criterion["levels"]
+        assert all(r["passed"] == realaigym.passes(r["successes"], r["runs"]) for r in rows)
+        assert criterion["score"] == pytest.approx(np.mean([r["passed"] for r in rows]))
+        assert summary["categories"][name] == criterion["score"]
+    assert summary["runs"] == sum(
+        r["runs"] for c in summary["criteria"].values() for r in c["levels"]
+    )
+    assert summary["score"] == pytest.approx(np.mean(list(summary["categories"].values())))

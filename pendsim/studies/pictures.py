@@ -83,7 +83,7 @@ def plot_study(summary: dict, target: str | os.PathLike, *, estimates=None) -> P
         axis.set_ylim(0, 1.05)
         axis.set_ylabel("fraction of levels passed")
         axis.grid(True, axis="y", alpha=0.3)
-        axis.legend(loc="lower left", fontsize=8)
+        axis.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=len(entries), fontsize=8)
         board = ", ".join(
             f"{n} {e['overall']:.3f}" for n, e in summary["leaderboard"]["entries"].items()
         )

@@ -80,12 +80,18 @@ LEADERBOARD: dict[str, dict] = {
     "MC-PILCO": {"overall": 0.614, "categories": None, "what": "model-based policy search"},
     "iLQR-Riccati": {"overall": 0.255, "categories": None, "what": "iLQR with Riccati gains"},
 }
-PERFORMANCE_LEADERBOARD = {  # the pendubot's performance score v2, theirs
-    "History SAC": 0.682,
-    "AR-EAPO": 0.659,
-    "evolsac": 0.596,
-    "iLQR-Riccati": 0.536,
-    "TVLQR": 0.526,
+PERFORMANCE_LEADERBOARD: dict[str, dict] = {  # the pendubot's performance score v2, theirs
+    "History SAC": {"score": 0.682, "swingup_time": None},
+    "AR-EAPO": {"score": 0.659, "swingup_time": None},
+    "evolsac": {"score": 0.596, "swingup_time": None},
+    "iLQR-Riccati": {"score": 0.536, "swingup_time": None},
+    "TVLQR": {"score": 0.526, "swingup_time": 4.13},
+}
+GLOBAL_LEADERBOARD: dict[str, dict] = {  # the ICRA 2025 competition's global-policy uptime, theirs
+    "VIMPPI": {"simulation": 0.799, "hardware": None},
+    "AR-EAPO": {"simulation": 0.759, "hardware": 0.696},
+    "acados NMPC": {"simulation": 0.726, "hardware": 0.716},
+    "MC-PILCO": {"simulation": 0.509, "hardware": 0.542},
 }
 # The performance score's normalisers (§ performance score v2): swing-up time s, energy J,
 # torque cost N²·m²·s, torque smoothness N·m, velocity cost rad²/s
@@ -389,6 +395,7 @@ def performance(
 
 __all__ = [
     "CRITERIA",
+    "GLOBAL_LEADERBOARD",
     "LEADERBOARD",
     "LEADERBOARD_SOURCE",
     "PERFORMANCE_LEADERBOARD",
