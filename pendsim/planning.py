@@ -190,12 +190,16 @@ def plan(
     interval: float | None = None,
     x_max: float | None = None,
     params: RigParams | None = None,
+    warm: Plan | None = None,
 ) -> Plan:
     """The minimum-effort plan (∫u² dt) from equilibrium ``start`` to ``goal``.
 
     Defaults come from the rig's declared plan for this transition where there is one
     (:func:`plan_spec`). Every angle of the goal may be reached modulo a whole turn: each
     combination within half a turn of the start is tried and the cheapest solution kept.
+    ``warm``: a plan of the same transition, horizon and interval (the shipped one, solved for
+    the documented rig) to start from instead: one solve from it, to the same whole turns,
+    and no continuation — what a changed or identified parameter set needs.
 
     Raises:
         InputError: an unknown equilibrium, a bad horizon or interval, or no plan found (the
@@ -215,6 +219,8 @@ def plan(
     angles = [report.order.index(i) for i, joint in enumerate(rig.joints) if joint.kind == "hinge"]
     steps = (*stages, (horizon, x_max))
     best, tried, began = None, [], time.perf_counter()
+    if warm is not None:
+        return _warm_plan(rig, spec, params, dynamics, warm, x0, cart)
     first_horizon, first_rail = steps[0]
     mirrored = _mirror_symmetric(twin, x0, xg, angles, params.u_max)
     targets: list[np.ndarray] = []
@@ -273,6 +279,7 @@ def plan(
         "constraint_violation": best["violation"],
         "solve_seconds": seconds,
         "tried": len(tried),
+        "warm_start": False,
         "peak_input": float(np.max(np.abs(inputs))),
         "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
         "defect": defect(dynamics, best, interval),
@@ -280,7 +287,76 @@ def plan(
     return Plan(rig=rig.name, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
 
 
-def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) -> dict:
+def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart) -> Plan:
+    # one solve from ``warm`` (same transition, horizon and interval), to its whole turns
+    if (
+        (warm.spec.start, warm.spec.goal) != (spec.start, spec.goal)
+        or abs(warm.spec.horizon - spec.horizon) > 1e-9
+        or abs(warm.spec.interval - spec.interval) > 1e-12
+    ):
+        raise InputError(
+            f"a warm start needs a plan of the same transition, horizon and interval; "
+            f"got {warm.spec.name} over {warm.spec.horizon:g} s held {warm.spec.interval:g} s"
+        )
+    dt = rig.control_period
+    per_interval = round(spec.interval / dt)
+    count = round(spec.horizon / spec.interval)
+    began = time.perf_counter()
+    guess = _guess_from(rig, warm, per_interval, count)
+    solved = _solve(
+        dynamics,
+        x0,
+        guess["goal"],
+        count,
+        spec.interval,
+        params.u_max,
+        cart,
+        spec.x_max,
+        guess=guess,
+        warm=True,
+    )
+    seconds = time.perf_counter() - began
+    if not solved["ok"]:
+        raise InputError(
+            f"no plan from {spec.start} to {spec.goal} near the warm start: IPOPT "
+            f"{solved['status']} (plan it cold: without the warm start)"
+        )
+    times, states, inputs = _sample(solved, rig, per_interval, dt)
+    stats = {
+        "status": solved["status"],
+        "iterations": solved["iterations"],
+        "objective": solved["objective"],
+        "constraint_violation": solved["violation"],
+        "solve_seconds": seconds,
+        "tried": 1,
+        "peak_input": float(np.max(np.abs(inputs))),
+        "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
+        "defect": defect(dynamics, solved, spec.interval),
+        "warm_start": True,
+    }
+    return Plan(rig=rig.name, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
+
+
+def _guess_from(rig: Rig, warm: Plan, per_interval: int, count: int) -> dict:
+    # the warm plan's samples as the collocation's unknowns: knots every interval, the Radau
+    # points interpolated between samples, the held inputs (report coordinates)
+    roots = _radau_matrices(DEGREE)[0]
+    report = np.array([rig.to_report(x) for x in warm.states])  # (K+1, n)
+    sample = np.arange(len(report))
+    knots = report[::per_interval].T
+    at = np.array([(k + r) * per_interval for k in range(count) for r in roots[1:]])
+    inner = np.array([np.interp(at, sample, column) for column in report.T])
+    return {
+        "knots": knots,
+        "inner": inner,
+        "u": warm.inputs[: count * per_interval : per_interval].copy(),
+        "goal": report[-1],
+    }
+
+
+def _solve(
+    dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None, warm: bool = False
+) -> dict:
     import casadi as ca
 
     n = len(x0)
@@ -336,7 +412,18 @@ def _solve(dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None) ->
         # METIS orders MUMPS's factorisations (pivot order 5): on these banded KKT systems its
         # inertia is found without the repeated regularisation the default ordering falls
         # into (the double cart-pole's first solve: 33 iterations instead of 432)
-        {"print_level": 0, "max_iter": 3000, "tol": TOLERANCE, "mumps_pivot_order": 5},
+        {
+            "print_level": 0,
+            "max_iter": 3000,
+            "tol": TOLERANCE,
+            "mumps_pivot_order": 5,
+            # from a nearby solution: start the barrier small, and the guess inside its bounds
+            **(
+                {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
+                if warm
+                else {}
+            ),
+        },
     )
     solution: Any  # casadi's OptiSol, or on failure its OptiAdvanced (the last iterate)
     try:

@@ -15,7 +15,8 @@ from controllers.angles import wrap_angle
 from pendsim import rigs, scenarios
 from pendsim.declarations import PlannedSwingup
 from pendsim.designs import designs_for
-from pendsim.planning import PLAN_TOLERANCE, read_plan
+from pendsim.errors import InputError
+from pendsim.planning import PLAN_TOLERANCE, plan, read_plan
 from tests.conftest import cli_error
 
 SHIPPED = [
@@ -290,3 +291,17 @@ def test_plan_param_plans_for_the_changed_rig(tmp_path, capsys):
     assert np.all(_resimulation_gaps(rig.name, solved, stronger) <= tolerance)
     assert np.max(_resimulation_gaps(rig.name, solved)) > 10 * tolerance
     assert stats["mujoco"]["reached"] is True
+    # it started from the shipped plan, and found the optimum a cold solve of the changed
+    # rig finds: the same problem's solution, to the planner's reproducibility tolerance
+    assert stats["solve"]["warm_start"] is True
+    cold = plan(rig, "down_down", "down_up", params=stronger)
+    assert np.max(np.abs(cold.states - solved.states)) <= 10 * PLAN_TOLERANCE
+    assert np.max(np.abs(cold.inputs - solved.inputs)) <= 10 * PLAN_TOLERANCE
+    assert stats["solve"]["iterations"] < cold.stats["iterations"]
+
+
+def test_a_warm_start_from_another_problem_is_refused_in_one_line():
+    rig = rigs.get("unam_double_pendulum")
+    other = read_plan(rig, "down_down-up_up")
+    with pytest.raises(InputError, match=r"same transition, horizon and interval"):
+        plan(rig, "down_down", "down_up", warm=other)

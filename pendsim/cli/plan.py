@@ -14,8 +14,10 @@ DESCRIPTION = (
     "Solve for the input (held over each collocation interval) that takes the rig from one "
     "named equilibrium to another with the least ∫u² dt, within its input limit and, on a "
     "cart rig, its rail less a margin: direct Radau collocation on the analytic twin (IPOPT). "
-    "Then run it on MuJoCo with time-varying LQR and a Kalman filter on the encoders. Writes "
-    "DIR/START-GOAL.csv, plan.png and stats.json."
+    "Then run it on MuJoCo with time-varying LQR and a Kalman filter on the encoders. For a "
+    "changed rig (--param, --params-file) the solve starts from the shipped plan of the "
+    "same transition, horizon and interval (--cold: from a straight line, as the shipped "
+    "plans were solved). Writes DIR/START-GOAL.csv, plan.png and stats.json."
 )
 
 
@@ -31,6 +33,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--x-max", type=float, default=None, metavar="M", help="cart rigs: largest |x|"
     )
     add_params(parser)
+    parser.add_argument(
+        "--cold",
+        action="store_true",
+        help="solve from a straight line even for a changed rig (no warm start)",
+    )
     parser.add_argument(
         "--out", metavar="DIR", default=None, help="output directory (out/RIG/plan-START-GOAL)"
     )
@@ -51,6 +58,16 @@ def run(args: argparse.Namespace) -> None:
         x_max=args.x_max,
     )
     out = args.out or f"out/{rig.name}/plan-{spec.name}"
+    warm = None
+    changed = bool(args.param or args.params_file)
+    if changed and not args.cold:  # the shipped plan of this very problem, if there is one
+        shipped = rig.plan_spec(spec.start, spec.goal)
+        if shipped is not None and (shipped.horizon, shipped.interval, shipped.x_max) == (
+            spec.horizon,
+            spec.interval,
+            spec.x_max,
+        ):
+            warm = planning.read_plan(rig, shipped.name)
     # a plan that cannot be found leaves no directory behind
     with output_directory(out, name="--out") as directory:
         solved = planning.plan(
@@ -61,6 +78,7 @@ def run(args: argparse.Namespace) -> None:
             interval=spec.interval,
             x_max=spec.x_max,
             params=params,
+            warm=warm,
         )
         check = tracking.check_on_mujoco(rig, solved, params=params)
         csv = planning.write_plan(solved, directory)
@@ -83,6 +101,7 @@ def run(args: argparse.Namespace) -> None:
         f"  solve         {figures['status']}, {figures['iterations']} iterations, "
         f"{figures['solve_seconds']:.1f} s, constraint violation "
         f"{figures['constraint_violation']:.1e}"
+        + (", warm-started from the shipped plan" if warm is not None else "")
     )
     print(f"  re-simulated  largest knot gap {figures['defect']:.1e} (stiff BDF, input held)")
     print(f"  peak input    {figures['peak_input']:.4g} {unit} (limit {params.u_max:g})")
