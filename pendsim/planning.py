@@ -22,19 +22,25 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from pendsim import rigs
+from pendsim.collocation import (
+    DEGREE,
+    TOLERANCE,
+    casadi_dynamics,
+    defect,
+    radau_matrices,
+    sample,
+    solve,
+)
 from pendsim.declarations import PlanSpec
 from pendsim.errors import InputError
 from pendsim.files import write_text
 from pendsim.params import RigParams
 from pendsim.rig import Rig
 
-DEGREE = 5  # Radau collocation points per interval
-TOLERANCE = 1e-9  # IPOPT's tolerance
 # How far a plan solved again may differ from the shipped one (rad, m, rad/s, m/s; the
 # input's unit): IPOPT stops within 1e-9 on the collocation equations; the same problem on
 # this machine solves to the same numbers, and elsewhere a different BLAS may move the last
@@ -61,32 +67,6 @@ class Plan:
         return float(self.time[1] - self.time[0])
 
 
-def _casadi_dynamics(rig: Rig, params: RigParams):
-    # ẋ = f(x, u) of the analytic twin in the report's coordinates, as a casadi Function
-    import casadi as ca
-    import sympy as sp
-
-    model = rig.analytic_model(params)
-    q_s, qd_s, u_s, p_s, mass, forcing = model.lagrangian.symbolic
-
-    def matrix(rows):
-        return ca.vertcat(*[ca.horzcat(*row) for row in rows])
-
-    names = {"ImmutableDenseMatrix": matrix, "MutableDenseMatrix": matrix}
-    names |= {"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt, "atan": ca.atan}
-    mass_of = sp.lambdify((q_s, p_s), mass, modules=[names])
-    force_of = sp.lambdify((q_s, qd_s, u_s, p_s), forcing, modules=[names])
-    n = len(q_s)
-    order = list(model.order)
-    x, u = ca.SX.sym("x", 2 * n), ca.SX.sym("u")
-    generalised: list[Any] = [x[order.index(o)] for o in range(2 * n)]
-    q, qd = generalised[:n], generalised[n:]
-    values = [float(v) for v in model.parameter_values]
-    qdd = ca.solve(mass_of(q, values), force_of(q, qd, u, values))
-    rate = ca.vertcat(*qd, qdd)
-    return ca.Function("f", [x, u], [ca.vertcat(*[rate[o] for o in order])]), model
-
-
 def _mirror_symmetric(twin, x0, xg, angles, u_max: float) -> bool:
     # Whether the swing has a mirror image of the same cost: the twin odd under x → −x,
     # u → −u (checked at a few seeded states; a rig with a bias would fail it) and start and
@@ -106,26 +86,6 @@ def _mirror_symmetric(twin, x0, xg, angles, u_max: float) -> bool:
         if not np.allclose(twin.f(-x, -u), -twin.f(x, u), rtol=1e-9, atol=1e-12):
             return False
     return True
-
-
-def _radau_matrices(degree: int):
-    import casadi as ca
-
-    roots = [0.0, *ca.collocation_points(degree, "radau")]
-    derivative = np.zeros((degree + 1, degree + 1))
-    end = np.zeros(degree + 1)
-    polynomials = []
-    for j in range(degree + 1):
-        basis = np.poly1d([1.0])
-        for r in range(degree + 1):
-            if r != j:
-                basis *= np.poly1d([1.0, -roots[r]]) / (roots[j] - roots[r])
-        polynomials.append(basis)
-        end[j] = basis(1.0)
-        slope = np.polyder(basis)
-        for r in range(degree + 1):
-            derivative[j, r] = slope(roots[r])
-    return roots, derivative, end, polynomials
 
 
 def plan_spec(
@@ -211,7 +171,7 @@ def plan(
     horizon, interval, x_max, stages = spec.horizon, spec.interval, spec.x_max, spec.stages
     per_interval = round(interval / dt)
     params = rig.Params() if params is None else params
-    dynamics, twin = _casadi_dynamics(rig, params)
+    dynamics, twin = casadi_dynamics(rig, params)
     report = rig.report_map
     x0 = rig.to_report(rig.equilibrium_state(start))
     xg = rig.to_report(rig.equilibrium_state(goal))
@@ -233,7 +193,7 @@ def plan(
         if mirrored and any(np.allclose(2 * x0 - target, t, atol=1e-9) for t in targets):
             continue  # the mirror image of a problem tried: the same cost, mirrored
         targets.append(target)
-        solved = _solve(
+        solved = solve(
             dynamics,
             x0,
             target,
@@ -252,7 +212,7 @@ def plan(
     for stage_horizon, stage_rail in steps[1:]:  # continuation from the easier problem
         if best is None:
             break
-        best = _solve(
+        best = solve(
             dynamics,
             x0,
             best["goal"],
@@ -271,7 +231,7 @@ def plan(
             f"no plan from {start} to {goal} in {horizon:g} s within ±{params.u_max:g} "
             f"{rig.input_unit}: IPOPT {', '.join(sorted(set(tried)))}"
         )
-    times, states, inputs = _sample(best, rig, per_interval, dt)
+    times, states, inputs = sample(best, rig, per_interval, dt)
     stats = {
         "status": best["status"],
         "iterations": best["iterations"],
@@ -303,7 +263,7 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
     count = round(spec.horizon / spec.interval)
     began = time.perf_counter()
     guess = _guess_from(rig, warm, per_interval, count)
-    solved = _solve(
+    solved = solve(
         dynamics,
         x0,
         guess["goal"],
@@ -321,7 +281,7 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
             f"no plan from {spec.start} to {spec.goal} near the warm start: IPOPT "
             f"{solved['status']} (plan it cold: without the warm start)"
         )
-    times, states, inputs = _sample(solved, rig, per_interval, dt)
+    times, states, inputs = sample(solved, rig, per_interval, dt)
     stats = {
         "status": solved["status"],
         "iterations": solved["iterations"],
@@ -340,7 +300,7 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
 def _guess_from(rig: Rig, warm: Plan, per_interval: int, count: int) -> dict:
     # the warm plan's samples as the collocation's unknowns: knots every interval, the Radau
     # points interpolated between samples, the held inputs (report coordinates)
-    roots = _radau_matrices(DEGREE)[0]
+    roots = radau_matrices(DEGREE)[0]
     report = np.array([rig.to_report(x) for x in warm.states])  # (K+1, n)
     sample = np.arange(len(report))
     knots = report[::per_interval].T
@@ -352,142 +312,6 @@ def _guess_from(rig: Rig, warm: Plan, per_interval: int, count: int) -> dict:
         "u": warm.inputs[: count * per_interval : per_interval].copy(),
         "goal": report[-1],
     }
-
-
-def _solve(
-    dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None, warm: bool = False
-) -> dict:
-    import casadi as ca
-
-    n = len(x0)
-    _, derivative, end, _ = _radau_matrices(DEGREE)
-    opti = ca.Opti()
-    knots = opti.variable(n, count + 1)
-    inner = opti.variable(n, count * DEGREE)  # interval k's points: columns kD … kD+D-1
-    u = opti.variable(1, count)
-    # The whole collocation as a few matrix products (one mapped call of the dynamics, not one
-    # per point): interval k's points stacked as a column of n·D, their slopes
-    # x_k·D[0, 1:] + X_k·D[1:, 1:] and end point x_k·e_0 + X_k·e[1:] by Kronecker products.
-    stacked = ca.reshape(inner, n * DEGREE, count)
-
-    def spread(matrix: np.ndarray):  # matrix ⊗ I_n, its zeros structural (a sparse Jacobian)
-        return ca.sparsify(ca.DM(np.kron(matrix, np.eye(n))))
-
-    slopes = ca.mtimes(spread(derivative[1:, 1:].T), stacked) + ca.mtimes(
-        spread(derivative[0, 1:].reshape(DEGREE, 1)), knots[:, :count]
-    )
-    held = ca.reshape(ca.repmat(u, DEGREE, 1), 1, count * DEGREE)  # u_k at each of its points
-    rates = dynamics.map(count * DEGREE)(inner, held)
-    opti.subject_to(interval * ca.reshape(rates, n * DEGREE, count) == slopes)
-    ends = end[0] * knots[:, :count] + ca.mtimes(spread(end[1:].reshape(1, DEGREE)), stacked)
-    opti.subject_to(knots[:, 1:] == ends)
-    cost = interval * ca.sumsqr(u)
-    opti.minimize(cost)
-    opti.subject_to(opti.bounded(-u_max, u, u_max))
-    if cart is not None and x_max is not None:
-        opti.subject_to(opti.bounded(-x_max, knots[cart, :], x_max))
-        opti.subject_to(opti.bounded(-x_max, inner[cart, :], x_max))
-    opti.subject_to(knots[:, 0] == x0)
-    opti.subject_to(knots[:, count] == xg)
-    share = np.linspace(0.0, 1.0, count + 1)
-    if guess is None:  # a straight line from start to goal
-        start_guess = np.asarray(x0)[:, None] * (1 - share) + np.asarray(xg)[:, None] * share
-        opti.set_initial(knots, start_guess)
-        opti.set_initial(inner, np.repeat(start_guess[:, :-1], DEGREE, axis=1))
-    else:  # an earlier solution, stretched onto this horizon
-        old = guess["knots"]
-        old_share = np.linspace(0.0, 1.0, old.shape[1])
-        stretched = np.array([np.interp(share, old_share, row) for row in old])
-        opti.set_initial(knots, stretched)
-        old_inner = np.linspace(0.0, 1.0, guess["inner"].shape[1])
-        new_inner = np.linspace(0.0, 1.0, count * DEGREE)
-        opti.set_initial(
-            inner, np.array([np.interp(new_inner, old_inner, r) for r in guess["inner"]])
-        )
-        old_u = np.linspace(0.0, 1.0, len(guess["u"]))
-        opti.set_initial(u, np.interp(np.linspace(0.0, 1.0, count), old_u, guess["u"]))
-    opti.solver(
-        "ipopt",
-        {"print_time": False, "ipopt.sb": "yes"},
-        # METIS orders MUMPS's factorisations (pivot order 5): on these banded KKT systems its
-        # inertia is found without the repeated regularisation the default ordering falls
-        # into (the double cart-pole's first solve: 33 iterations instead of 432)
-        {
-            "print_level": 0,
-            "max_iter": 3000,
-            "tol": TOLERANCE,
-            "mumps_pivot_order": 5,
-            # from a nearby solution: start the barrier small, and the guess inside its bounds
-            **(
-                {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
-                if warm
-                else {}
-            ),
-        },
-    )
-    solution: Any  # casadi's OptiSol, or on failure its OptiAdvanced (the last iterate)
-    try:
-        solution = opti.solve()
-        ok = True
-    except RuntimeError:
-        solution, ok = opti.debug, False
-    stats = opti.stats()
-    g_values = np.asarray(solution.value(opti.g)).ravel()
-    lower = np.asarray(solution.value(opti.lbg)).ravel()
-    upper = np.asarray(solution.value(opti.ubg)).ravel()
-    violation = float(np.max(np.maximum(lower - g_values, g_values - upper), initial=0.0))
-    return {
-        "ok": ok,
-        "status": str(stats["return_status"]),
-        "iterations": int(stats["iter_count"]),
-        "objective": float(solution.value(cost)),
-        "violation": max(violation, 0.0),
-        "knots": np.asarray(solution.value(knots)).reshape(n, count + 1),
-        "inner": np.asarray(solution.value(inner)).reshape(n, count * DEGREE),
-        "u": np.asarray(solution.value(u)).ravel(),
-        "goal": np.asarray(xg, dtype=float),
-    }
-
-
-def _sample(solved: dict, rig: Rig, per_interval: int, dt: float):
-    # states at every control sample from each interval's collocation polynomial; the input
-    # held over the interval
-    _, _, _, polynomials = _radau_matrices(DEGREE)
-    knots, inner, u = solved["knots"], solved["inner"], solved["u"]
-    count = len(u)
-    report_states, inputs = [], []
-    for k in range(count):
-        points = np.column_stack([knots[:, k], inner[:, k * DEGREE : (k + 1) * DEGREE]])
-        for s in range(per_interval):
-            tau = s / per_interval
-            weights = np.array([p(tau) for p in polynomials])
-            report_states.append(points @ weights)
-            inputs.append(u[k])
-    report_states.append(knots[:, -1])
-    inputs.append(0.0)
-    states = np.array([rig.from_report(x) for x in report_states])
-    times = np.arange(len(states)) * dt
-    return times, states, np.array(inputs)
-
-
-def defect(dynamics, solved: dict, interval: float) -> float:
-    """The largest gap, over the intervals, between the next knot and the twin's dynamics
-    integrated from this knot with the input held (SUNDIALS' CVODES, stiff BDF, 1e-11; every
-    interval at once): how well the collocation resolves the dynamics (report units)."""
-    import casadi as ca
-
-    knots, u = solved["knots"], solved["u"]
-    x, v = ca.SX.sym("x", knots.shape[0]), ca.SX.sym("u")
-    flow = ca.integrator(
-        "flow",
-        "cvodes",
-        {"x": x, "p": v, "ode": dynamics(x, v)},
-        0.0,
-        interval,
-        {"abstol": 1e-11, "reltol": 1e-11, "max_num_steps": 100000},
-    )
-    ends = flow.map(len(u))(x0=knots[:, :-1], p=np.asarray(u)[None, :])["xf"]
-    return float(np.max(np.abs(np.asarray(ends) - knots[:, 1:])))
 
 
 PLAN_HEADER = "time"
