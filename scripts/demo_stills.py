@@ -21,6 +21,7 @@ STILLS = (
     ("cartpole", "swingup", 1.9, "cartpole_swingup.png"),
     ("unam_double_pendulum", "swingup", 1.1, "unam_double_pendulum_swingup.png"),
     ("double_cartpole", "swingup", 0.8, "double_cartpole_swingup.png"),
+    ("dfki_pendubot", "swingup", 2.0, "dfki_pendubot_swingup.png"),
 )
 WIDTH = 320  # px: the stills are shown small
 
