@@ -32,7 +32,7 @@ from pendsim.rig import Joint, ReportMap, Rig, RigParts
 from pendsim.rigs.dfki_pendubot import model
 from pendsim.rigs.dfki_pendubot.designs import DESIGNS, PLANS, TRACKING
 from pendsim.rigs.dfki_pendubot.params import Params
-from pendsim.rigs.dfki_pendubot.scenarios import SCENARIOS, STUDY
+from pendsim.rigs.dfki_pendubot.scenarios import FREE_RESPONSE, SCENARIOS, STUDY
 
 UP, DOWN = math.pi, 0.0
 
@@ -95,6 +95,7 @@ RIG = Rig(
     study=STUDY,
     plans=PLANS,
     tracking=TRACKING,
+    free_response=FREE_RESPONSE,
     demo="swingup",
     folder=Path(__file__).parent,
     parts=RigParts(

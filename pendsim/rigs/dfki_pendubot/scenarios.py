@@ -7,6 +7,7 @@ import math
 
 from pendsim.declarations import (
     Disturbance,
+    FreeResponse,
     InputSchedule,
     ModelLevel,
     Scenario,
@@ -16,6 +17,7 @@ from pendsim.declarations import (
 from pendsim.rigs.dfki_pendubot.designs import NEAR_UPRIGHT
 
 HANGING = (0.0, 0.0, 0.0, 0.0)
+RELEASE = (0.5235987755982988, 0.0, 0.0, 0.0)  # q1 = 30°, q2 = 0, at rest
 
 # The Monte Carlo studies (pendsim sweep): the region of attraction in the (q1, q2) plane about
 # upright, trials perturbing both angles, robustness over DFKI's masses, lengths and
@@ -83,10 +85,19 @@ SCENARIOS = (
     Scenario(
         name="free_response",
         summary="released from rest at q1 = 30°, q2 = 0, no torque",
-        start=(math.radians(30.0), 0.0, 0.0, 0.0),
+        start=RELEASE,
         duration=10.0,
         open_loop=InputSchedule(),
         equilibrium="hanging",
         sensing=Sensing(quantize=False),
     ),
+)
+
+# pendsim validate: link 1 released from rest at 30° with link 2 hanging straight on, no
+# torque; both joints' periods crest to crest against a recording of the rig's encoders.
+FREE_RESPONSE = FreeResponse(
+    start=RELEASE,
+    angles=("q1", "q2"),
+    duration=10.0,
+    summary="released from rest at q1 = 30°, q2 = 0, no torque",
 )
