@@ -15,6 +15,11 @@ No test asserts any of them. The figures and their targets:
   a compiled model; target ≤ 2 ms (the slower of the two).
 - ``cli``: ``pendsim --help`` as a whole process, seconds; target ≤ 0.5 s (and its ratio to a
   bare ``python -c pass``).
+- ``law_step``: each rig's swing-up law, the wall time of every sample of its nominal run
+  (the run's readings replayed through a fresh law, one run, as the runner steps it): median,
+  99th percentile and worst, in µs and as a share of the rig's control period — the figure a
+  law computed on the rig's own computer must keep under 1 (no target here: today's laws are
+  table look-ups and a few matrix products).
 """
 
 from __future__ import annotations
@@ -193,6 +198,45 @@ def cli(*, repeats: int) -> dict:
     return {"seconds": spread(helps), "ratio_to_bare_python": spread(ratios)}
 
 
+def law_step(*, seconds: float | None = None) -> dict:
+    """Per rig: the swing-up law's wall time per sample over its nominal run (the first
+    ``seconds`` of it; None: the whole run), median / p99 / worst, µs and share of the
+    period."""
+    from pendsim import rigs
+    from pendsim.designs import runnable_law
+    from pendsim.simulate import simulate
+    from pendsim.studies import design_start
+
+    found = {}
+    for name, rig in rigs.RIGS.items():
+        spec = next(d for d in rig.designs if d.purpose == "swingup")
+        law = runnable_law(rig, spec.name)
+        duration = float(seconds if seconds is not None else spec.duration or 10.0)
+        run = simulate(
+            rig.physics_model(), law, rig.from_report(design_start(rig, spec)), duration=duration
+        )
+        readings = np.column_stack([run[s] for s in law.signals.outputs])
+        state, times = law.initial_state(), []
+        for y in readings:
+            start = time.perf_counter()
+            state, _, _ = law.step(state, y)
+            times.append(time.perf_counter() - start)
+        micro = 1e6 * np.array(times)
+        period = 1e6 * rig.control_period
+        median, p99, worst = (float(v) for v in np.percentile(micro, [50, 99, 100]))
+        found[name] = {
+            "design": spec.name,
+            "samples": len(micro),
+            "period_us": period,
+            "median_us": median,
+            "p99_us": p99,
+            "worst_us": worst,
+            "median_share": median / period,
+            "p99_share": p99 / period,
+        }
+    return found
+
+
 def run(*, quick: bool = False) -> dict:
     """Every figure, with its target (``--quick``: tiny sizes, only to see that it works)."""
     repeats = REPEATS
@@ -204,6 +248,7 @@ def run(*, quick: bool = False) -> dict:
         "sweep": sweep(n=9 if quick else 441),
         "linearize": linearize(calls=3 if quick else 50, repeats=repeats),
         "cli": cli(repeats=repeats),
+        "law_step": law_step(seconds=0.2 if quick else None),
         "quick": quick,
     }
     for name, (sense, target) in TARGETS.items():
@@ -260,4 +305,11 @@ def report(figures: dict) -> str:
         f"{_spread_text(cli_['ratio_to_bare_python'], 1)} × a bare python "
         f"(target {cli_['target']} s: {verdict('cli')})",
     ]
+    for name, step in figures["law_step"].items():
+        lines.append(
+            f"  law per sample       {name} {step['design']}: median {step['median_us']:.0f} µs, "
+            f"p99 {step['p99_us']:.0f}, worst {step['worst_us']:.0f} of its "
+            f"{step['period_us'] / 1e3:g} ms period (median {step['median_share']:.1%}, p99 "
+            f"{step['p99_share']:.1%}; {step['samples']} samples)"
+        )
     return "\n".join(lines)

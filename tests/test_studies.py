@@ -495,3 +495,12 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
         word = "meets" if figures[name]["meets_target"] else "misses"
         assert line.endswith(f"{figures[name]['target']}: {word})"), line
     assert "same outcomes: yes" in lines[3]
+    # every rig's swing-up law timed per sample, ordered and against its own period
+    from pendsim import rigs
+
+    assert set(figures["law_step"]) == set(rigs.RIGS)
+    for name, step in figures["law_step"].items():
+        assert 0 < step["median_us"] <= step["p99_us"] <= step["worst_us"]
+        period = 1e6 * rigs.get(name).control_period
+        assert step["median_share"] == pytest.approx(step["median_us"] / period)
+        assert any(line.startswith(f"  law per sample       {name} ") for line in lines)
