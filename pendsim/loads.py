@@ -14,6 +14,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from pendsim.mjstate import StateMap
+
 
 def disturbance_forces(pushes, t: float, h: float, n_steps: int, nv: int) -> np.ndarray:
     # the generalised forces on each running run during each physics step of this period
@@ -42,13 +44,20 @@ def input_gain(model: mujoco.MjModel) -> float:
     and gear, N·m or N per V or per N·m), at rest: what an input beyond ``ctrlrange``
     adds, applied as a force."""
     data = mujoco.MjData(model)
-    dof = int(model.jnt_dofadr[model.actuator_trnid[0, 0]])
+    names = StateMap.of(model)
+    dof = actuated_dof(model)
     forces = []
     for u in (0.0, 1.0):
-        data.ctrl[0] = u
+        names.set_input(data, [u])
         mujoco.mj_forward(model, data)
         forces.append(float(data.qfrc_actuator[dof]))
     return forces[1] - forces[0]
+
+
+def actuated_dof(model: mujoco.MjModel) -> int:
+    """The degree of freedom of the joint the rig's one actuator drives, by name."""
+    actuator = model.actuator(StateMap.of(model).input_names[0])
+    return int(model.joint(int(actuator.trnid[0])).dofadr[0])
 
 
 def period_forces(
@@ -82,4 +91,4 @@ def period_forces(
     return forces
 
 
-__all__ = ["atan_friction", "disturbance_forces", "input_gain", "period_forces"]
+__all__ = ["actuated_dof", "atan_friction", "disturbance_forces", "input_gain", "period_forces"]

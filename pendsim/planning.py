@@ -232,18 +232,7 @@ def plan(
             f"{rig.input_unit}: IPOPT {', '.join(sorted(set(tried)))}"
         )
     times, states, inputs = sample(best, rig, per_interval, dt)
-    stats = {
-        "status": best["status"],
-        "iterations": best["iterations"],
-        "objective": best["objective"],
-        "constraint_violation": best["violation"],
-        "solve_seconds": seconds,
-        "tried": len(tried),
-        "warm_start": False,
-        "peak_input": float(np.max(np.abs(inputs))),
-        "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
-        "defect": defect(dynamics, best, interval),
-    }
+    stats = _stats(best, seconds, len(tried), False, inputs, states, cart, dynamics, interval)
     return Plan(rig=rig.name, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
 
 
@@ -282,19 +271,24 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
             f"{solved['status']} (plan it cold: without the warm start)"
         )
     times, states, inputs = sample(solved, rig, per_interval, dt)
-    stats = {
+    stats = _stats(solved, seconds, 1, True, inputs, states, cart, dynamics, spec.interval)
+    return Plan(rig=rig.name, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
+
+
+def _stats(solved, seconds, tried, warm, inputs, states, cart, dynamics, interval) -> dict:
+    # a plan's figures, as Plan.stats holds them
+    return {
         "status": solved["status"],
         "iterations": solved["iterations"],
         "objective": solved["objective"],
         "constraint_violation": solved["violation"],
         "solve_seconds": seconds,
-        "tried": 1,
+        "tried": tried,
+        "warm_start": warm,
         "peak_input": float(np.max(np.abs(inputs))),
         "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
-        "defect": defect(dynamics, solved, spec.interval),
-        "warm_start": True,
+        "defect": defect(dynamics, solved, interval),
     }
-    return Plan(rig=rig.name, spec=spec, time=times, states=states, inputs=inputs, stats=stats)
 
 
 def _guess_from(rig: Rig, warm: Plan, per_interval: int, count: int) -> dict:

@@ -39,7 +39,7 @@ from pendsim.declarations import Disturbance, Sensing
 from pendsim.encoders import resolutions
 from pendsim.errors import InputError
 from pendsim.lanes import Lanes
-from pendsim.loads import atan_friction, input_gain, period_forces
+from pendsim.loads import actuated_dof, atan_friction, input_gain, period_forces
 from pendsim.mjstate import StateMap, steps_per_sample
 from pendsim.physics import RolloutPhysics, StepPhysics
 from pendsim.physics import threads as physics_threads
@@ -136,7 +136,7 @@ def _loop(
     alive, encoders, low, high, refs, pushes, peak, saturated = lanes.values(read)
     response, applied, gain, friction = lanes.response, lanes.applied, lanes.gain, lanes.friction
     pushing = any(pushes)
-    joints = nv  # one dof per joint: the velocities follow the positions in x
+    rates = nv  # one dof per joint: x[rates + j] is joint j's velocity
     x: list[Any] = []
     u: Any = 0.0
     for k in range(n_samples + 1):
@@ -206,7 +206,7 @@ def _loop(
                 h,
                 n_steps,
                 nv,
-                rates=x[joints:],
+                rates=x[rates:],
                 friction=friction,
                 beyond=None if beyond is None else (actuated, gain * beyond),
             )
@@ -411,7 +411,7 @@ def simulate_batch(
             n_steps=n_steps,
             h=models[0].opt.timestep,
             nv=models[0].nv,
-            actuated=int(models[0].jnt_dofadr[models[0].actuator_trnid[0, 0]]),
+            actuated=actuated_dof(models[0]),
             rows=rows,
             every=record or 1,
             reference=reference,

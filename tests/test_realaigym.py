@@ -5,6 +5,7 @@ trajectory worked by hand, the global-policy test's resets, and bad input in one
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -82,7 +83,7 @@ def test_a_plant_with_no_change_reproduces_the_nominal_run_bit_for_bit(plan):
         or (label["criterion"] == "time_delay" and label["level"] == 0)
     ]
     assert len(same) == 22  # 1 + 10 + 10 + 1
-    chunk = studies.Chunk(**{**plan.chunks(len(plan.runs))[0].__dict__, "runs": tuple(same)})
+    chunk = dataclasses.replace(plan.chunks(len(plan.runs))[0], runs=tuple(same))
     outcomes = studies.run_chunk(chunk)
     law = runnable_law(RIG, "swingup")
     alone = simulate(RIG.physics_model(), law, RIG.from_report(same[0].start), duration=10.0)

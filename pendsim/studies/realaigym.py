@@ -136,7 +136,7 @@ def reset_schedule(
 def reset_gains(params) -> tuple[float, float, float]:
     """The reset PID's ``(kp, ki, kd)`` in the rig's input unit: the pendubot's, scaled by
     its input limit over 6 N·m."""
-    scale = float(params.u_max) / BENCHMARK_LIMIT
+    scale = input_fraction(params)
     return tuple(g * scale for g in RESET_PID)  # type: ignore[return-value]
 
 
@@ -188,7 +188,7 @@ def model_levels(rig: Rig) -> tuple[ModelLevel, ...]:
     )
 
 
-def input_fraction(rig: Rig, params) -> float:
+def input_fraction(params) -> float:
     """The rig's input limit over the pendubot's 6 N·m, in the rig's input unit per N·m: what
     the torque noise and pulses are scaled by."""
     return float(params.u_max) / BENCHMARK_LIMIT
@@ -224,7 +224,7 @@ def runs(
     study's axes."""
     from pendsim.loads import input_gain
 
-    fraction = input_fraction(rig, nominal)
+    fraction = input_fraction(nominal)
     gain = input_gain(rig.physics_model(nominal))  # N·m (or N) per unit of input
     seeds = np.random.SeedSequence(seed)
     found: list[dict] = []

@@ -240,10 +240,7 @@ def realaigym_summary(plan: StudyPlan, labels: Sequence[dict], success: np.ndarr
         },
         "leaderboard": {
             "source": realaigym.LEADERBOARD_SOURCE,
-            "entries": {
-                name: {**entry, "categories": entry["categories"]}
-                for name, entry in realaigym.LEADERBOARD.items()
-            },
+            "entries": realaigym.LEADERBOARD,
             "performance": realaigym.PERFORMANCE_LEADERBOARD,
         },
     }

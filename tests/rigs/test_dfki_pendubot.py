@@ -30,10 +30,7 @@ def dfki_qacc(p, q, qd, tau):
     """DFKI's M(q)·q̈ + C(q, q̇)·q̇ = G(q) + (τ, 0) − F(q̇), solved for q̈ (their plant)."""
     q1, q2 = q
     w1, w2 = qd
-    c2, s2 = math.cos(q2), math.sin(q2)
-    m11 = p.I1 + p.I2 + p.m2 * p.l1**2 + 2 * p.m2 * p.l1 * p.r2 * c2 + (p.gr**2 + 1) * p.Ir
-    m12 = p.I2 + p.m2 * p.l1 * p.r2 * c2 - p.gr * p.Ir
-    m22 = p.I2 + p.gr**2 * p.Ir
+    s2 = math.sin(q2)
     h = p.m2 * p.l1 * p.r2 * s2
     coriolis = np.array([-2 * h * w2 * w1 - h * w2 * w2, h * w1 * w1])
     gravity = np.array(
@@ -49,8 +46,7 @@ def dfki_qacc(p, q, qd, tau):
             p.b2 * w2 + p.cf2 * math.atan(100 * w2),
         ]
     )
-    mass = np.array([[m11, m12], [m12, m22]])
-    return np.linalg.solve(mass, gravity + np.array([tau, 0.0]) - coriolis - friction)
+    return np.linalg.solve(_mass(p, q2), gravity + np.array([tau, 0.0]) - coriolis - friction)
 
 
 # the leaderboard's model levels at their ends, each alone, and nominal
@@ -167,10 +163,11 @@ def test_the_runner_applies_dfkis_smooth_dry_friction():
 
 
 def _mass(p, q2):
+    # DFKI's M(q), the rotor through the gear included
     c2 = math.cos(q2)
-    m11 = p.I1 + p.I2 + p.m2 * p.l1**2 + 2 * p.m2 * p.l1 * p.r2 * c2
-    m12 = p.I2 + p.m2 * p.l1 * p.r2 * c2
-    return np.array([[m11, m12], [m12, p.I2]])
+    m11 = p.I1 + p.I2 + p.m2 * p.l1**2 + 2 * p.m2 * p.l1 * p.r2 * c2 + (p.gr**2 + 1) * p.Ir
+    m12 = p.I2 + p.m2 * p.l1 * p.r2 * c2 - p.gr * p.Ir
+    return np.array([[m11, m12], [m12, p.I2 + p.gr**2 * p.Ir]])
 
 
 def test_sensing_is_exact_by_default_and_12_bit_on_request():
