@@ -4,6 +4,7 @@ they leave a wider release region (a swing-up and a balance law, say)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -73,7 +74,8 @@ class HysteresisSwitch:
     both must estimate the same states, or the incoming one nothing) and then takes this
     sample's reading itself, so the estimate does not jump. The switch's estimate is the
     active law's, in ``first``'s order and in the encoders' frame (see
-    :attr:`CatchRegion.states`). No run is caught before ``catch_after`` seconds.
+    :attr:`CatchRegion.states`). No run is caught before ``catch_after`` seconds, nor while
+    ``arrived`` (given) says of the first law's state that it has not arrived.
     """
 
     first: Law
@@ -82,6 +84,9 @@ class HysteresisSwitch:
     # no catch before this many seconds (a swing-up whose path passes the catch zone fast on
     # its way)
     catch_after: float = 0.0
+    # the first law's own word that a run may be caught: its state → a bool per run (a
+    # re-planning swing-up that has arrived and settled); None: the region alone decides
+    arrived: Callable[[Any], np.ndarray] | None = None
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.catch_after) and self.catch_after >= 0):
@@ -169,10 +174,12 @@ class HysteresisSwitch:
         return law.seeded_state(estimate[..., self._order(law)])
 
     def _next_mode(
-        self, before: np.ndarray, deviation: np.ndarray, samples: np.ndarray
+        self, before: np.ndarray, deviation: np.ndarray, samples: np.ndarray, first: Any
     ) -> np.ndarray:
         inside = np.all(np.abs(deviation) < np.array(self.region.catch), axis=-1)
         inside &= samples * self.dt >= self.catch_after - 1e-9 * self.dt
+        if self.arrived is not None:
+            inside &= np.asarray(self.arrived(first), dtype=bool)
         outside = np.any(np.abs(deviation) > np.array(self.region.release), axis=-1)
         mode = np.where((before == 0) & inside, 1, np.where((before == 1) & outside, 0, before))
         return mode.astype(np.int8)
@@ -191,7 +198,7 @@ class HysteresisSwitch:
         deviation, columns = self._deviation(y[None])
         shift = np.array(self.region.center) + deviation[0] - y[columns]
         before = np.asarray(state.mode)
-        mode = self._next_mode(before, deviation[0], np.asarray(state.samples))
+        mode = self._next_mode(before, deviation[0], np.asarray(state.samples), state.first)
         first, second = state.first, state.second
         if mode != before:
             handed = self.prediction(state)  # in the outgoing law's frame
@@ -228,7 +235,7 @@ class HysteresisSwitch:
         deviation, columns = self._deviation(y)
         shift = np.array(self.region.center) + deviation - y[:, columns]
         before = np.asarray(state.mode)
-        mode = self._next_mode(before, deviation, np.asarray(state.samples))
+        mode = self._next_mode(before, deviation, np.asarray(state.samples), state.first)
         first, second = state.first, state.second
         entering = np.flatnonzero((mode == 1) & (before == 0))
         if entering.size:

@@ -312,7 +312,40 @@ class EnergySwingup:
     purpose = "swingup"
 
 
-DesignSpec = Balance | PIDDesign | PlannedSwingup | EnergySwingup
+@dataclass(frozen=True, kw_only=True)
+class MPCSwingup:
+    """A swing-up that re-plans: nonlinear MPC on the analytic twin along the shipped plan
+    ``plan``, ``horizon`` s ahead in steps of the plan's interval, with the supervisor of
+    :mod:`controllers.predictive` (lost, it brings the rig to rest and swings again); MPC
+    steps of ``step`` s (a whole number of control periods: the law's latency), ``horizon`` s
+    ahead. Caught by design ``balance`` as a :class:`PlannedSwingup` is, once the MPC says it
+    has arrived. A study's run lasts ``duration`` s, room for a second swing."""
+
+    name: str
+    summary: str
+    plan: str
+    balance: str
+    catch: float
+    release: float
+    duration: float
+    horizon: float
+    step: float
+    kind: str = "mpc_swingup"
+    runs = True
+    purpose = "swingup"
+
+    @property
+    def start(self) -> str:
+        """The equilibrium it starts from."""
+        return self.plan.split("-")[0]
+
+    @property
+    def goal(self) -> str:
+        """The equilibrium it brings the rig to."""
+        return self.plan.split("-")[1]
+
+
+DesignSpec = Balance | PIDDesign | PlannedSwingup | EnergySwingup | MPCSwingup
 
 
 @dataclass(frozen=True)
@@ -479,6 +512,7 @@ __all__ = [
     "PIDDesign",
     "Placement",
     "PlanSpec",
+    "MPCSwingup",
     "PlannedSwingup",
     "Scenario",
     "Sensing",

@@ -36,6 +36,7 @@ from pendsim.declarations import (
     LinearModel,
     Luenberger,
     Measured,
+    MPCSwingup,
     PIDDesign,
     Placement,
     PlannedSwingup,
@@ -43,9 +44,10 @@ from pendsim.declarations import (
 from pendsim.errors import InputError
 from pendsim.linearization import Linearization, linearize_rig
 from pendsim.params import RigParams
-from pendsim.planning import read_plan
+from pendsim.planning import Plan, read_plan
+from pendsim.predictive import predictive_swingup
 from pendsim.rig import Rig
-from pendsim.tracking import trajectory_tracker
+from pendsim.tracking import TrackingAlong, tracking_along, trajectory_tracker
 
 CATCH_LEAD = 0.2  # s: a planned swing-up's catch is armed this long before the plan enters
 
@@ -159,6 +161,8 @@ def _design(
             return _planned_swingup(rig, spec, params, built[spec.balance])
         case EnergySwingup():
             return _energy_swingup(rig, spec, params, built[spec.balance])
+        case MPCSwingup():
+            return _mpc_swingup(rig, spec, params, built[spec.balance])
     raise InputError(f"{rig.name}: design {spec.name!r} is of no kind pendsim computes")
 
 
@@ -305,23 +309,34 @@ def _catch(rig: Rig, goal: str, catch: float, release: float, *, states: bool) -
     )
 
 
-def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
-    route = read_plan(rig, spec.plan)
-    tracker = trajectory_tracker(rig, route, params=params)
-    region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
-    columns = [rig.joint_names.index(j.name) for j in rig.pendulum_joints]
+@lru_cache(maxsize=8)
+def _along(rig: Rig, plan: str, params: RigParams) -> tuple[Plan, TrackingAlong]:
+    # a shipped plan and its tracking arrays, shared by the designs that follow it
+    route = read_plan(rig, plan)
+    return route, tracking_along(rig, route, params=params)
+
+
+def _armed(rig: Rig, route: Plan, region: CatchRegion, catch: float) -> float:
     # armed CATCH_LEAD s before the plan enters the catch zone for good, so a fast pass
     # through the zone on the way up is not caught
+    columns = [rig.joint_names.index(j.name) for j in rig.pendulum_joints]
     outside = np.any(
-        np.abs(wrap_angle(route.states[:, columns] - np.array(region.center))) >= spec.catch,
+        np.abs(wrap_angle(route.states[:, columns] - np.array(region.center))) >= catch,
         axis=1,
     )
     entered = float(route.time[np.flatnonzero(outside)[-1] + 1]) if outside.any() else 0.0
+    return max(entered - CATCH_LEAD, 0.0)
+
+
+def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
+    route, along = _along(rig, spec.plan, params)
+    tracker = trajectory_tracker(rig, route, params=params, along=along)
+    region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
     switch = HysteresisSwitch(
         first=tracker,
         second=_law_of(balance),
         region=region,
-        catch_after=max(entered - CATCH_LEAD, 0.0),
+        catch_after=_armed(rig, route, region, spec.catch),
     )
     return Design(
         name=spec.name,
@@ -339,6 +354,40 @@ def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance:
             "catch_after": switch.catch_after,
             "release_angle": spec.release,
             "peak_planned_input": float(np.max(np.abs(route.inputs))),
+        },
+    )
+
+
+def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design) -> Design:
+    route, along = _along(rig, spec.plan, params)
+    law = predictive_swingup(
+        rig, route, horizon=spec.horizon, step=spec.step, params=params, along=along
+    )
+    region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
+    switch = HysteresisSwitch(
+        first=law,
+        second=_law_of(balance),
+        region=region,
+        catch_after=_armed(rig, route, region, spec.catch),
+        arrived=law.arrived,
+    )
+    return Design(
+        name=spec.name,
+        kind=spec.kind,
+        state_names=law.signals.estimates,
+        dt=rig.control_period,
+        discretization="zoh",
+        closed_loop_poles=np.linalg.eigvals(along.A[-1] - along.B[-1] @ along.gains[-1]),
+        K=along.gains[0],
+        law=switch,
+        gains={
+            "plan_horizon": float(route.spec.horizon),
+            "mpc_step": law.every * law.dt,
+            "mpc_horizon": law.horizon * law.every * law.dt,
+            "latency": law.latency,
+            "catch_angle": spec.catch,
+            "catch_after": switch.catch_after,
+            "release_angle": spec.release,
         },
     )
 

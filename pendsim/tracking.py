@@ -7,9 +7,12 @@ a balance design are built in :mod:`pendsim.designs`.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from controllers.angles import wrap_angle
+from controllers.laws import Signals
 from controllers.tracking import TrajectoryTracker, tv_kalman, tvlqr
 from pendsim.declarations import Tracking
 from pendsim.errors import InputError
@@ -31,10 +34,56 @@ def trajectory_tracker(
     *,
     params: RigParams | None = None,
     tracking: Tracking | None = None,
+    along: TrackingAlong | None = None,
 ) -> TrajectoryTracker:
     """The :class:`~controllers.tracking.TrajectoryTracker` of plan ``route`` on ``rig``:
     gains and filter from MuJoCo's own sampled linearisation at every sample of the plan (on
-    ``params``, default documented); ``tracking`` defaults to the rig's declared one."""
+    ``params``, default documented); ``tracking`` defaults to the rig's declared one;
+    ``along``: the plan's arrays (:func:`tracking_along`) where they are in hand."""
+    params = rig.Params() if params is None else params
+    if along is None:
+        along = tracking_along(rig, route, params=params, tracking=tracking)
+    return TrajectoryTracker(
+        dt=rig.control_period,
+        signals=along.signals,
+        states=route.states,
+        inputs=route.inputs[:, None],
+        A=along.A,
+        B=along.B,
+        C=along.C,
+        gains=along.gains,
+        filters=along.filters,
+        u_max=float(params.u_max),
+    )
+
+
+@dataclass(frozen=True)
+class TrackingAlong:
+    """A plan's tracking arrays on MuJoCo: the sampled linearisation ``A (K+1, n, n)``,
+    ``B (K+1, n, 1)`` at every sample, the time-varying LQR ``gains (K+1, 1, n)`` and its
+    cost-to-go ``costs (K+1, n, n)``, the Kalman ``filters (K+1, n, p)``, the readings'
+    ``C (p, n)`` and ``signals``, and the weights per sample ``Q (n, n)`` (MuJoCo's state),
+    ``R``."""
+
+    A: np.ndarray
+    B: np.ndarray
+    gains: np.ndarray
+    costs: np.ndarray
+    filters: np.ndarray
+    C: np.ndarray
+    signals: Signals
+    Q: np.ndarray
+    R: float
+
+
+def tracking_along(
+    rig: Rig,
+    route: Plan,
+    *,
+    params: RigParams | None = None,
+    tracking: Tracking | None = None,
+) -> TrackingAlong:
+    """The arrays :func:`trajectory_tracker` builds its law from (see :class:`TrackingAlong`)."""
     params = rig.Params() if params is None else params
     tracking = rig.tracking if tracking is None else tracking
     if tracking is None:
@@ -47,7 +96,7 @@ def trajectory_tracker(
         )
     a, b = linearize_along(model, route.states, route.inputs[:, None], dt=dt)
     q = rig.report_weights(np.diag(tracking.q_report))
-    gains, _ = tvlqr(a, b, q, np.array([[tracking.r_weight]]))
+    gains, costs = tvlqr(a, b, q, np.array([[tracking.r_weight]]))
     lin = linearize(model, route.states[-1], np.zeros(1))
     steps = rig.encoder_resolutions(params)
     n = a.shape[1]
@@ -57,17 +106,16 @@ def trajectory_tracker(
     filters = tv_kalman(
         a, b, lin.C, tracking.input_noise**2, 1e-10 * np.eye(n), np.diag(counts / 12), start
     )
-    return TrajectoryTracker(
-        dt=dt,
-        signals=lin.signals,
-        states=route.states,
-        inputs=route.inputs[:, None],
+    return TrackingAlong(
         A=a,
         B=b,
-        C=lin.C,
         gains=gains,
+        costs=costs,
         filters=filters,
-        u_max=float(params.u_max),
+        C=lin.C,
+        signals=lin.signals,
+        Q=q,
+        R=float(tracking.r_weight),
     )
 
 

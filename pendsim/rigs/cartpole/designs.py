@@ -19,6 +19,7 @@ from pendsim.declarations import (
     Luenberger,
     PIDDesign,
     Placement,
+    MPCSwingup,
     PlannedSwingup,
     PlanSpec,
     Tracking,
@@ -126,6 +127,18 @@ DESIGNS = (
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
         duration=8.0,
+    ),
+    MPCSwingup(
+        name="nmpc",
+        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.3 s "
+        "ahead, 10 ms steps), starting again when lost; caught by the LQG servo",
+        plan="down-up",
+        balance="lqg",
+        catch=CATCH_ANGLE,
+        release=RELEASE_ANGLE,
+        duration=12.0,
+        horizon=0.6,
+        step=0.01,
     ),
     EnergySwingup(
         name="swingup_energy",

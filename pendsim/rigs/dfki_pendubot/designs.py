@@ -13,6 +13,7 @@ from pendsim.declarations import (
     Balance,
     LinearModel,
     Measured,
+    MPCSwingup,
     PlannedSwingup,
     PlanSpec,
     Tracking,
@@ -53,5 +54,17 @@ DESIGNS = (
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
         duration=10.0,
+    ),
+    MPCSwingup(
+        name="nmpc",
+        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.6 s "
+        "ahead, 10 ms steps), starting again when lost; caught by lqr",
+        plan="hanging-upright",
+        balance="lqr",
+        catch=CATCH_ANGLE,
+        release=RELEASE_ANGLE,
+        duration=12.0,
+        horizon=0.6,
+        step=0.01,
     ),
 )

@@ -9,6 +9,7 @@ from pendsim.declarations import (
     Balance,
     LinearModel,
     Luenberger,
+    MPCSwingup,
     PlannedSwingup,
     PlanSpec,
     Tracking,
@@ -58,5 +59,17 @@ DESIGNS = (
         catch=0.15,
         release=0.5,
         duration=5.0,
+    ),
+    MPCSwingup(
+        name="nmpc",
+        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.6 s "
+        "ahead, 10 ms steps), starting again when lost; caught by the LQR",
+        plan="down-up",
+        balance="lqr",
+        catch=0.15,
+        release=0.5,
+        duration=10.0,
+        horizon=0.6,
+        step=0.01,
     ),
 )

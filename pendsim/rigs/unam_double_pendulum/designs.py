@@ -15,6 +15,7 @@ from pendsim.declarations import (
     LinearModel,
     Luenberger,
     Placement,
+    MPCSwingup,
     PlannedSwingup,
     PlanSpec,
     Tracking,
@@ -107,6 +108,19 @@ DESIGNS = (
     _balance("down_up", (0.05, 0.0, math.pi, 0.0)),
     _balance("up_down", (math.pi - 0.05, 0.0, 0.0, 0.0)),
     _swingup("swingup", "up_up", "pole_placement_digital"),
+    MPCSwingup(
+        name="nmpc",
+        summary="re-planning: nonlinear MPC on the twin along the shipped plan to up-up "
+        "(0.2 s ahead, 5 ms steps), starting again when lost; caught by "
+        "pole_placement_digital",
+        plan="down_down-up_up",
+        balance="pole_placement_digital",
+        catch=CATCH_ANGLE,
+        release=RELEASE_ANGLE,
+        duration=12.0,
+        horizon=0.2,
+        step=0.005,
+    ),
     _swingup("swingup_down_up", "down_up", "lqr_down_up"),
     _swingup("swingup_up_down", "up_down", "lqr_up_down"),
 )

@@ -1,0 +1,490 @@
+"""A swing-up that re-plans: nonlinear model-predictive control along a plan, a nonlinear
+estimator, and a supervisor that starts the swing again whenever it is lost.
+
+**The predictive controller.** Every ``every`` control samples (one *MPC step*, the plan's
+interval) the law solves a tracking problem over ``horizon`` MPC steps on a nonlinear model
+of the rig (``rollout``: the analytic twin, integrated over one MPC step with the input held):
+
+    min  Σ_j (x_j − r_j)ᵀ·Q̄·(x_j − r_j) + R̄·(u_j − v_j)²  +  (x_H − r_H)ᵀ·P·(x_H − r_H)
+    s.t. x_{j+1} = F(x_j, u_j),  |u_j| ≤ u_max,  a cart inside ±``bound``,
+
+``r, v`` the plan's states and inputs at the MPC steps ahead, ``Q̄ = every·Q`` and
+``R̄ = every·R`` the tracking weights per control sample summed over a step, and ``P`` the
+time-varying LQR's cost-to-go at the horizon's end (the goal's Riccati solution once the
+horizon reaches past the plan): the terminal cost continues the tracking problem beyond the
+horizon, so a short horizon sees the rest of the swing. The solve is a *real-time iteration*
+(Gauss–Newton SQP, ``iterations`` per MPC step, one by default): the previous solution
+shifted by one step is rolled out on the model from the predicted start, linearised along the
+way, condensed to the inputs alone and the resulting dense QP (box bounds on the inputs, the
+rail as linear rows) solved by an active-set solver (``qp``).
+
+**Real time.** A solve uses the readings of the sample it starts at and its inputs take
+effect one MPC step later: it starts from the estimate *predicted* ``every`` samples ahead
+under the inputs already committed. The law's latency is therefore one MPC step, declared
+as :attr:`PredictiveSwingup.latency`, whatever the solve's wall time below it. Between solves
+a time-varying LQR (the plan's gains) holds the run on the solution's predicted states, at
+every control sample.
+
+**The estimator** predicts with the same nonlinear model at the control period (``predict``)
+and corrects with the plan's Kalman gains (the goal's outside the plan): it stays right where
+a filter linearised about the plan would not (a kick, a spin).
+
+**The supervisor.** ``SWING`` follows the plan from its sample ``k``; a run whose pendulum is
+more than ``lost`` rad from the plan, whose QP fails, or that is not caught ``grace`` s after
+the plan's end goes to ``RECOVER``: the same controller with the start equilibrium as its
+reference (the nearest whole turns, the start's Riccati cost as terminal cost), which brings
+the rig to rest hanging within the input and rail limits; at rest (every angle within
+``rest[0]`` rad, every rate within ``rest[1]``, the cart within ``rest[2]`` m) the plan
+starts again, by the whole turns the pendulum has made. No run ends spinning at full input.
+
+No MuJoCo here: the model's functions are given (:mod:`pendsim.predictive` builds them from
+the analytic twin with casadi).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from controllers import _validate
+from controllers.exceptions import DimensionError, InputError
+from controllers.laws import Signals, Step, batch_size
+
+SWING, RECOVER = 0, 1
+LOST = 1.0  # rad from the plan: the swing is lost
+GRACE = 1.0  # s after the plan's end without a catch: start again
+REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
+# The rail's slack penalties, per metre beyond it and per metre squared (the tracking cost of
+# a cart rig weighs its angle at ~10³ per rad² per MPC step: a centimetre past the rail costs
+# as much as a tenth of a radian held for ten steps, and more).
+RAIL_LINEAR, RAIL_QUADRATIC = 1e4, 1e7
+
+
+class PredictiveState(NamedTuple):
+    """A :class:`PredictiveSwingup`'s state (each field with the batch axis first in a batch).
+
+    ``k``: the plan's sample now; ``phase``: samples since the last solve; ``mode``: SWING or
+    RECOVER; ``estimate``: the state predicted for this sample; ``offset``: whole turns added
+    to the plan; ``applied_u``/``applied_x``: the solution being applied (inputs per MPC step,
+    ``(H,)``, and its predicted states, ``(H+1, n)``); ``next_u``/``next_x``: the solution that
+    takes over at the next MPC step; ``still``: MPC steps spent at rest while recovering;
+    ``nominal``: the applied solution's state at this sample (the model run on from its step's
+    start at the control period)."""
+
+    k: np.ndarray
+    phase: np.ndarray
+    mode: np.ndarray
+    estimate: np.ndarray
+    offset: np.ndarray
+    applied_u: np.ndarray
+    applied_x: np.ndarray
+    next_u: np.ndarray
+    next_x: np.ndarray
+    still: np.ndarray
+    nominal: np.ndarray
+
+
+Rollout = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True, kw_only=True)
+class PredictiveSwingup:
+    """Nonlinear MPC along a plan with a supervisor (see the module docstring).
+
+    ``states (K+1, n)``, ``inputs (K+1,)``: the plan at every control sample (the last one the
+    goal); ``gains (K+1, 1, n)``, ``costs (K+1, n, n)``: its time-varying LQR and cost-to-go;
+    ``filters (K+1, n, p)``, ``C (p, n)``: its Kalman gains and the readings' matrix;
+    ``rest_cost (n, n)``: the Riccati solution at the start equilibrium (``states[0]``);
+    ``Q (n, n)``, ``R``: the tracking weights per control sample. ``rollout(x0, u (H,))``
+    returns the model's states ``(H+1, n)`` and its linearisation ``A (H, n, n)``,
+    ``B (H, n)`` along them, one MPC step each; ``advance(x (n,), u)`` one MPC step of the
+    model with ``u`` held; ``predict(x (N, n), u (N,))`` the model's
+    state one control period on. ``angles``: the indices of the angle states (whole turns),
+    ``pendulum``: those the supervisor watches, ``bound``: ``(index, limit)`` of a cart, or
+    None. ``qp(h, g, a, lba, uba, lbx, ubx)`` → ``(x, ok)``: a dense convex QP solver
+    (default: DAQP through casadi).
+    """
+
+    dt: float
+    signals: Signals
+    every: int
+    horizon: int
+    states: np.ndarray
+    inputs: np.ndarray
+    gains: np.ndarray
+    costs: np.ndarray
+    filters: np.ndarray
+    C: np.ndarray
+    rest_cost: np.ndarray
+    Q: np.ndarray
+    R: float
+    u_max: float
+    angles: tuple[int, ...]
+    pendulum: tuple[int, ...]
+    rollout: Rollout = dataclasses.field(repr=False, compare=False)
+    advance: Callable[[np.ndarray, float], np.ndarray] = dataclasses.field(
+        repr=False, compare=False
+    )
+    predict: Callable[[np.ndarray, np.ndarray], np.ndarray] = dataclasses.field(
+        repr=False, compare=False
+    )
+    bound: tuple[int, float] | None = None
+    iterations: int = 1
+    inner: float = 1.0  # the share of the plan's LQR gains held on between solves
+    lost: float = LOST
+    grace: float = GRACE
+    rest: tuple[float, float, float] = REST
+    qp: Any = dataclasses.field(default=None, repr=False, compare=False)
+    _solver: dict = dataclasses.field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        _validate.sample_period(self.dt)
+        count, n = np.shape(self.states)
+        p = np.shape(self.C)[0]
+        expected = {
+            "inputs": (count,),
+            "gains": (count, 1, n),
+            "costs": (count, n, n),
+            "filters": (count, n, p),
+            "C": (p, n),
+            "rest_cost": (n, n),
+            "Q": (n, n),
+        }
+        for name, shape in expected.items():
+            if np.shape(getattr(self, name)) != shape:
+                raise DimensionError(f"{name} is {np.shape(getattr(self, name))}; expected {shape}")
+        if not isinstance(self.every, int) or self.every < 1:
+            raise InputError(f"every must be a whole number of samples ≥ 1; got {self.every!r}")
+        if not isinstance(self.horizon, int) or self.horizon < 1:
+            raise InputError(
+                f"horizon must be a whole number ≥ 1 of MPC steps ({self.every} periods "
+                f"each); got {self.horizon!r}"
+            )
+        if not isinstance(self.iterations, int) or self.iterations < 1:
+            raise InputError(f"iterations must be a whole number ≥ 1; got {self.iterations!r}")
+        if not (np.isfinite(self.u_max) and self.u_max > 0):
+            raise InputError(f"u_max must be a finite positive limit; got {self.u_max}")
+        if self.bound is not None and not (np.isfinite(self.bound[1]) and self.bound[1] > 0):
+            raise InputError(f"bound must be (index, positive limit); got {self.bound}")
+        if len(self.signals.estimates) != n or len(self.signals.outputs) != p:
+            raise DimensionError("signals must name every estimated state and every reading")
+        if np.any(np.abs(self.inputs) > self.u_max * (1 + 1e-6)):
+            raise InputError(
+                f"the plan asks for up to {np.max(np.abs(self.inputs)):g}, beyond ±{self.u_max:g}"
+            )
+        object.__setattr__(self, "_solver", {})
+
+    # --- the contract ---------------------------------------------------------------------
+
+    def linear(self) -> None:
+        """A nonlinear, re-planning law: not one linear law."""
+        return
+
+    @property
+    def latency(self) -> float:
+        """Seconds from the readings a solve starts at to its inputs taking effect: one MPC
+        step (``every`` control periods)."""
+        return self.every * self.dt
+
+    @property
+    def samples(self) -> int:
+        """Samples in the plan (the last one is the goal)."""
+        return int(np.shape(self.states)[0])
+
+    def initial_state(self, batch: int | None = None) -> PredictiveState:
+        """At the plan's first sample, the plan itself as the solutions in hand."""
+        one = self._fresh(SWING, 0, self.states[0], np.zeros(len(self.states[0])))
+        return _stack(one, batch)
+
+    def arrived(self, state: PredictiveState) -> np.ndarray:
+        """Whether each run has arrived: swinging, past the plan's end, and its predicted state
+        within the ``rest`` tolerances of the goal (angles, rates, cart) — when a balance law
+        may take it (:attr:`controllers.switch.HysteresisSwitch.arrived`)."""
+        estimate = np.asarray(state.estimate, dtype=float)
+        gap = np.abs(estimate - self.states[-1] - np.asarray(state.offset))
+        inside = np.all(gap <= self._limits(), axis=-1)
+        done = np.asarray(state.k) >= self.samples - 1
+        return (np.asarray(state.mode) == SWING) & done & inside
+
+    def _limits(self) -> np.ndarray:
+        # the rest tolerances per state: angles, other positions (a cart), rates
+        n = len(self.states[0])
+        limits = np.full(n, self.rest[1])
+        limits[: n // 2] = self.rest[2]
+        limits[list(self.angles)] = self.rest[0]
+        return limits
+
+    def prediction(self, state: PredictiveState) -> np.ndarray:
+        """The state predicted for the coming sample."""
+        return np.asarray(state.estimate, dtype=float)
+
+    def seeded_state(self, estimate: np.ndarray) -> PredictiveState:
+        """Taking a run over at ``estimate`` (handed back by a balance law): holding the goal
+        by the nearest whole turns where every watched angle is within ``lost`` of it, else
+        recovering; NaN rows start afresh."""
+        estimate = np.asarray(estimate, dtype=float)
+        rows = [estimate] if estimate.ndim == 1 else list(estimate)
+        states = []
+        for x in rows:
+            if not np.all(np.isfinite(x)):
+                states.append(self._fresh(SWING, 0, self.states[0], np.zeros(len(x))))
+                continue
+            offset = self._turns(x, self.states[-1])
+            near = np.abs(x - self.states[-1] - offset)[list(self.pendulum)]
+            if np.all(near <= self.lost):
+                states.append(self._fresh(SWING, self.samples - 1, x, offset))
+            else:
+                states.append(self._fresh(RECOVER, 0, x, self._turns(x, self.states[0])))
+        if estimate.ndim == 1:
+            return states[0]
+        return PredictiveState(*(np.stack(f) for f in zip(*states, strict=True)))
+
+    def step(
+        self, state: PredictiveState, y: np.ndarray, r: np.ndarray | float = 0.0
+    ) -> Step[PredictiveState]:
+        """One sample; ``r`` is not used."""
+        batch = batch_size(y)
+        if batch is None:
+            whole = _stack(state, 1)
+            out = self.step(whole, np.asarray(y, dtype=float)[None], r)
+            return Step(_unstack(out.state), out.u[0], out.estimate[0])
+        y = np.asarray(y, dtype=float)
+        s = state
+        k = np.minimum(s.k, self.samples - 1).astype(int)
+        swing = s.mode == SWING
+        # correct the prediction: the plan's Kalman gain while swinging, the goal's otherwise
+        gain = np.where(swing[:, None, None], self.filters[k], self.filters[-1])
+        innovation = y - _apply(self.C, s.estimate)
+        x = s.estimate + _apply(gain, innovation)
+        applied_u, applied_x = s.applied_u.copy(), s.applied_x.copy()
+        next_u, next_x = s.next_u.copy(), s.next_x.copy()
+        mode, kk, offset, still = s.mode.copy(), s.k.copy(), s.offset.copy(), s.still.copy()
+        for i in np.flatnonzero(s.phase == 0):  # an MPC step begins: solve the one after it
+            applied_u[i], applied_x[i] = next_u[i], next_x[i]
+            mode[i], kk[i], offset[i], still[i] = self._supervise(
+                int(mode[i]), float(kk[i]), offset[i], int(still[i]), x[i]
+            )
+            ahead = self.advance(x[i], float(applied_u[i][0]))
+            solved = self._plan_next(int(mode[i]), float(kk[i]), offset[i], ahead, applied_u[i])
+            if solved is None:  # the QP failed: recover, holding what is in hand
+                mode[i], offset[i] = RECOVER, self._turns(x[i], self.states[0])
+                solved = self._plan_next(RECOVER, 0.0, offset[i], ahead, applied_u[i])
+            if solved is None:
+                solved = (np.zeros(self.horizon), np.repeat(ahead[None], self.horizon + 1, 0))
+            next_u[i], next_x[i] = solved
+        # the solution's state at this sample, held on by the plan's LQR
+        target = np.where((s.phase == 0)[:, None], applied_x[:, 0], s.nominal)
+        # (recovering, the solution alone: the plan's gains are for the plan)
+        k_gain = np.where(
+            (mode == SWING)[:, None, None],
+            self.inner * self.gains[np.minimum(kk, self.samples - 1).astype(int)],
+            0.0,
+        )
+        u = np.clip(applied_u[:, :1] - _apply(k_gain, x - target), -self.u_max, self.u_max)
+        both = self.predict(np.concatenate([x, target]), np.concatenate([u[:, 0], applied_u[:, 0]]))
+        predicted, nominal = both[: len(x)], both[len(x) :]
+        advance = np.where(mode == SWING, kk + 1, kk)
+        new = PredictiveState(
+            k=advance,
+            phase=(s.phase + 1) % self.every,
+            mode=mode,
+            estimate=predicted,
+            offset=offset,
+            applied_u=applied_u,
+            applied_x=applied_x,
+            next_u=next_u,
+            next_x=next_x,
+            still=still,
+            nominal=nominal,
+        )
+        return Step(new, u, x)
+
+    # --- the supervisor and the solve -----------------------------------------------------
+
+    def _turns(self, x: np.ndarray, reference: np.ndarray) -> np.ndarray:
+        # whole turns taking ``reference``'s angles nearest to ``x``'s
+        offset = np.zeros(len(x))
+        index = list(self.angles)
+        offset[index] = 2 * np.pi * np.round((x[index] - reference[index]) / (2 * np.pi))
+        return offset
+
+    def _supervise(self, mode: int, k: float, offset, still: int, x) -> tuple:
+        if mode == SWING:
+            at = min(int(k), self.samples - 1)
+            error = np.abs(x - self.states[at] - offset)[list(self.pendulum)]
+            overdue = (k - (self.samples - 1)) * self.dt > self.grace
+            if np.any(error > self.lost) or overdue:
+                return RECOVER, 0.0, self._turns(x, self.states[0]), 0
+            return mode, k, offset, still
+        offset = self._turns(x, self.states[0])
+        error = np.abs(x - self.states[0] - offset)
+        still = still + 1 if np.all(error <= self._limits()) else 0
+        if still >= 2:  # at rest for two MPC steps: swing again
+            return SWING, 0.0, offset, 0
+        return RECOVER, 0.0, offset, still
+
+    def _references(self, mode: int, k: float, offset: np.ndarray):
+        # the reference states (H+1, n) and inputs (H,) from the sample one MPC step ahead,
+        # and the terminal cost
+        if mode == RECOVER:
+            centre = self.states[0] + offset
+            return (
+                np.repeat(centre[None], self.horizon + 1, 0),
+                np.zeros(self.horizon),
+                self.rest_cost,
+            )
+        last = self.samples - 1
+        at = np.minimum(int(k) + self.every * (1 + np.arange(self.horizon + 1)), last)
+        return self.states[at] + offset, self.inputs[at[:-1]], self.costs[at[-1]]
+
+    def _plan_next(self, mode: int, k: float, offset, start, previous):
+        reference, inputs, terminal = self._references(mode, k, offset)
+        guess = np.concatenate([previous[1:], inputs[-1:]])
+        return self.solve(start, reference, inputs, terminal, guess)
+
+    def solve(
+        self,
+        start: np.ndarray,
+        reference: np.ndarray,
+        reference_inputs: np.ndarray,
+        terminal: np.ndarray,
+        guess: np.ndarray,
+        *,
+        iterations: int | None = None,
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """``iterations`` (default the law's) Gauss–Newton SQP iterations of the tracking
+        problem from ``start`` along ``reference (H+1, n)``, ``reference_inputs (H,)`` with
+        terminal cost ``terminal``, from the inputs ``guess (H,)``. Returns the inputs
+        ``(H,)`` and the model's states along them ``(H+1, n)``, or None if a QP failed."""
+        q_bar = self.every * np.asarray(self.Q, dtype=float)
+        r_bar = self.every * float(self.R)
+        h_count = self.horizon
+        weights = np.repeat(q_bar[None], h_count + 1, 0)
+        weights[-1] = terminal
+        u = np.clip(np.asarray(guess, dtype=float), -self.u_max, self.u_max)
+        for _ in range(self.iterations if iterations is None else iterations):
+            x, a, b = self.rollout(start, u)
+            sensitivity = _condense(a, b)  # (H+1, n, H): dx_j/du
+            weighted = np.einsum("jnm,jmh->jnh", weights, sensitivity)
+            hessian = 2 * (np.einsum("jnh,jng->hg", sensitivity, weighted) + r_bar * np.eye(h_count))
+            gradient = 2 * (
+                np.einsum("jnh,jnm,jm->h", sensitivity, weights, x - reference)
+                + r_bar * (u - reference_inputs)
+            )
+            rows, lower, upper = self._rail_rows(x, sensitivity)
+            step, ok = self._qp(hessian, gradient, rows, lower, upper, u)
+            if not ok:
+                return None
+            u = np.clip(u + step, -self.u_max, self.u_max)
+        x = self.rollout(start, u)[0]
+        return u, x
+
+    def _rail_rows(self, x, sensitivity):
+        if self.bound is None:
+            return np.zeros((0, self.horizon)), np.zeros(0), np.zeros(0)
+        index, limit = self.bound
+        rows = sensitivity[1:, index, :]  # the cart at each step after the start
+        return rows, -limit - x[1:, index], limit - x[1:, index]
+
+    def _qp(self, hessian, gradient, rows, lower, upper, u):
+        # the rail softened by one slack per row (linear and quadratic penalties far above the
+        # tracking cost: it gives way only where the model cannot keep it at all)
+        lbx, ubx = -self.u_max - u, self.u_max - u
+        count = rows.shape[0]
+        if count == 0:
+            solver = self.qp if self.qp is not None else self._daqp(self.horizon, 0)
+            return solver(hessian, gradient, rows, lower, upper, lbx, ubx)
+        size = self.horizon + count
+        h = np.zeros((size, size))
+        h[: self.horizon, : self.horizon] = hessian
+        h[self.horizon :, self.horizon :] = 2 * RAIL_QUADRATIC * np.eye(count)
+        g = np.concatenate([gradient, np.full(count, RAIL_LINEAR)])
+        slack = np.eye(count)
+        a = np.block([[rows, -slack], [rows, slack]])
+        lba = np.concatenate([np.full(count, -np.inf), lower])
+        uba = np.concatenate([upper, np.full(count, np.inf)])
+        solver = self.qp if self.qp is not None else self._daqp(size, 2 * count)
+        z, ok = solver(
+            h,
+            g,
+            a,
+            lba,
+            uba,
+            np.concatenate([lbx, np.zeros(count)]),
+            np.concatenate([ubx, np.full(count, np.inf)]),
+        )
+        return z[: self.horizon], ok
+
+    def _daqp(self, size: int, count: int):
+        if (size, count) not in self._solver:
+            self._solver[size, count] = daqp_solver(size, count)
+        return self._solver[size, count]
+
+    def _fresh(self, mode: int, k: int, x: np.ndarray, offset: np.ndarray) -> PredictiveState:
+        # one run's state at plan sample k (SWING) or recovering, the reference as solution
+        reference, inputs, _ = self._references(mode, k - self.every, offset)
+        return PredictiveState(
+            k=np.asarray(float(k)),
+            phase=np.asarray(0),
+            mode=np.asarray(mode),
+            estimate=np.asarray(x, dtype=float),
+            offset=np.asarray(offset, dtype=float),
+            applied_u=inputs.copy(),
+            applied_x=reference.copy(),
+            next_u=inputs.copy(),
+            next_x=reference.copy(),
+            still=np.asarray(0),
+            nominal=reference[0].copy(),
+        )
+
+
+def _condense(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    # dx_j/du_i = A_{j-1}···A_{i+1}·B_i for i < j, as (H+1, n, H)
+    count, n = b.shape
+    out = np.zeros((count + 1, n, count))
+    for j in range(1, count + 1):
+        out[j] = a[j - 1] @ out[j - 1]
+        out[j, :, j - 1] = b[j - 1]
+    return out
+
+
+def daqp_solver(size: int, rows: int):
+    """``qp(h, g, a, lba, uba, lbx, ubx)`` → ``(x, ok)``: min ½·xᵀ·h·x + gᵀ·x with
+    ``lba ≤ a·x ≤ uba`` and ``lbx ≤ x ≤ ubx``, dense, by DAQP (casadi's interface)."""
+    import casadi as ca
+
+    solver = ca.conic(
+        "mpc_qp",
+        "daqp",
+        {"h": ca.Sparsity.dense(size, size), "a": ca.Sparsity.dense(rows, size)},
+        {"error_on_fail": False},
+    )
+
+    def solve(h, g, a, lba, uba, lbx, ubx):
+        out = solver(h=h, g=g, a=a, lba=lba, uba=uba, lbx=lbx, ubx=ubx)
+        ok = bool(solver.stats()["success"])
+        return np.asarray(out["x"]).ravel(), ok
+
+    return solve
+
+
+def _apply(matrices: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+    # matrices[..., i, j]·vectors[..., j], summed in an order that does not depend on the batch
+    return np.sum(matrices * vectors[..., None, :], axis=-1)
+
+
+def _stack(state: PredictiveState, batch: int | None) -> PredictiveState:
+    if batch is None:
+        return state
+    return PredictiveState(*(np.repeat(np.asarray(f)[None], batch, 0) for f in state))
+
+
+def _unstack(state: PredictiveState) -> PredictiveState:
+    return PredictiveState(*(np.asarray(f)[0] for f in state))
+
+
+__all__ = ["RECOVER", "SWING", "PredictiveState", "PredictiveSwingup", "daqp_solver"]

@@ -1,0 +1,167 @@
+"""The re-planning swing-up on a rig: the analytic twin as the MPC's model (casadi), the
+shipped plan and its tracking arrays on MuJoCo, put together as a
+:class:`controllers.predictive.PredictiveSwingup`.
+
+The model's functions work on MuJoCo's state (``[qpos; qvel]``, relative angles): the twin's
+rate in the report's coordinates is carried over by the rig's report map (a constant matrix).
+It is integrated by classic Runge–Kutta with the input held, in substeps short enough for the
+twin's fastest mode (``h·|λ| ≤`` :data:`RK4_REACH` at the plan's start and goal: the cart-pole's
+belt drive, a pole near −536 /s, takes four substeps per 10 ms MPC step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from controllers.predictive import PredictiveSwingup
+from pendsim.collocation import casadi_dynamics
+from pendsim.errors import InputError
+from pendsim.params import RigParams
+from pendsim.planning import Plan
+from pendsim.rig import Rig
+from pendsim.tracking import TrackingAlong, tracking_along
+
+# RK4's stability region reaches −2.79 on the real axis; a margin below it keeps the step's
+# error on the fastest mode small as well (at h·λ = −1.5 RK4's factor is 0.27 against e^−1.5 =
+# 0.22).
+RK4_REACH = 1.5
+# and no substep longer than this, s: the swings' fastest rates (~15 rad/s) turn 0.07 rad in
+# it, where RK4's local error is ~1e-6 of the state
+SUBSTEP = 0.005
+RAIL_MARGIN = 0.01  # m: the MPC keeps the cart this far inside the rail's ends
+
+
+def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
+    """The twin on MuJoCo's state as casadi functions: ``advance(x, u)`` one ``step`` with
+    ``u`` held, ``rollout(x0, u (1, H))`` → states ``(n, H+1)``, ``A`` stacked ``(n, n·H)``,
+    ``B (n, H)`` along them, and ``predict(x, u)`` one control period; and the substeps of
+    each (``step``'s, the period's)."""
+    import casadi as ca
+
+    dynamics, _ = casadi_dynamics(rig, params)
+    matrix = rig.report_map.matrix
+    inverse = np.linalg.inv(matrix)
+    n = matrix.shape[0]
+    x, u = ca.SX.sym("x", n), ca.SX.sym("u")
+    rate = ca.Function("rate", [x, u], [ca.mtimes(inverse, dynamics(ca.mtimes(matrix, x), u))])
+    jacobian = ca.Function("jacobian", [x, u], [ca.jacobian(rate(x, u), x)])
+    fastest = max(
+        float(np.max(np.abs(np.linalg.eigvals(np.asarray(jacobian(rig.equilibrium_state(e), 0.0))))))
+        for e in rig.equilibria
+    )
+
+    def integrated(length: float) -> tuple[ca.Function, int]:
+        substeps = max(1, math.ceil(length * fastest / RK4_REACH), round(length / SUBSTEP))
+        h, state = length / substeps, x
+        for _ in range(substeps):
+            k1 = rate(state, u)
+            k2 = rate(state + h / 2 * k1, u)
+            k3 = rate(state + h / 2 * k2, u)
+            k4 = rate(state + h * k3, u)
+            state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return ca.Function("advance", [x, u], [state]), substeps
+
+    advance, substeps = integrated(step)
+    predict, period_substeps = integrated(rig.control_period)
+    slopes = ca.Function(
+        "slopes", [x, u], [ca.jacobian(advance(x, u), x), ca.jacobian(advance(x, u), u)]
+    )
+    x0, inputs = ca.MX.sym("x0", n), ca.MX.sym("u", 1, horizon)
+    states = advance.mapaccum(horizon)(x0, inputs)
+    before = ca.horzcat(x0, states[:, : horizon - 1])
+    a, b = slopes.map(horizon)(before, inputs)
+    rollout = ca.Function("rollout", [x0, inputs], [ca.horzcat(x0, states), a, b])
+    return advance, rollout, predict, (substeps, period_substeps)
+
+
+def predictive_swingup(
+    rig: Rig,
+    route: Plan,
+    *,
+    horizon: float,
+    step: float,
+    params: RigParams | None = None,
+    iterations: int = 1,
+    along: TrackingAlong | None = None,
+) -> PredictiveSwingup:
+    """The re-planning swing-up along plan ``route`` on ``rig``: MPC steps of ``step`` s (a
+    whole number of control periods), ``horizon`` s ahead (a whole number of steps), the model the twin of ``params``
+    (default documented), the tracking the rig's declared one (``along``: its arrays, where
+    they are in hand). The twin's casadi functions are built at the first solve.
+
+    Raises:
+        InputError: a step that is not a whole number of control periods, or a horizon that
+            is not a positive whole number of steps.
+    """
+    params = rig.Params() if params is None else params
+    dt = rig.control_period
+    every = round(step / dt) if np.isfinite(step) else 0
+    if every < 1 or abs(every * dt - step) > 1e-9:
+        raise InputError(f"step must be a whole number of {dt:g} s control periods; got {step}")
+    count = round(horizon / step) if np.isfinite(horizon) else 0
+    if count < 1 or abs(count * step - horizon) > 1e-9:
+        raise InputError(
+            f"horizon must be a whole number (≥ 1) of {step:g} s MPC steps; got {horizon}"
+        )
+    if along is None:
+        along = tracking_along(rig, route, params=params)
+    n = along.A.shape[1]
+    built: list = []
+    maps: dict[int, object] = {}
+
+    def functions():
+        if not built:
+            built.extend(twin_functions(rig, params, step, count)[:3])
+        return built
+
+    def rolled(x0: np.ndarray, u: np.ndarray):
+        states, a, b = functions()[1](x0, np.asarray(u, dtype=float)[None, :])
+        a_steps = np.asarray(a).reshape(n, count, n).transpose(1, 0, 2)
+        return np.asarray(states).T, a_steps, np.asarray(b).T
+
+    def predicted(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        batch = x.shape[0]
+        if batch not in maps:
+            maps[batch] = functions()[2].map(batch)
+        return np.asarray(maps[batch](x.T, np.asarray(u)[None, :])).T  # type: ignore[operator]
+
+    def advanced(x: np.ndarray, u: float) -> np.ndarray:
+        return np.asarray(functions()[0](x, u)).ravel()
+
+    rest_cost = scipy.linalg.solve_discrete_are(
+        along.A[0], along.B[0], along.Q, np.array([[along.R]])
+    )
+    angles = tuple(i for i, j in enumerate(rig.joints) if j.kind == "hinge")
+    pendulum = tuple(rig.joint_names.index(j.name) for j in rig.pendulum_joints)
+    bound = None
+    if rig.cart is not None:
+        bound = (rig.joint_names.index(rig.cart.name), rig.rail_half_length(params) - RAIL_MARGIN)
+    return PredictiveSwingup(
+        dt=dt,
+        signals=along.signals,
+        every=every,
+        horizon=count,
+        states=route.states,
+        inputs=route.inputs,
+        gains=along.gains,
+        costs=along.costs,
+        filters=along.filters,
+        C=along.C,
+        rest_cost=rest_cost,
+        Q=along.Q,
+        R=along.R,
+        u_max=float(params.u_max),
+        angles=angles,
+        pendulum=pendulum,
+        rollout=rolled,
+        advance=advanced,
+        predict=predicted,
+        bound=bound,
+        iterations=iterations,
+    )
+
+
+__all__ = ["RK4_REACH", "predictive_swingup", "twin_functions"]
