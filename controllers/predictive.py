@@ -370,7 +370,9 @@ class PredictiveSwingup:
             x, a, b = self.rollout(start, u)
             sensitivity = _condense(a, b)  # (H+1, n, H): dx_j/du
             weighted = np.einsum("jnm,jmh->jnh", weights, sensitivity)
-            hessian = 2 * (np.einsum("jnh,jng->hg", sensitivity, weighted) + r_bar * np.eye(h_count))
+            hessian = 2 * (
+                np.einsum("jnh,jng->hg", sensitivity, weighted) + r_bar * np.eye(h_count)
+            )
             gradient = 2 * (
                 np.einsum("jnh,jnm,jm->h", sensitivity, weights, x - reference)
                 + r_bar * (u - reference_inputs)

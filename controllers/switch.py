@@ -3,8 +3,8 @@ they leave a wider release region (a swing-up and a balance law, say)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np

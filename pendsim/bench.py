@@ -15,7 +15,8 @@ No test asserts any of them. The figures and their targets:
   a compiled model; target ≤ 2 ms (the slower of the two).
 - ``cli``: ``pendsim --help`` as a whole process, seconds; target ≤ 0.5 s (and its ratio to a
   bare ``python -c pass``).
-- ``law_step``: each rig's swing-up law, the wall time of every sample of its nominal run
+- ``law_step``, ``mpc_step``: each rig's swing-up law (the planned one; the re-planning
+  MPC), the wall time of every sample of its nominal run
   (the run's readings replayed through a fresh law, one run, as the runner steps it): median,
   99th percentile and worst, in µs and as a share of the rig's control period — the figure a
   law computed on the rig's own computer must keep under 1 (no target here: today's laws are
@@ -198,8 +199,9 @@ def cli(*, repeats: int) -> dict:
     return {"seconds": spread(helps), "ratio_to_bare_python": spread(ratios)}
 
 
-def law_step(*, seconds: float | None = None) -> dict:
-    """Per rig: the swing-up law's wall time per sample over its nominal run (the first
+def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> dict:
+    """Per rig: the swing-up law's (the first design of ``kind``: ``planned_swingup`` or the
+    re-planning ``mpc_swingup``) wall time per sample over its nominal run (the first
     ``seconds`` of it; None: the whole run), median / p99 / worst, µs and share of the
     period."""
     from pendsim import rigs
@@ -209,7 +211,7 @@ def law_step(*, seconds: float | None = None) -> dict:
 
     found = {}
     for name, rig in rigs.RIGS.items():
-        spec = next(d for d in rig.designs if d.purpose == "swingup")
+        spec = next(d for d in rig.designs if d.kind == kind)
         law = runnable_law(rig, spec.name)
         duration = float(seconds if seconds is not None else spec.duration or 10.0)
         run = simulate(
@@ -249,6 +251,7 @@ def run(*, quick: bool = False) -> dict:
         "linearize": linearize(calls=3 if quick else 50, repeats=repeats),
         "cli": cli(repeats=repeats),
         "law_step": law_step(seconds=0.2 if quick else None),
+        "mpc_step": law_step(seconds=0.2 if quick else None, kind="mpc_swingup"),
         "quick": quick,
     }
     for name, (sense, target) in TARGETS.items():
@@ -305,7 +308,7 @@ def report(figures: dict) -> str:
         f"{_spread_text(cli_['ratio_to_bare_python'], 1)} × a bare python "
         f"(target {cli_['target']} s: {verdict('cli')})",
     ]
-    for name, step in figures["law_step"].items():
+    for name, step in [*figures["law_step"].items(), *figures["mpc_step"].items()]:
         lines.append(
             f"  law per sample       {name} {step['design']}: median {step['median_us']:.0f} µs, "
             f"p99 {step['p99_us']:.0f}, worst {step['worst_us']:.0f} of its "

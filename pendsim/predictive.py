@@ -49,7 +49,9 @@ def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
     rate = ca.Function("rate", [x, u], [ca.mtimes(inverse, dynamics(ca.mtimes(matrix, x), u))])
     jacobian = ca.Function("jacobian", [x, u], [ca.jacobian(rate(x, u), x)])
     fastest = max(
-        float(np.max(np.abs(np.linalg.eigvals(np.asarray(jacobian(rig.equilibrium_state(e), 0.0))))))
+        float(
+            np.max(np.abs(np.linalg.eigvals(np.asarray(jacobian(rig.equilibrium_state(e), 0.0)))))
+        )
         for e in rig.equilibria
     )
 
@@ -88,9 +90,10 @@ def predictive_swingup(
     along: TrackingAlong | None = None,
 ) -> PredictiveSwingup:
     """The re-planning swing-up along plan ``route`` on ``rig``: MPC steps of ``step`` s (a
-    whole number of control periods), ``horizon`` s ahead (a whole number of steps), the model the twin of ``params``
-    (default documented), the tracking the rig's declared one (``along``: its arrays, where
-    they are in hand). The twin's casadi functions are built at the first solve.
+    whole number of control periods), ``horizon`` s ahead (a whole number of steps), the
+    model the twin of ``params`` (default documented), the tracking the rig's declared one
+    (``along``: its arrays, where they are in hand). The twin's casadi functions are built at
+    the first solve.
 
     Raises:
         InputError: a step that is not a whole number of control periods, or a horizon that

@@ -498,9 +498,13 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
     # every rig's swing-up law timed per sample, ordered and against its own period
     from pendsim import rigs
 
-    assert set(figures["law_step"]) == set(rigs.RIGS)
-    for name, step in figures["law_step"].items():
-        assert 0 < step["median_us"] <= step["p99_us"] <= step["worst_us"]
-        period = 1e6 * rigs.get(name).control_period
-        assert step["median_share"] == pytest.approx(step["median_us"] / period)
-        assert any(line.startswith(f"  law per sample       {name} ") for line in lines)
+    for figure, design in (("law_step", "swingup"), ("mpc_step", "nmpc")):
+        assert set(figures[figure]) == set(rigs.RIGS)
+        for name, step in figures[figure].items():
+            assert step["design"] == design
+            assert 0 < step["median_us"] <= step["p99_us"] <= step["worst_us"]
+            period = 1e6 * rigs.get(name).control_period
+            assert step["median_share"] == pytest.approx(step["median_us"] / period)
+            assert any(
+                line.startswith(f"  law per sample       {name} {design}:") for line in lines
+            )

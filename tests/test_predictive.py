@@ -1,0 +1,179 @@
+"""The re-planning swing-up (design ``nmpc``): its MPC against the balance Riccati solution,
+its constraints, its warm start, its supervisor, batch = alone, and its bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from controllers.exceptions import InputError as LawInputError
+from controllers.predictive import RECOVER, SWING, PredictiveSwingup
+from pendsim import rigs
+from pendsim.declarations import Disturbance
+from pendsim.designs import runnable_law
+from pendsim.errors import InputError
+from pendsim.planning import read_plan
+from pendsim.predictive import predictive_swingup
+from pendsim.simulate import simulate
+
+PLANS = {
+    "cartpole": "down-up",
+    "double_cartpole": "down-up",
+    "unam_double_pendulum": "down_down-up_up",
+    "dfki_pendubot": "hanging-upright",
+}
+
+
+def _one_period_law(name: str, horizon_periods: int = 40) -> PredictiveSwingup:
+    # MPC steps of one control period: the problem the balance design's Riccati equation
+    # solves, over a finite horizon ended by its solution
+    rig = rigs.get(name)
+    dt = rig.control_period
+    route = read_plan(rig, PLANS[name])
+    return predictive_swingup(rig, route, horizon=horizon_periods * dt, step=dt)
+
+
+@pytest.mark.parametrize("name", list(PLANS))
+def test_the_first_move_at_the_goal_is_the_riccati_solutions_lqr(name):
+    # A finite horizon ended by the infinite-horizon cost-to-go P is the infinite-horizon
+    # problem, so on the linear model the first move is −K·δ exactly. What is left: the twin's
+    # linearisation against MuJoCo's (the regression tests hold them to ~1e-6 relative) and
+    # the nonlinearity over a deviation δ of 1e-3 (second order: ~1e-3 relative).
+    law = _one_period_law(name)
+    goal = law.states[-1]
+    deviation = np.zeros(len(goal))
+    deviation[list(law.pendulum)[-1]] = 1e-3
+    reference = np.repeat(goal[None], law.horizon + 1, 0)
+    u, _ = law.solve(
+        goal + deviation, reference, np.zeros(law.horizon), law.costs[-1], np.zeros(law.horizon)
+    )
+    lqr = -(law.gains[-1] @ deviation)[0]
+    assert abs(lqr) > 1e-3 * law.u_max  # a move worth comparing
+    assert u[0] == pytest.approx(lqr, rel=3e-3)
+
+
+def test_a_solve_warm_started_from_its_optimum_returns_it_in_one_iteration():
+    # Gauss–Newton from a point where the gradient vanishes takes a zero step: converge by
+    # many iterations, then one more from the result moves nothing beyond the QP's accuracy.
+    law = runnable_law(rigs.get("unam_double_pendulum"), "nmpc").first
+    k = 100
+    at = np.minimum(k + law.every * np.arange(law.horizon + 1), law.samples - 1)
+    reference, inputs = law.states[at], law.inputs[at[:-1]]
+    start = law.states[k] + np.array([0.02, -0.03, 0.1, 0.0])
+    optimum, _ = law.solve(start, reference, inputs, law.costs[at[-1]], inputs, iterations=30)
+    again, _ = law.solve(start, reference, inputs, law.costs[at[-1]], optimum, iterations=1)
+    assert np.max(np.abs(again - optimum)) <= 1e-6 * law.u_max
+    # and the converged solve is not the guess: the test has something to hold
+    assert np.max(np.abs(optimum - inputs)) > 1e-2
+
+
+def _recorded(law):
+    # the law's own outputs, as it asked for them (before the runner applies them)
+    asked = []
+
+    class Recording:
+        def __getattr__(self, name):
+            return getattr(law, name)
+
+        def step(self, state, y, r=0.0):
+            out = law.step(state, y, r)
+            asked.append(np.array(out.u, dtype=float))
+            return out
+
+    return Recording(), asked
+
+
+def test_every_sample_keeps_the_input_limit_and_the_rail():
+    # The cart-pole's rail is its tightest limit: ±0.16 m, the plan rides to 0.14 m. The MPC
+    # holds the cart inside the rail less RAIL_MARGIN at its steps; between them the inner
+    # LQR may not add more than the end-stop margin (the run would stop there).
+    rig = rigs.get("cartpole")
+    law, asked = _recorded(runnable_law(rig, "nmpc"))
+    params = rig.Params()
+    run = simulate(rig.build_model(), law, rig.equilibrium_state("down"), duration=5.0)
+    u = np.concatenate(asked)
+    assert np.all(np.abs(u) <= params.u_max)
+    assert np.max(np.abs(run[rig.cart.name])) < rig.rail_half_length(params) - 1e-3
+    assert np.abs(run["hinge"][-1]) < 0.05  # and it swung up, nominally
+
+
+def test_the_supervisor_swings_up_again_after_a_kick_throws_it_over():
+    # Balanced upright at 5 s, a 0.1 s kick on the elbow of 0.5 N·m throws the pendulum over
+    # (it falls out of the release zone); the law brings it to rest hanging, swings it up
+    # again along the plan and the balance design catches it before the run ends.
+    rig = rigs.get("unam_double_pendulum")
+    switch = runnable_law(rig, "nmpc")
+    modes = []
+
+    class Watching:
+        def __getattr__(self, name):
+            return getattr(switch, name)
+
+        def step(self, state, y, r=0.0):
+            out = switch.step(state, y, r)
+            modes.append((int(out.state.mode), int(out.state.first.mode)))
+            return out
+
+    kick = Disturbance(joint="elbow", time=5.0, value=0.5, duration=0.1)
+    run = simulate(
+        rig.build_model(),
+        Watching(),
+        rig.equilibrium_state("down_down"),
+        duration=16.0,
+        disturbances=[kick],
+    )
+    modes = np.array(modes)
+    dt = rig.control_period
+    before = modes[: round(5.0 / dt)]
+    after = modes[round(5.2 / dt) :]
+    assert before[-1, 0] == 1  # caught before the kick
+    assert np.any(after[:, 0] == 0)  # thrown over: handed back
+    assert np.any(after[:, 1] == RECOVER)  # and recovering
+    assert after[-1, 0] == 1  # caught again
+    goal = rig.equilibrium_state("up_up")
+    for joint in rig.pendulum_joints:
+        gap = run[joint.name][-1] - goal[rig.joint_names.index(joint.name)]
+        assert abs((gap + np.pi) % (2 * np.pi) - np.pi) < 0.05
+    assert np.all(np.abs(run["u"]) <= rig.Params().u_max)
+
+
+def test_a_batch_steps_each_run_as_it_would_alone():
+    # every run's solve is its own; the per-sample parts are elementwise (bit for bit)
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    rng = np.random.default_rng(3)
+    starts = law.states[0] + rng.normal(0, 0.05, (3, len(law.states[0])))
+    batch = law.seeded_state(starts)
+    alone = [law.seeded_state(x) for x in starts]
+    x = starts.copy()
+    for _ in range(12):
+        y = x @ law.C.T
+        together = law.step(batch, y)
+        for i in range(3):
+            one = law.step(alone[i], y[i])
+            assert np.array_equal(one.u, together.u[i])
+            assert np.array_equal(one.estimate, together.estimate[i])
+            alone[i] = one.state
+        batch = together.state
+        x = law.predict(x, together.u[:, 0])
+    assert set(np.asarray(batch.mode).tolist()) <= {SWING, RECOVER}
+
+
+def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
+    rig = rigs.get("unam_double_pendulum")
+    route = read_plan(rig, PLANS["unam_double_pendulum"])
+    with pytest.raises(InputError, match=r"horizon must be a whole number \(≥ 1\)"):
+        predictive_swingup(rig, route, horizon=0.002, step=0.005)  # shorter than one period
+    with pytest.raises(InputError, match=r"step must be a whole number of 0\.005 s"):
+        predictive_swingup(rig, route, horizon=0.2, step=0.0075)
+    law = runnable_law(rig, "nmpc").first
+    with pytest.raises(LawInputError, match=r"the plan asks for up to 48, beyond ±24"):
+        # a goal the plan cannot reach within the input limit
+        type(law)(**{**_fields(law), "inputs": law.inputs * 0 + 48.0})
+    with pytest.raises(LawInputError, match="horizon must be a whole number ≥ 1"):
+        type(law)(**{**_fields(law), "horizon": 0})
+
+
+def _fields(law) -> dict:
+    import dataclasses
+
+    return {f.name: getattr(law, f.name) for f in dataclasses.fields(law) if f.init}
