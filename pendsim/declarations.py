@@ -292,6 +292,16 @@ class PlannedSwingup:
 
 
 @dataclass(frozen=True, kw_only=True)
+class MPCSwingup(PlannedSwingup):
+    """A swing-up re-planning along ``plan`` (:mod:`controllers.predictive`): nonlinear MPC on
+    the twin in ``step`` s steps (its latency), ``horizon`` s ahead; caught once it arrives."""
+
+    horizon: float
+    step: float
+    kind: str = "mpc_swingup"
+
+
+@dataclass(frozen=True, kw_only=True)
 class EnergySwingup:
     """A cart-pendulum swung up by energy pumping (:class:`controllers.swingup.EnergyPump` on
     ``plant(params)``, the point-mass cart-pole and its drive) from equilibrium ``start`` and
@@ -310,39 +320,6 @@ class EnergySwingup:
     kind: str = "energy_swingup"
     runs = True
     purpose = "swingup"
-
-
-@dataclass(frozen=True, kw_only=True)
-class MPCSwingup:
-    """A swing-up that re-plans: nonlinear MPC on the analytic twin along the shipped plan
-    ``plan``, ``horizon`` s ahead in steps of the plan's interval, with the supervisor of
-    :mod:`controllers.predictive` (lost, it brings the rig to rest and swings again); MPC
-    steps of ``step`` s (a whole number of control periods: the law's latency), ``horizon`` s
-    ahead. Caught by design ``balance`` as a :class:`PlannedSwingup` is, once the MPC says it
-    has arrived. A study's run lasts ``duration`` s, room for a second swing."""
-
-    name: str
-    summary: str
-    plan: str
-    balance: str
-    catch: float
-    release: float
-    duration: float
-    horizon: float
-    step: float
-    kind: str = "mpc_swingup"
-    runs = True
-    purpose = "swingup"
-
-    @property
-    def start(self) -> str:
-        """The equilibrium it starts from."""
-        return self.plan.split("-")[0]
-
-    @property
-    def goal(self) -> str:
-        """The equilibrium it brings the rig to."""
-        return self.plan.split("-")[1]
 
 
 DesignSpec = Balance | PIDDesign | PlannedSwingup | EnergySwingup | MPCSwingup

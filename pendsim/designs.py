@@ -157,12 +157,12 @@ def _design(
             return _balance(rig, spec, params, _model(rig, spec.model, params, models))
         case PIDDesign():
             return _pid(rig, spec, params, _model(rig, spec.model, params, models))
+        case MPCSwingup():  # before PlannedSwingup, which it extends
+            return _mpc_swingup(rig, spec, params, built[spec.balance])
         case PlannedSwingup():
             return _planned_swingup(rig, spec, params, built[spec.balance])
         case EnergySwingup():
             return _energy_swingup(rig, spec, params, built[spec.balance])
-        case MPCSwingup():
-            return _mpc_swingup(rig, spec, params, built[spec.balance])
     raise InputError(f"{rig.name}: design {spec.name!r} is of no kind pendsim computes")
 
 

@@ -29,7 +29,6 @@ from pendsim.declarations import (
     DesignSpec,
     EnergySwingup,
     FreeResponse,
-    MPCSwingup,
     PlannedSwingup,
     PlanSpec,
     Scenario,
@@ -201,9 +200,7 @@ class Rig:
                         "which is not declared"
                     )
             match spec:
-                case (
-                    PlannedSwingup() | EnergySwingup() | MPCSwingup()
-                ):  # caught by a design declared before
+                case PlannedSwingup() | EnergySwingup():  # caught by a design declared before
                     caught = declared.get(spec.balance)
                     if caught is None or not caught.runs:
                         raise InputError(
@@ -211,9 +208,7 @@ class Rig:
                             f"{spec.balance!r}, which must be a runnable design declared "
                             "before it"
                         )
-            if isinstance(spec, PlannedSwingup | MPCSwingup) and spec.plan not in {
-                p.name for p in self.plans
-            }:
+            if isinstance(spec, PlannedSwingup) and spec.plan not in {p.name for p in self.plans}:
                 raise InputError(
                     f"{self.name}: design {spec.name!r} follows plan {spec.plan!r}, which is not "
                     "declared"
