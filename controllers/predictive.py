@@ -134,6 +134,7 @@ class PredictiveSwingup:
     )
     bound: tuple[int, float] | None = None
     iterations: int = 1
+    arrive_after: int | None = None  # the plan's sample a catch may come from (None: its end)
     inner: float = 1.0  # the share of the plan's LQR gains held on between solves
     lost: float = LOST
     grace: float = GRACE
@@ -201,14 +202,21 @@ class PredictiveSwingup:
         return _stack(one, batch)
 
     def arrived(self, state: PredictiveState) -> np.ndarray:
-        """Whether each run has arrived: swinging, past the plan's end, and its predicted state
-        within the ``rest`` tolerances of the goal (angles, rates, cart) — when a balance law
-        may take it (:attr:`controllers.switch.HysteresisSwitch.arrived`)."""
+        """Whether each run has arrived, when a balance law may take it
+        (:attr:`controllers.switch.HysteresisSwitch.arrived`): swinging, at or past the plan's
+        sample ``arrive_after``, and a cart (where there is one) within ``rest[2]`` m of the
+        goal and ``rest[1]`` m/s of rest — a run caught with the cart running at the rail's
+        end is lost. The angles are the switch's catch region's to judge."""
         estimate = np.asarray(state.estimate, dtype=float)
         gap = np.abs(estimate - self.states[-1] - np.asarray(state.offset))
-        inside = np.all(gap <= self._limits(), axis=-1)
-        done = np.asarray(state.k) >= self.samples - 1
-        return (np.asarray(state.mode) == SWING) & done & inside
+        n = len(self.states[0])
+        limits = np.full(n, np.inf)
+        if self.bound is not None:
+            limits[self.bound[0]] = self.rest[2]
+            limits[self.bound[0] + n // 2] = self.rest[1]
+        inside = np.all(gap <= limits, axis=-1)
+        after = self.samples - 1 if self.arrive_after is None else self.arrive_after
+        return (np.asarray(state.mode) == SWING) & (np.asarray(state.k) >= after) & inside
 
     def _limits(self) -> np.ndarray:
         # the rest tolerances per state: angles, other positions (a cart), rates

@@ -25,6 +25,7 @@ from controllers.observer import ObserverFeedback
 from controllers.pid import OutputPID
 from controllers.swingup import EnergyPump
 from controllers.switch import CatchRegion, HysteresisSwitch
+from controllers.tracking import TrajectoryTracker
 from pendsim import rigs
 from pendsim.declarations import (
     LQI,
@@ -328,16 +329,32 @@ def _armed(rig: Rig, route: Plan, region: CatchRegion, catch: float) -> float:
     return max(entered - CATCH_LEAD, 0.0)
 
 
-def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
-    route, along = _along(rig, spec.plan, params)
+def planned_switch(
+    rig: Rig,
+    spec: PlannedSwingup,
+    route: Plan,
+    balance: Law,
+    *,
+    params: RigParams,
+    along: TrackingAlong | None = None,
+) -> tuple[HysteresisSwitch, TrajectoryTracker]:
+    """Plan ``route`` followed by the rig's tracking on ``params`` and caught by ``balance``
+    as ``spec`` says (its catch and release angles): the law of a planned swing-up, and its
+    tracker."""
     tracker = trajectory_tracker(rig, route, params=params, along=along)
     region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
     switch = HysteresisSwitch(
         first=tracker,
-        second=_law_of(balance),
+        second=balance,
         region=region,
         catch_after=_armed(rig, route, region, spec.catch),
     )
+    return switch, tracker
+
+
+def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
+    route, along = _along(rig, spec.plan, params)
+    switch, tracker = planned_switch(rig, spec, route, _law_of(balance), params=params, along=along)
     return Design(
         name=spec.name,
         kind=spec.kind,
@@ -360,16 +377,19 @@ def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance:
 
 def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design) -> Design:
     route, along = _along(rig, spec.plan, params)
-    law = predictive_swingup(
-        rig, route, horizon=spec.horizon, step=spec.step, params=params, along=along
-    )
     region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
+    armed = _armed(rig, route, region, spec.catch)
+    law = predictive_swingup(
+        rig,
+        route,
+        horizon=spec.horizon,
+        step=spec.step,
+        params=params,
+        along=along,
+        arrive_after=round(armed / rig.control_period),
+    )
     switch = HysteresisSwitch(
-        first=law,
-        second=_law_of(balance),
-        region=region,
-        catch_after=_armed(rig, route, region, spec.catch),
-        arrived=law.arrived,
+        first=law, second=_law_of(balance), region=region, catch_after=armed, arrived=law.arrived
     )
     return Design(
         name=spec.name,

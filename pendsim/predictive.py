@@ -88,12 +88,14 @@ def predictive_swingup(
     params: RigParams | None = None,
     iterations: int = 1,
     along: TrackingAlong | None = None,
+    arrive_after: int | None = None,
 ) -> PredictiveSwingup:
     """The re-planning swing-up along plan ``route`` on ``rig``: MPC steps of ``step`` s (a
     whole number of control periods), ``horizon`` s ahead (a whole number of steps), the
     model the twin of ``params`` (default documented), the tracking the rig's declared one
-    (``along``: its arrays, where they are in hand). The twin's casadi functions are built at
-    the first solve.
+    (``along``: its arrays, where they are in hand); ``arrive_after``: the plan's sample a
+    catch may come from (default its end). The twin's casadi functions are built at the first
+    solve.
 
     Raises:
         InputError: a step that is not a whole number of control periods, or a horizon that
@@ -164,6 +166,7 @@ def predictive_swingup(
         predict=predicted,
         bound=bound,
         iterations=iterations,
+        arrive_after=arrive_after,
     )
 
 

@@ -177,3 +177,30 @@ def _fields(law) -> dict:
     import dataclasses
 
     return {f.name: getattr(law, f.name) for f in dataclasses.fields(law) if f.init}
+
+
+def test_the_ceiling_plans_each_plant_on_its_own_model_and_tracks_it():
+    # Three perturbed UNAM plants: each gets a plan solved on its own parameters (warm from
+    # the shipped one), and the tracker designed on that plant follows it to the goal under the
+    # study's noise and delay: a swing-up exists on each, so each succeeds.
+    from pendsim.studies import plan_study
+    from pendsim.studies.ceiling import ceiling
+
+    rig = rigs.get("unam_double_pendulum")
+    study = plan_study(rig, "swingup", "perturbed", n=3, seed=0)
+    top = ceiling(study, progress=False)
+    assert top["runs"] == 3
+    assert top["planned"] == 3
+    assert top["fraction"] == 1.0
+    low, high = top["ci95"]
+    assert low < top["fraction"] <= high
+    with pytest.raises(InputError, match="the ceiling is of a perturbed study"):
+        ceiling(plan_study(rig, "swingup", "global", n=1, seed=0), progress=False)
+
+
+def test_the_ceiling_flag_is_refused_beside_another_study(capsys):
+    from tests.conftest import cli_error
+
+    argv = ["sweep", "unam_double_pendulum", "--design", "pole_placement_digital"]
+    line = cli_error(capsys, [*argv, "--study", "trials", "--n", "1", "--ceiling"])
+    assert "--ceiling applies to --study perturbed; got 'trials'" in line

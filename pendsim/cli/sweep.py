@@ -59,12 +59,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--chunk", type=int, default=64, metavar="RUNS", help="runs per chunk of work (64)"
     )
+    parser.add_argument(
+        "--ceiling",
+        action="store_true",
+        help="perturbed: also plan each plant on its own model and track it (the swing-ups "
+        "that exist at all), printed beside the success; writes DIR/ceiling.json",
+    )
     add_params(parser, "study a changed rig: the design is computed for it (repeatable)")
 
 
 def run(args: argparse.Namespace) -> None:
+    import json
+
     from pendsim import studies
-    from pendsim.files import output_directory
+    from pendsim.errors import InputError
+    from pendsim.files import output_directory, write_text
 
     rig = rig_from(args)
     changed = args.param or args.params_file
@@ -79,6 +88,8 @@ def run(args: argparse.Namespace) -> None:
         params=params_from(rig, args) if changed else None,
     )
     plan.chunks(args.chunk)  # a bad --chunk fails here too
+    if args.ceiling and plan.study != "perturbed":
+        raise InputError(f"--ceiling applies to --study perturbed; got {plan.study!r}")
     out = args.out or f"out/{rig.name}/sweep-{args.design}-{args.study}"
     # an unreachable scheduler fails before anything is written
     client = studies.connect(args.scheduler) if args.scheduler else None
@@ -86,6 +97,13 @@ def run(args: argparse.Namespace) -> None:
         with output_directory(out, name="--out") as directory:
             result = studies.run_study(plan, client=client, chunk_size=args.chunk)
             written = studies.write_study(result, directory)
+            if args.ceiling:
+                from pendsim.studies.ceiling import ceiling
+
+                top = ceiling(plan)
+                written["ceiling"] = write_text(
+                    directory / "ceiling.json", json.dumps(top, indent=2) + "\n"
+                )
     finally:
         if client is not None:
             client.close()
@@ -119,6 +137,13 @@ def run(args: argparse.Namespace) -> None:
     if plan.study == "perturbed":
         low, high = summary["ci95"]
         print(f"  95 % interval {low:.1%}–{high:.1%}; {summary['perturbation']}")
+        if args.ceiling:
+            c_low, c_high = top["ci95"]
+            print(
+                f"  ceiling       {top['fraction']:.1%} (95 % {c_low:.1%}–{c_high:.1%}; "
+                f"{top['planned']} of {top['runs']} plants planned on their own model, the "
+                f"median in {top['plan_seconds'] or 0:.1f} s, and tracked)"
+            )
     if plan.study == "trials":
         for point in summary["curve"]:
             low, high = point["ci95"]
@@ -128,5 +153,5 @@ def run(args: argparse.Namespace) -> None:
             )
         crossing = summary["size_at_70_percent"]
         print("  70 % at size  " + ("never crossed" if crossing is None else f"{crossing:.4g}"))
-    for kind in ("csv", "json", "png"):
+    for kind in ("csv", "json", "png", *(("ceiling",) if args.ceiling else ())):
         print(f"  wrote         {written[kind]}")

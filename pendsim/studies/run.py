@@ -55,13 +55,13 @@ def chunk_model(rig_name: str, base: Changes, params: Changes):
     return rig.physics_model(rig.Params().replace(**dict(base)).replace(**dict(params)))
 
 
-def run_chunk(chunk: Chunk, *, threads: int | None = None) -> list[dict]:
+def run_chunk(chunk: Chunk, *, threads: int | None = None, law: Law | None = None) -> list[dict]:
     """The outcomes of one chunk's runs, in order (each a dict of :data:`OUTCOMES`, and with
     a final-state criterion each state's last value as ``final_<state>``): a pure
     function of ``chunk`` (what any Dask worker computes, and what this process computes
-    alone)."""
+    alone). ``law``: run this law instead of the chunk's design (the ceiling's own plans)."""
     rig = rigs.get(chunk.rig)
-    law = chunk_law(chunk.rig, chunk.design, chunk.base)
+    law = chunk_law(chunk.rig, chunk.design, chunk.base) if law is None else law
     models = [chunk_model(chunk.rig, chunk.base, run.params) for run in chunk.runs]
     outputs = law.signals.outputs
     steps = np.array([[m.numeric(f"{s}_resolution").data[0] for s in outputs] for m in models])

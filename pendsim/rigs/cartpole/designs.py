@@ -137,7 +137,7 @@ DESIGNS = (
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
         duration=12.0,
-        horizon=0.6,
+        horizon=0.3,
         step=0.01,
     ),
     EnergySwingup(
