@@ -1,9 +1,9 @@
 """A swing-up that re-plans: nonlinear model-predictive control along a plan, a nonlinear
 estimator, and a supervisor that starts the swing again whenever it is lost.
 
-**The predictive controller.** Every ``every`` control samples (one *MPC step*, the plan's
-interval) the law solves a tracking problem over ``horizon`` MPC steps on a nonlinear model
-of the rig (``rollout``: the analytic twin, integrated over one MPC step with the input held):
+**The predictive controller.** Every ``every`` control samples (one *MPC step*) the law
+solves a tracking problem over ``horizon`` MPC steps on a nonlinear model of the rig
+(``advance``: the analytic twin, integrated over one MPC step with the input held):
 
     min  Σ_j (x_j − r_j)ᵀ·Q̄·(x_j − r_j) + R̄·(u_j − v_j)²  +  (x_H − r_H)ᵀ·P·(x_H − r_H)
     s.t. x_{j+1} = F(x_j, u_j),  |u_j| ≤ u_max,  a cart inside ±``bound``,
@@ -14,8 +14,10 @@ time-varying LQR's cost-to-go at the horizon's end (the goal's Riccati solution 
 horizon reaches past the plan): the terminal cost continues the tracking problem beyond the
 horizon, so a short horizon sees the rest of the swing. The solve is a *real-time iteration*
 (Gauss–Newton SQP, ``iterations`` per MPC step, one by default): the previous solution
-shifted by one step is rolled out on the model from the predicted start, linearised along the
-way, condensed to the inputs alone and the resulting dense QP (box bounds on the inputs, the
+shifted by one step is run on the model from the predicted start in closed loop with the
+time-varying LQR of its own linearisation (pre-stabilised shooting: an unstable upright does
+not blow the condensed problem up over a long horizon), linearised along the way, condensed to
+the feed-forward corrections alone and the resulting dense QP (the inputs' limits and the
 rail as linear rows) solved by an active-set solver (``qp``).
 
 **Real time.** A solve uses the readings of the sample it starts at and its inputs take
@@ -30,8 +32,8 @@ and corrects with the plan's Kalman gains (the goal's outside the plan): it stay
 a filter linearised about the plan would not (a kick, a spin).
 
 **The supervisor.** ``SWING`` follows the plan from its sample ``k``; a run whose pendulum is
-more than ``lost`` rad from the plan, whose QP fails, or that is not caught ``grace`` s after
-the plan's end goes to ``RECOVER``: the same controller with the start equilibrium as its
+more than ``lost`` rad from the plan (the goal, past its end) or whose QP fails goes to
+``RECOVER``: the same controller with the start equilibrium as its
 reference (the nearest whole turns, the start's Riccati cost as terminal cost), which brings
 the rig to rest hanging within the input and rail limits; at rest (every angle within
 ``rest[0]`` rad, every rate within ``rest[1]``, the cart within ``rest[2]`` m) the plan
@@ -56,7 +58,6 @@ from controllers.laws import Signals, Step, batch_size
 
 SWING, RECOVER = 0, 1
 LOST = 1.0  # rad from the plan: the swing is lost
-GRACE = 1.0  # s after the plan's end without a catch: start again
 REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
 # The rail's slack penalties, per metre beyond it and per metre squared (the tracking cost of
 # a cart rig weighs its angle at ~10³ per rad² per MPC step: a centimetre past the rail costs
@@ -88,7 +89,7 @@ class PredictiveState(NamedTuple):
     nominal: np.ndarray
 
 
-Rollout = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -99,14 +100,13 @@ class PredictiveSwingup:
     goal); ``gains (K+1, 1, n)``, ``costs (K+1, n, n)``: its time-varying LQR and cost-to-go;
     ``filters (K+1, n, p)``, ``C (p, n)``: its Kalman gains and the readings' matrix;
     ``rest_cost (n, n)``: the Riccati solution at the start equilibrium (``states[0]``);
-    ``Q (n, n)``, ``R``: the tracking weights per control sample. ``rollout(x0, u (H,))``
-    returns the model's states ``(H+1, n)`` and its linearisation ``A (H, n, n)``,
-    ``B (H, n)`` along them, one MPC step each; ``advance(x (n,), u)`` one MPC step of the
-    model with ``u`` held; ``predict(x (N, n), u (N,))`` the model's
-    state one control period on. ``angles``: the indices of the angle states (whole turns),
-    ``pendulum``: those the supervisor watches, ``bound``: ``(index, limit)`` of a cart, or
-    None. ``qp(h, g, a, lba, uba, lbx, ubx)`` → ``(x, ok)``: a dense convex QP solver
-    (default: DAQP through casadi).
+    ``Q (n, n)``, ``R``: the tracking weights per control sample. ``linearise(x (H, n),
+    u (H,))`` returns the model's linearisation over one MPC step at each point, ``A (H, n,
+    n)``, ``B (H, n)``; ``advance(x (n,), u)`` one MPC step of the model with ``u`` held;
+    ``predict(x (N, n), u (N,))`` the model's state one control period on. ``angles``: the
+    indices of the angle states (whole turns), ``pendulum``: those the supervisor watches,
+    ``bound``: ``(index, limit)`` of a cart, or None. ``qp(h, g, a, lba, uba, lbx, ubx)`` →
+    ``(x, ok)``: a dense convex QP solver (default: DAQP through casadi).
     """
 
     dt: float
@@ -125,7 +125,7 @@ class PredictiveSwingup:
     u_max: float
     angles: tuple[int, ...]
     pendulum: tuple[int, ...]
-    rollout: Rollout = dataclasses.field(repr=False, compare=False)
+    linearise: Linearise = dataclasses.field(repr=False, compare=False)
     advance: Callable[[np.ndarray, float], np.ndarray] = dataclasses.field(
         repr=False, compare=False
     )
@@ -137,7 +137,6 @@ class PredictiveSwingup:
     arrive_after: int | None = None  # the plan's sample a catch may come from (None: its end)
     inner: float = 1.0  # the share of the plan's LQR gains held on between solves
     lost: float = LOST
-    grace: float = GRACE
     rest: tuple[float, float, float] = REST
     qp: Any = dataclasses.field(default=None, repr=False, compare=False)
     _solver: dict = dataclasses.field(init=False, repr=False, compare=False)
@@ -277,10 +276,11 @@ class PredictiveSwingup:
                 int(mode[i]), float(kk[i]), offset[i], int(still[i]), x[i]
             )
             ahead = self.advance(x[i], float(applied_u[i][0]))
-            solved = self._plan_next(int(mode[i]), float(kk[i]), offset[i], ahead, applied_u[i])
+            held = (applied_u[i], applied_x[i])
+            solved = self._plan_next(int(mode[i]), float(kk[i]), offset[i], ahead, *held)
             if solved is None:  # the QP failed: recover, holding what is in hand
                 mode[i], offset[i] = RECOVER, self._turns(x[i], self.states[0])
-                solved = self._plan_next(RECOVER, 0.0, offset[i], ahead, applied_u[i])
+                solved = self._plan_next(RECOVER, 0.0, offset[i], ahead, *held)
             if solved is None:
                 solved = (np.zeros(self.horizon), np.repeat(ahead[None], self.horizon + 1, 0))
             next_u[i], next_x[i] = solved
@@ -324,8 +324,9 @@ class PredictiveSwingup:
         if mode == SWING:
             at = min(int(k), self.samples - 1)
             error = np.abs(x - self.states[at] - offset)[list(self.pendulum)]
-            overdue = (k - (self.samples - 1)) * self.dt > self.grace
-            if np.any(error > self.lost) or overdue:
+            # (a run balanced past the plan's end is held there until it arrives: the cart
+            # brought back to the centre before a catch)
+            if np.any(error > self.lost):
                 return RECOVER, 0.0, self._turns(x, self.states[0]), 0
             return mode, k, offset, still
         offset = self._turns(x, self.states[0])
@@ -349,10 +350,12 @@ class PredictiveSwingup:
         at = np.minimum(int(k) + self.every * (1 + np.arange(self.horizon + 1)), last)
         return self.states[at] + offset, self.inputs[at[:-1]], self.costs[at[-1]]
 
-    def _plan_next(self, mode: int, k: float, offset, start, previous):
+    def _plan_next(self, mode: int, k: float, offset, start, previous, previous_x):
+        # from the solution in hand shifted by one step (its states one step on)
         reference, inputs, terminal = self._references(mode, k, offset)
         guess = np.concatenate([previous[1:], inputs[-1:]])
-        return self.solve(start, reference, inputs, terminal, guess)
+        along = np.concatenate([previous_x[1:], reference[-1:]])
+        return self.solve(start, reference, inputs, terminal, guess, along=along)
 
     def solve(
         self,
@@ -362,36 +365,58 @@ class PredictiveSwingup:
         terminal: np.ndarray,
         guess: np.ndarray,
         *,
+        along: np.ndarray | None = None,
         iterations: int | None = None,
     ) -> tuple[np.ndarray, np.ndarray] | None:
         """``iterations`` (default the law's) Gauss–Newton SQP iterations of the tracking
         problem from ``start`` along ``reference (H+1, n)``, ``reference_inputs (H,)`` with
-        terminal cost ``terminal``, from the inputs ``guess (H,)``. Returns the inputs
-        ``(H,)`` and the model's states along them ``(H+1, n)``, or None if a QP failed."""
+        terminal cost ``terminal``, from the inputs ``guess (H,)`` about the states ``along
+        (H+1, n)`` (default the reference). Returns the inputs ``(H,)`` and the model's states
+        along them ``(H+1, n)``, or None if a QP failed.
+
+        Each iteration is *pre-stabilised*: the model is run from ``start`` in closed loop with
+        the time-varying LQR of its own linearisation (the problem's weights) about the
+        current trajectory, and the QP's unknowns are the feed-forward corrections
+        ``δv`` with ``δu = δv − K·δx``. An unstable upright then cannot blow the condensed
+        problem up over a long horizon, as it does in plain single shooting."""
         q_bar = self.every * np.asarray(self.Q, dtype=float)
         r_bar = self.every * float(self.R)
-        h_count = self.horizon
-        weights = np.repeat(q_bar[None], h_count + 1, 0)
+        count = self.horizon
+        weights = np.repeat(q_bar[None], count + 1, 0)
         weights[-1] = terminal
-        u = np.clip(np.asarray(guess, dtype=float), -self.u_max, self.u_max)
+        feed = np.clip(np.asarray(guess, dtype=float), -self.u_max, self.u_max)
+        about = np.asarray(reference if along is None else along, dtype=float)
+        a, b = self.linearise(about[:-1], feed)
+        gains = _riccati(a, b, weights, r_bar)
         for _ in range(self.iterations if iterations is None else iterations):
-            x, a, b = self.rollout(start, u)
-            sensitivity = _condense(a, b)  # (H+1, n, H): dx_j/du
-            weighted = np.einsum("jnm,jmh->jnh", weights, sensitivity)
-            hessian = 2 * (
-                np.einsum("jnh,jng->hg", sensitivity, weighted) + r_bar * np.eye(h_count)
-            )
+            x, u = self._closed(start, feed, gains, about)
+            a, b = self.linearise(x[:-1], u)
+            gains = _riccati(a, b, weights, r_bar)
+            closed = a - b[:, :, None] * gains[:, None, :]
+            sx = _condense(closed, b)  # (H+1, n, H): dx_j/dv
+            su = np.eye(count) - np.einsum("jn,jnh->jh", gains, sx[:-1])  # du_j/dv
+            weighted = np.einsum("jnm,jmh->jnh", weights, sx)
+            hessian = 2 * (np.einsum("jnh,jng->hg", sx, weighted) + r_bar * su.T @ su)
             gradient = 2 * (
-                np.einsum("jnh,jnm,jm->h", sensitivity, weights, x - reference)
-                + r_bar * (u - reference_inputs)
+                np.einsum("jnh,jnm,jm->h", sx, weights, x - reference)
+                + r_bar * su.T @ (u - reference_inputs)
             )
-            rows, lower, upper = self._rail_rows(x, sensitivity)
-            step, ok = self._qp(hessian, gradient, rows, lower, upper, u)
+            step, ok = self._qp(hessian, gradient, su, u, *self._rail_rows(x, sx))
             if not ok:
                 return None
-            u = np.clip(u + step, -self.u_max, self.u_max)
-        x = self.rollout(start, u)[0]
+            feed, about = u + step, x
+        x, u = self._closed(start, feed, gains, about)
         return u, x
+
+    def _closed(self, start, feed, gains, about):
+        # the model from ``start``: u_j = clip(feed_j − K_j·(x_j − about_j)), one step each
+        x = np.empty((self.horizon + 1, len(start)))
+        u = np.empty(self.horizon)
+        x[0] = start
+        for j in range(self.horizon):
+            u[j] = min(max(feed[j] - gains[j] @ (x[j] - about[j]), -self.u_max), self.u_max)
+            x[j + 1] = self.advance(x[j], float(u[j]))
+        return x, u
 
     def _rail_rows(self, x, sensitivity):
         if self.bound is None:
@@ -400,33 +425,24 @@ class PredictiveSwingup:
         rows = sensitivity[1:, index, :]  # the cart at each step after the start
         return rows, -limit - x[1:, index], limit - x[1:, index]
 
-    def _qp(self, hessian, gradient, rows, lower, upper, u):
-        # the rail softened by one slack per row (linear and quadratic penalties far above the
+    def _qp(self, hessian, gradient, su, u, rows, lower, upper):
+        # min ½·δvᵀ·H·δv + gᵀ·δv with the inputs u + su·δv inside ±u_max and the rail
+        # softened by one slack per row (linear and quadratic penalties far above the
         # tracking cost: it gives way only where the model cannot keep it at all)
-        lbx, ubx = -self.u_max - u, self.u_max - u
         count = rows.shape[0]
-        if count == 0:
-            solver = self.qp if self.qp is not None else self._daqp(self.horizon, 0)
-            return solver(hessian, gradient, rows, lower, upper, lbx, ubx)
         size = self.horizon + count
         h = np.zeros((size, size))
         h[: self.horizon, : self.horizon] = hessian
         h[self.horizon :, self.horizon :] = 2 * RAIL_QUADRATIC * np.eye(count)
         g = np.concatenate([gradient, np.full(count, RAIL_LINEAR)])
         slack = np.eye(count)
-        a = np.block([[rows, -slack], [rows, slack]])
-        lba = np.concatenate([np.full(count, -np.inf), lower])
-        uba = np.concatenate([upper, np.full(count, np.inf)])
-        solver = self.qp if self.qp is not None else self._daqp(size, 2 * count)
-        z, ok = solver(
-            h,
-            g,
-            a,
-            lba,
-            uba,
-            np.concatenate([lbx, np.zeros(count)]),
-            np.concatenate([ubx, np.full(count, np.inf)]),
-        )
+        inputs = np.hstack([su, np.zeros((self.horizon, count))])
+        a = np.vstack([inputs, np.hstack([rows, -slack]), np.hstack([rows, slack])])
+        lba = np.concatenate([-self.u_max - u, np.full(count, -np.inf), lower])
+        uba = np.concatenate([self.u_max - u, upper, np.full(count, np.inf)])
+        lbx = np.concatenate([np.full(self.horizon, -np.inf), np.zeros(count)])
+        solver = self.qp if self.qp is not None else self._daqp(size, a.shape[0])
+        z, ok = solver(h, g, a, lba, uba, lbx, np.full(size, np.inf))
         return z[: self.horizon], ok
 
     def _daqp(self, size: int, count: int):
@@ -450,6 +466,19 @@ class PredictiveSwingup:
             still=np.asarray(0),
             nominal=reference[0].copy(),
         )
+
+
+def _riccati(a: np.ndarray, b: np.ndarray, weights: np.ndarray, r: float) -> np.ndarray:
+    # the time-varying LQR gains (H, n) of x⁺ = a_j·x + b_j·u with stage weights weights[j]
+    # and r, ended by weights[H]
+    p = weights[-1]
+    gains = np.empty(b.shape)
+    for j in range(len(b) - 1, -1, -1):
+        pb = p @ b[j]
+        gains[j] = (pb @ a[j]) / (r + b[j] @ pb)
+        p = weights[j] + a[j].T @ p @ (a[j] - np.outer(b[j], gains[j]))
+        p = (p + p.T) / 2
+    return gains
 
 
 def _condense(a: np.ndarray, b: np.ndarray) -> np.ndarray:

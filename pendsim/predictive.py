@@ -36,9 +36,9 @@ RAIL_MARGIN = 0.01  # m: the MPC keeps the cart this far inside the rail's ends
 
 def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
     """The twin on MuJoCo's state as casadi functions: ``advance(x, u)`` one ``step`` with
-    ``u`` held, ``rollout(x0, u (1, H))`` → states ``(n, H+1)``, ``A`` stacked ``(n, n·H)``,
-    ``B (n, H)`` along them, and ``predict(x, u)`` one control period; and the substeps of
-    each (``step``'s, the period's)."""
+    ``u`` held, ``slopes(x (n, H), u (1, H))`` → its Jacobians at ``H`` points, ``A``
+    stacked ``(n, n·H)`` and ``B (n, H)``, and ``predict(x, u)`` one control period; and the
+    substeps of each (``step``'s, the period's)."""
     import casadi as ca
 
     dynamics, _ = casadi_dynamics(rig, params)
@@ -71,12 +71,7 @@ def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
     slopes = ca.Function(
         "slopes", [x, u], [ca.jacobian(advance(x, u), x), ca.jacobian(advance(x, u), u)]
     )
-    x0, inputs = ca.MX.sym("x0", n), ca.MX.sym("u", 1, horizon)
-    states = advance.mapaccum(horizon)(x0, inputs)
-    before = ca.horzcat(x0, states[:, : horizon - 1])
-    a, b = slopes.map(horizon)(before, inputs)
-    rollout = ca.Function("rollout", [x0, inputs], [ca.horzcat(x0, states), a, b])
-    return advance, rollout, predict, (substeps, period_substeps)
+    return advance, slopes.map(horizon), predict, (substeps, period_substeps)
 
 
 def predictive_swingup(
@@ -122,10 +117,9 @@ def predictive_swingup(
             built.extend(twin_functions(rig, params, step, count)[:3])
         return built
 
-    def rolled(x0: np.ndarray, u: np.ndarray):
-        states, a, b = functions()[1](x0, np.asarray(u, dtype=float)[None, :])
-        a_steps = np.asarray(a).reshape(n, count, n).transpose(1, 0, 2)
-        return np.asarray(states).T, a_steps, np.asarray(b).T
+    def linearised(x: np.ndarray, u: np.ndarray):
+        a, b = functions()[1](np.asarray(x).T, np.asarray(u, dtype=float)[None, :])
+        return np.asarray(a).reshape(n, count, n).transpose(1, 0, 2), np.asarray(b).T
 
     def predicted(x: np.ndarray, u: np.ndarray) -> np.ndarray:
         batch = x.shape[0]
@@ -161,7 +155,7 @@ def predictive_swingup(
         u_max=float(params.u_max),
         angles=angles,
         pendulum=pendulum,
-        rollout=rolled,
+        linearise=linearised,
         advance=advanced,
         predict=predicted,
         bound=bound,

@@ -54,14 +54,16 @@ def test_the_first_move_at_the_goal_is_the_riccati_solutions_lqr(name):
 
 def test_a_solve_warm_started_from_its_optimum_returns_it_in_one_iteration():
     # Gauss–Newton from a point where the gradient vanishes takes a zero step: converge by
-    # many iterations, then one more from the result moves nothing beyond the QP's accuracy.
+    # many iterations, then one more from the result (its inputs and states) moves nothing
+    # beyond the QP's accuracy.
     law = runnable_law(rigs.get("unam_double_pendulum"), "nmpc").first
     k = 100
     at = np.minimum(k + law.every * np.arange(law.horizon + 1), law.samples - 1)
     reference, inputs = law.states[at], law.inputs[at[:-1]]
     start = law.states[k] + np.array([0.02, -0.03, 0.1, 0.0])
-    optimum, _ = law.solve(start, reference, inputs, law.costs[at[-1]], inputs, iterations=30)
-    again, _ = law.solve(start, reference, inputs, law.costs[at[-1]], optimum, iterations=1)
+    terminal = law.costs[at[-1]]
+    optimum, states = law.solve(start, reference, inputs, terminal, inputs, iterations=30)
+    again, _ = law.solve(start, reference, inputs, terminal, optimum, along=states, iterations=1)
     assert np.max(np.abs(again - optimum)) <= 1e-6 * law.u_max
     # and the converged solve is not the guess: the test has something to hold
     assert np.max(np.abs(optimum - inputs)) > 1e-2

@@ -111,14 +111,14 @@ DESIGNS = (
     MPCSwingup(
         name="nmpc",
         summary="re-planning: nonlinear MPC on the twin along the shipped plan to up-up "
-        "(0.2 s ahead, 5 ms steps), starting again when lost; caught by "
+        "(0.3 s ahead, 5 ms steps), starting again when lost; caught by "
         "pole_placement_digital",
         plan="down_down-up_up",
         balance="pole_placement_digital",
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
         duration=12.0,
-        horizon=0.2,
+        horizon=0.3,
         step=0.005,
     ),
     _swingup("swingup_down_up", "down_up", "lqr_down_up"),
