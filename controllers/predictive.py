@@ -59,10 +59,10 @@ from controllers.laws import Signals, Step, batch_size
 SWING, RECOVER = 0, 1
 LOST = 1.0  # rad from the plan: the swing is lost
 REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
-# The rail's slack penalties, per metre beyond it and per metre squared (the tracking cost of
-# a cart rig weighs its angle at ~10³ per rad² per MPC step: a centimetre past the rail costs
-# as much as a tenth of a radian held for ten steps, and more).
-RAIL_LINEAR, RAIL_QUADRATIC = 1e4, 1e7
+# The rail's slack penalties, per metre beyond it and per metre squared. The terminal cost near
+# the goal weighs a cart rig's angle at up to ~10⁶ per rad²; a millimetre past the rail must
+# cost more than letting the pendulum fall (a fall is recovered, an end stop ends the run).
+RAIL_LINEAR, RAIL_QUADRATIC = 1e7, 1e11
 
 
 class PredictiveState(NamedTuple):
@@ -74,7 +74,8 @@ class PredictiveState(NamedTuple):
     ``(H,)``, and its predicted states, ``(H+1, n)``); ``next_u``/``next_x``: the solution that
     takes over at the next MPC step; ``still``: MPC steps spent at rest while recovering;
     ``nominal``: the applied solution's state at this sample (the model run on from its step's
-    start at the control period)."""
+    start at the control period); ``feedback``: the last solve's pre-stabilising gains
+    ``(H, n)`` (NaN: none yet)."""
 
     k: np.ndarray
     phase: np.ndarray
@@ -87,6 +88,7 @@ class PredictiveState(NamedTuple):
     next_x: np.ndarray
     still: np.ndarray
     nominal: np.ndarray
+    feedback: np.ndarray
 
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -103,7 +105,10 @@ class PredictiveSwingup:
     ``Q (n, n)``, ``R``: the tracking weights per control sample. ``linearise(x (H, n),
     u (H,))`` returns the model's linearisation over one MPC step at each point, ``A (H, n,
     n)``, ``B (H, n)``; ``advance(x (n,), u)`` one MPC step of the model with ``u`` held;
-    ``predict(x (N, n), u (N,))`` the model's state one control period on. ``angles``: the
+    ``closed(x0, feed (H,), gains (H, n), about (H+1, n))`` the model run over the horizon
+    with ``u_j = clip(feed_j − gains_j·(x_j − about_j))``, its states ``(H+1, n)`` and
+    inputs ``(H,)``; ``predict(x (N, n), u (N,))`` the model's state one control period on.
+    ``angles``: the
     indices of the angle states (whole turns), ``pendulum``: those the supervisor watches,
     ``bound``: ``(index, limit)`` of a cart, or None. ``qp(h, g, a, lba, uba, lbx, ubx)`` →
     ``(x, ok)``: a dense convex QP solver (default: DAQP through casadi).
@@ -126,6 +131,9 @@ class PredictiveSwingup:
     angles: tuple[int, ...]
     pendulum: tuple[int, ...]
     linearise: Linearise = dataclasses.field(repr=False, compare=False)
+    closed: Callable[..., tuple[np.ndarray, np.ndarray]] = dataclasses.field(
+        repr=False, compare=False
+    )
     advance: Callable[[np.ndarray, float], np.ndarray] = dataclasses.field(
         repr=False, compare=False
     )
@@ -270,20 +278,26 @@ class PredictiveSwingup:
         applied_u, applied_x = s.applied_u.copy(), s.applied_x.copy()
         next_u, next_x = s.next_u.copy(), s.next_x.copy()
         mode, kk, offset, still = s.mode.copy(), s.k.copy(), s.offset.copy(), s.still.copy()
+        feedback = s.feedback.copy()
         for i in np.flatnonzero(s.phase == 0):  # an MPC step begins: solve the one after it
             applied_u[i], applied_x[i] = next_u[i], next_x[i]
             mode[i], kk[i], offset[i], still[i] = self._supervise(
                 int(mode[i]), float(kk[i]), offset[i], int(still[i]), x[i]
             )
             ahead = self.advance(x[i], float(applied_u[i][0]))
-            held = (applied_u[i], applied_x[i])
+            held = (applied_u[i], applied_x[i], feedback[i])
             solved = self._plan_next(int(mode[i]), float(kk[i]), offset[i], ahead, *held)
             if solved is None:  # the QP failed: recover, holding what is in hand
                 mode[i], offset[i] = RECOVER, self._turns(x[i], self.states[0])
                 solved = self._plan_next(RECOVER, 0.0, offset[i], ahead, *held)
             if solved is None:
-                solved = (np.zeros(self.horizon), np.repeat(ahead[None], self.horizon + 1, 0))
-            next_u[i], next_x[i] = solved
+                n = len(ahead)
+                solved = (
+                    np.zeros(self.horizon),
+                    np.repeat(ahead[None], self.horizon + 1, 0),
+                    np.full((self.horizon, n), np.nan),
+                )
+            next_u[i], next_x[i], feedback[i] = solved
         # the solution's state at this sample, held on by the plan's LQR
         target = np.where((s.phase == 0)[:, None], applied_x[:, 0], s.nominal)
         # (recovering, the solution alone: the plan's gains are for the plan)
@@ -308,6 +322,7 @@ class PredictiveSwingup:
             next_x=next_x,
             still=still,
             nominal=nominal,
+            feedback=feedback,
         )
         return Step(new, u, x)
 
@@ -350,12 +365,14 @@ class PredictiveSwingup:
         at = np.minimum(int(k) + self.every * (1 + np.arange(self.horizon + 1)), last)
         return self.states[at] + offset, self.inputs[at[:-1]], self.costs[at[-1]]
 
-    def _plan_next(self, mode: int, k: float, offset, start, previous, previous_x):
-        # from the solution in hand shifted by one step (its states one step on)
+    def _plan_next(self, mode: int, k: float, offset, start, previous, previous_x, gains):
+        # from the solution in hand shifted by one step (its states one step on, its gains)
         reference, inputs, terminal = self._references(mode, k, offset)
         guess = np.concatenate([previous[1:], inputs[-1:]])
         along = np.concatenate([previous_x[1:], reference[-1:]])
-        return self.solve(start, reference, inputs, terminal, guess, along=along)
+        shifted = np.concatenate([gains[1:], gains[-1:]])
+        feedback = None if np.isnan(shifted).any() else shifted
+        return self._solve(start, reference, inputs, terminal, guess, along, feedback, None)
 
     def solve(
         self,
@@ -379,6 +396,14 @@ class PredictiveSwingup:
         current trajectory, and the QP's unknowns are the feed-forward corrections
         ``δv`` with ``δu = δv − K·δx``. An unstable upright then cannot blow the condensed
         problem up over a long horizon, as it does in plain single shooting."""
+        solved = self._solve(
+            start, reference, reference_inputs, terminal, guess, along, None, iterations
+        )
+        return None if solved is None else solved[:2]
+
+    def _solve(self, start, reference, reference_inputs, terminal, guess, along, gains, iterations):
+        # solve(), from the pre-stabilising ``gains`` where given (else along's own); also
+        # returns the last gains
         q_bar = self.every * np.asarray(self.Q, dtype=float)
         r_bar = self.every * float(self.R)
         count = self.horizon
@@ -386,10 +411,11 @@ class PredictiveSwingup:
         weights[-1] = terminal
         feed = np.clip(np.asarray(guess, dtype=float), -self.u_max, self.u_max)
         about = np.asarray(reference if along is None else along, dtype=float)
-        a, b = self.linearise(about[:-1], feed)
-        gains = _riccati(a, b, weights, r_bar)
+        if gains is None:
+            a, b = self.linearise(about[:-1], feed)
+            gains = _riccati(a, b, weights, r_bar)
         for _ in range(self.iterations if iterations is None else iterations):
-            x, u = self._closed(start, feed, gains, about)
+            x, u = self.closed(start, feed, gains, about)
             a, b = self.linearise(x[:-1], u)
             gains = _riccati(a, b, weights, r_bar)
             closed = a - b[:, :, None] * gains[:, None, :]
@@ -405,18 +431,8 @@ class PredictiveSwingup:
             if not ok:
                 return None
             feed, about = u + step, x
-        x, u = self._closed(start, feed, gains, about)
-        return u, x
-
-    def _closed(self, start, feed, gains, about):
-        # the model from ``start``: u_j = clip(feed_j − K_j·(x_j − about_j)), one step each
-        x = np.empty((self.horizon + 1, len(start)))
-        u = np.empty(self.horizon)
-        x[0] = start
-        for j in range(self.horizon):
-            u[j] = min(max(feed[j] - gains[j] @ (x[j] - about[j]), -self.u_max), self.u_max)
-            x[j + 1] = self.advance(x[j], float(u[j]))
-        return x, u
+        x, u = self.closed(start, feed, gains, about)
+        return u, x, gains
 
     def _rail_rows(self, x, sensitivity):
         if self.bound is None:
@@ -465,6 +481,7 @@ class PredictiveSwingup:
             next_x=reference.copy(),
             still=np.asarray(0),
             nominal=reference[0].copy(),
+            feedback=np.full((self.horizon, len(x)), np.nan),
         )
 
 

@@ -37,8 +37,10 @@ RAIL_MARGIN = 0.01  # m: the MPC keeps the cart this far inside the rail's ends
 def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
     """The twin on MuJoCo's state as casadi functions: ``advance(x, u)`` one ``step`` with
     ``u`` held, ``slopes(x (n, H), u (1, H))`` → its Jacobians at ``H`` points, ``A``
-    stacked ``(n, n·H)`` and ``B (n, H)``, and ``predict(x, u)`` one control period; and the
-    substeps of each (``step``'s, the period's)."""
+    stacked ``(n, n·H)`` and ``B (n, H)``, ``predict(x, u)`` one control period, and
+    ``closed(x0, p (2n+1, H))`` → the states after each of ``H`` steps ``(n, H)`` and their
+    inputs ``(1, H)`` in closed loop, ``u_j = clip(feed_j − gain_j·(x_j − about_j), ±u_max)``
+    with ``p_j = [feed_j; gain_j; about_j]``."""
     import casadi as ca
 
     dynamics, _ = casadi_dynamics(rig, params)
@@ -71,7 +73,13 @@ def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
     slopes = ca.Function(
         "slopes", [x, u], [ca.jacobian(advance(x, u), x), ca.jacobian(advance(x, u), u)]
     )
-    return advance, slopes.map(horizon), predict, (substeps, period_substeps)
+    # one step in closed loop: u = clip(feed − gain·(x − about)), the step's parameters
+    # stacked as [feed; gain; about]
+    stacked = ca.SX.sym("p", 2 * n + 1)
+    gain, about = stacked[1 : n + 1], stacked[n + 1 :]
+    held = ca.fmin(ca.fmax(stacked[0] - ca.dot(gain, x - about), -params.u_max), params.u_max)
+    looped = ca.Function("looped", [x, stacked], [advance(x, held), held])
+    return advance, slopes.map(horizon), predict, looped.mapaccum(horizon)
 
 
 def predictive_swingup(
@@ -114,7 +122,7 @@ def predictive_swingup(
 
     def functions():
         if not built:
-            built.extend(twin_functions(rig, params, step, count)[:3])
+            built.extend(twin_functions(rig, params, step, count))
         return built
 
     def linearised(x: np.ndarray, u: np.ndarray):
@@ -126,6 +134,11 @@ def predictive_swingup(
         if batch not in maps:
             maps[batch] = functions()[2].map(batch)
         return np.asarray(maps[batch](x.T, np.asarray(u)[None, :])).T  # type: ignore[operator]
+
+    def closed(start: np.ndarray, feed: np.ndarray, gains: np.ndarray, about: np.ndarray):
+        stacked = np.vstack([np.asarray(feed)[None, :], np.asarray(gains).T, about[:-1].T])
+        states, inputs = functions()[3](start, stacked)
+        return np.vstack([start, np.asarray(states).T]), np.asarray(inputs).ravel()
 
     def advanced(x: np.ndarray, u: float) -> np.ndarray:
         return np.asarray(functions()[0](x, u)).ravel()
@@ -156,6 +169,7 @@ def predictive_swingup(
         angles=angles,
         pendulum=pendulum,
         linearise=linearised,
+        closed=closed,
         advance=advanced,
         predict=predicted,
         bound=bound,
