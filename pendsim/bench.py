@@ -205,6 +205,7 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
     ``seconds`` of it; None: the whole run), median / p99 / worst, µs and share of the
     period."""
     from pendsim import rigs
+    from pendsim.declarations import MPCSwingup
     from pendsim.designs import runnable_law
     from pendsim.simulate import simulate
     from pendsim.studies import design_start
@@ -236,6 +237,17 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
             "median_share": median / period,
             "p99_share": p99 / period,
         }
+        if isinstance(spec, MPCSwingup):  # the samples that solve (each MPC step's first)
+            step = spec.step
+            solves = micro[:: round(step / rig.control_period)]
+            median, p99, worst = (float(v) for v in np.percentile(solves, [50, 99, 100]))
+            found[name] |= {
+                "step_us": 1e6 * step,
+                "solve_median_us": median,
+                "solve_p99_us": p99,
+                "solve_worst_us": worst,
+                "solve_median_share": median / (1e6 * step),
+            }
     return found
 
 
@@ -315,4 +327,10 @@ def report(figures: dict) -> str:
             f"{step['period_us'] / 1e3:g} ms period (median {step['median_share']:.1%}, p99 "
             f"{step['p99_share']:.1%}; {step['samples']} samples)"
         )
+        if "step_us" in step:
+            lines.append(
+                f"    its solves         median {step['solve_median_us']:.0f} µs, p99 "
+                f"{step['solve_p99_us']:.0f}, worst {step['solve_worst_us']:.0f} of its "
+                f"{step['step_us'] / 1e3:g} ms MPC step (median {step['solve_median_share']:.1%})"
+            )
     return "\n".join(lines)

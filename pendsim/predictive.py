@@ -57,7 +57,7 @@ def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
         for e in rig.equilibria
     )
 
-    def integrated(length: float) -> tuple[ca.Function, int]:
+    def integrated(length: float) -> ca.Function:
         substeps = max(1, math.ceil(length * fastest / RK4_REACH), round(length / SUBSTEP))
         h, state = length / substeps, x
         for _ in range(substeps):
@@ -66,10 +66,10 @@ def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
             k3 = rate(state + h / 2 * k2, u)
             k4 = rate(state + h * k3, u)
             state = state + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        return ca.Function("advance", [x, u], [state]), substeps
+        return ca.Function("advance", [x, u], [state])
 
-    advance, substeps = integrated(step)
-    predict, period_substeps = integrated(rig.control_period)
+    advance = integrated(step)
+    predict = integrated(rig.control_period)
     slopes = ca.Function(
         "slopes", [x, u], [ca.jacobian(advance(x, u), x), ca.jacobian(advance(x, u), u)]
     )

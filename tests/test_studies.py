@@ -508,3 +508,10 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
             assert any(
                 line.startswith(f"  law per sample       {name} {design}:") for line in lines
             )
+            if design == "nmpc":  # and its solves against its own MPC step
+                spec = rigs.get(name).design("nmpc")
+                assert step["step_us"] == pytest.approx(1e6 * spec.step)
+                assert step["solve_median_us"] <= step["solve_worst_us"]
+                assert step["solve_median_share"] == pytest.approx(
+                    step["solve_median_us"] / step["step_us"]
+                )
