@@ -219,8 +219,12 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
             rig.physics_model(), law, rig.from_report(design_start(rig, spec)), duration=duration
         )
         readings = np.column_stack([run[s] for s in law.signals.outputs])
-        state, times = law.initial_state(), []
+        state, times, solving = law.initial_state(), [], []
+        every = round(spec.step / rig.control_period) if isinstance(spec, MPCSwingup) else 0
         for y in readings:
+            if every:  # a solve: an MPC step's first sample while the MPC has the run
+                phase = int(np.asarray(state.first.phase))
+                solving.append(int(np.asarray(state.mode)) == 0 and phase == 0)
             start = time.perf_counter()
             state, _, _ = law.step(state, y)
             times.append(time.perf_counter() - start)
@@ -237,9 +241,9 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
             "median_share": median / period,
             "p99_share": p99 / period,
         }
-        if isinstance(spec, MPCSwingup):  # the samples that solve (each MPC step's first)
+        if isinstance(spec, MPCSwingup):  # the samples that solved
             step = spec.step
-            solves = micro[:: round(step / rig.control_period)]
+            solves = micro[np.array(solving, dtype=bool)]
             median, p99, worst = (float(v) for v in np.percentile(solves, [50, 99, 100]))
             found[name] |= {
                 "step_us": 1e6 * step,
@@ -247,6 +251,7 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
                 "solve_p99_us": p99,
                 "solve_worst_us": worst,
                 "solve_median_share": median / (1e6 * step),
+                "solves": len(solves),
             }
     return found
 

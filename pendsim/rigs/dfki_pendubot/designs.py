@@ -57,14 +57,14 @@ DESIGNS = (
     ),
     MPCSwingup(
         name="nmpc",
-        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.6 s "
+        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.4 s "
         "ahead, 10 ms steps), starting again when lost; caught by lqr",
         plan="hanging-upright",
         balance="lqr",
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
         duration=12.0,
-        horizon=0.6,
+        horizon=0.4,
         step=0.01,
     ),
 )

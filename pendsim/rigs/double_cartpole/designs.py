@@ -62,14 +62,14 @@ DESIGNS = (
     ),
     MPCSwingup(
         name="nmpc",
-        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.5 s "
+        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.4 s "
         "ahead, 10 ms steps), starting again when lost; caught by the LQR",
         plan="down-up",
         balance="lqr",
         catch=0.15,
         release=0.5,
         duration=10.0,
-        horizon=0.5,
+        horizon=0.4,
         step=0.01,
     ),
 )

@@ -111,7 +111,7 @@ DESIGNS = (
     MPCSwingup(
         name="nmpc",
         summary="re-planning: nonlinear MPC on the twin along the shipped plan to up-up "
-        "(0.3 s ahead, 5 ms steps), starting again when lost; caught by "
+        "(0.3 s ahead, 10 ms steps), starting again when lost; caught by "
         "pole_placement_digital",
         plan="down_down-up_up",
         balance="pole_placement_digital",
@@ -119,7 +119,7 @@ DESIGNS = (
         release=RELEASE_ANGLE,
         duration=12.0,
         horizon=0.3,
-        step=0.005,
+        step=0.01,
     ),
     _swingup("swingup_down_up", "down_up", "lqr_down_up"),
     _swingup("swingup_up_down", "up_down", "lqr_up_down"),
