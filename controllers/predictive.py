@@ -54,7 +54,8 @@ import numpy as np
 
 from controllers import _validate
 from controllers.exceptions import DimensionError, InputError
-from controllers.laws import Signals, Step, batch_size
+from controllers.laws import Signals, Step, batch_size, matvec
+from controllers.rti import condense, daqp_solver, riccati
 
 SWING, RECOVER = 0, 1
 LOST = 1.0  # rad from the plan: the swing is lost
@@ -273,8 +274,8 @@ class PredictiveSwingup:
         swing = s.mode == SWING
         # correct the prediction: the plan's Kalman gain while swinging, the goal's otherwise
         gain = np.where(swing[:, None, None], self.filters[k], self.filters[-1])
-        innovation = y - _apply(self.C, s.estimate)
-        x = s.estimate + _apply(gain, innovation)
+        innovation = y - matvec(self.C, s.estimate)
+        x = s.estimate + matvec(gain, innovation)
         applied_u, applied_x = s.applied_u.copy(), s.applied_x.copy()
         next_u, next_x = s.next_u.copy(), s.next_x.copy()
         mode, kk, offset, still = s.mode.copy(), s.k.copy(), s.offset.copy(), s.still.copy()
@@ -306,7 +307,7 @@ class PredictiveSwingup:
             self.inner * self.gains[np.minimum(kk, self.samples - 1).astype(int)],
             0.0,
         )
-        u = np.clip(applied_u[:, :1] - _apply(k_gain, x - target), -self.u_max, self.u_max)
+        u = np.clip(applied_u[:, :1] - matvec(k_gain, x - target), -self.u_max, self.u_max)
         both = self.predict(np.concatenate([x, target]), np.concatenate([u[:, 0], applied_u[:, 0]]))
         predicted, nominal = both[: len(x)], both[len(x) :]
         advance = np.where(mode == SWING, kk + 1, kk)
@@ -413,13 +414,13 @@ class PredictiveSwingup:
         about = np.asarray(reference if along is None else along, dtype=float)
         if gains is None:
             a, b = self.linearise(about[:-1], feed)
-            gains = _riccati(a, b, weights, r_bar)
+            gains = riccati(a, b, weights, r_bar)
         for _ in range(self.iterations if iterations is None else iterations):
             x, u = self.closed(start, feed, gains, about)
             a, b = self.linearise(x[:-1], u)
-            gains = _riccati(a, b, weights, r_bar)
+            gains = riccati(a, b, weights, r_bar)
             closed = a - b[:, :, None] * gains[:, None, :]
-            sx = _condense(closed, b)  # (H+1, n, H): dx_j/dv
+            sx = condense(closed, b)  # (H+1, n, H): dx_j/dv
             su = np.eye(count) - np.einsum("jn,jnh->jh", gains, sx[:-1])  # du_j/dv
             weighted = np.einsum("jnm,jmh->jnh", weights, sx)
             hessian = 2 * (np.einsum("jnh,jng->hg", sx, weighted) + r_bar * su.T @ su)
@@ -485,54 +486,6 @@ class PredictiveSwingup:
         )
 
 
-def _riccati(a: np.ndarray, b: np.ndarray, weights: np.ndarray, r: float) -> np.ndarray:
-    # the time-varying LQR gains (H, n) of x⁺ = a_j·x + b_j·u with stage weights weights[j]
-    # and r, ended by weights[H]
-    p = weights[-1]
-    gains = np.empty(b.shape)
-    for j in range(len(b) - 1, -1, -1):
-        pb = p @ b[j]
-        gains[j] = (pb @ a[j]) / (r + b[j] @ pb)
-        p = weights[j] + a[j].T @ p @ (a[j] - np.outer(b[j], gains[j]))
-        p = (p + p.T) / 2
-    return gains
-
-
-def _condense(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    # dx_j/du_i = A_{j-1}···A_{i+1}·B_i for i < j, as (H+1, n, H)
-    count, n = b.shape
-    out = np.zeros((count + 1, n, count))
-    for j in range(1, count + 1):
-        out[j] = a[j - 1] @ out[j - 1]
-        out[j, :, j - 1] = b[j - 1]
-    return out
-
-
-def daqp_solver(size: int, rows: int):
-    """``qp(h, g, a, lba, uba, lbx, ubx)`` → ``(x, ok)``: min ½·xᵀ·h·x + gᵀ·x with
-    ``lba ≤ a·x ≤ uba`` and ``lbx ≤ x ≤ ubx``, dense, by DAQP (casadi's interface)."""
-    import casadi as ca
-
-    solver = ca.conic(
-        "mpc_qp",
-        "daqp",
-        {"h": ca.Sparsity.dense(size, size), "a": ca.Sparsity.dense(rows, size)},
-        {"error_on_fail": False},
-    )
-
-    def solve(h, g, a, lba, uba, lbx, ubx):
-        out = solver(h=h, g=g, a=a, lba=lba, uba=uba, lbx=lbx, ubx=ubx)
-        ok = bool(solver.stats()["success"])
-        return np.asarray(out["x"]).ravel(), ok
-
-    return solve
-
-
-def _apply(matrices: np.ndarray, vectors: np.ndarray) -> np.ndarray:
-    # matrices[..., i, j]·vectors[..., j], summed in an order that does not depend on the batch
-    return np.sum(matrices * vectors[..., None, :], axis=-1)
-
-
 def _stack(state: PredictiveState, batch: int | None) -> PredictiveState:
     if batch is None:
         return state
@@ -543,4 +496,4 @@ def _unstack(state: PredictiveState) -> PredictiveState:
     return PredictiveState(*(np.asarray(f)[0] for f in state))
 
 
-__all__ = ["RECOVER", "SWING", "PredictiveState", "PredictiveSwingup", "daqp_solver"]
+__all__ = ["RECOVER", "SWING", "PredictiveState", "PredictiveSwingup"]

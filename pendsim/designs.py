@@ -19,13 +19,11 @@ from functools import lru_cache
 import numpy as np
 
 import controllers as ctl
-from controllers.angles import wrap_angle
 from controllers.laws import Law, LinearPlant, Signals, closed_loop_matrix
 from controllers.observer import ObserverFeedback
 from controllers.pid import OutputPID
 from controllers.swingup import EnergyPump
-from controllers.switch import CatchRegion, HysteresisSwitch
-from controllers.tracking import TrajectoryTracker
+from controllers.switch import HysteresisSwitch
 from pendsim import rigs
 from pendsim.declarations import (
     LQI,
@@ -48,9 +46,13 @@ from pendsim.params import RigParams
 from pendsim.planning import Plan, read_plan
 from pendsim.predictive import predictive_swingup
 from pendsim.rig import Rig
-from pendsim.tracking import TrackingAlong, tracking_along, trajectory_tracker
-
-CATCH_LEAD = 0.2  # s: a planned swing-up's catch is armed this long before the plan enters
+from pendsim.tracking import (
+    TrackingAlong,
+    armed_at,
+    catch_region,
+    planned_switch,
+    tracking_along,
+)
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -295,61 +297,11 @@ def _pid(rig: Rig, spec: PIDDesign, params: RigParams, m: _Model) -> Design:
     )
 
 
-def _catch(rig: Rig, goal: str, catch: float, release: float, *, states: bool) -> CatchRegion:
-    # the pendulum encoders within ``catch`` of the goal hand the run over
-    x_goal = rig.equilibrium_state(goal)
-    sensors = tuple(j.sensor for j in rig.pendulum_joints)
-    centre = tuple(float(x_goal[rig.joint_names.index(j.name)]) for j in rig.pendulum_joints)
-    return CatchRegion(
-        outputs=sensors,
-        center=centre,
-        catch=(catch,) * len(sensors),
-        release=(release,) * len(sensors),
-        wrap=(True,) * len(sensors),
-        states=tuple(j.name for j in rig.pendulum_joints) if states else (),
-    )
-
-
 @lru_cache(maxsize=8)
 def _along(rig: Rig, plan: str, params: RigParams) -> tuple[Plan, TrackingAlong]:
     # a shipped plan and its tracking arrays, shared by the designs that follow it
     route = read_plan(rig, plan)
     return route, tracking_along(rig, route, params=params)
-
-
-def _armed(rig: Rig, route: Plan, region: CatchRegion, catch: float) -> float:
-    # armed CATCH_LEAD s before the plan enters the catch zone for good, so a fast pass
-    # through the zone on the way up is not caught
-    columns = [rig.joint_names.index(j.name) for j in rig.pendulum_joints]
-    outside = np.any(
-        np.abs(wrap_angle(route.states[:, columns] - np.array(region.center))) >= catch,
-        axis=1,
-    )
-    entered = float(route.time[np.flatnonzero(outside)[-1] + 1]) if outside.any() else 0.0
-    return max(entered - CATCH_LEAD, 0.0)
-
-
-def planned_switch(
-    rig: Rig,
-    spec: PlannedSwingup,
-    route: Plan,
-    balance: Law,
-    *,
-    params: RigParams,
-    along: TrackingAlong | None = None,
-) -> tuple[HysteresisSwitch, TrajectoryTracker]:
-    """Plan ``route`` followed by the rig's tracking on ``params`` and caught by ``balance``
-    as ``spec`` says (its catch and release angles): the law of a planned swing-up, and its
-    tracker."""
-    tracker = trajectory_tracker(rig, route, params=params, along=along)
-    region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
-    switch = HysteresisSwitch(
-        first=tracker,
-        second=balance,
-        region=region,
-        catch_after=_armed(rig, route, region, spec.catch),
-    )
-    return switch, tracker
 
 
 def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
@@ -377,8 +329,8 @@ def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance:
 
 def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design) -> Design:
     route, along = _along(rig, spec.plan, params)
-    region = _catch(rig, route.spec.goal, spec.catch, spec.release, states=True)
-    armed = _armed(rig, route, region, spec.catch)
+    region = catch_region(rig, route.spec.goal, spec.catch, spec.release, states=True)
+    armed = armed_at(rig, route, region, spec.catch)
     law = predictive_swingup(
         rig,
         route,
@@ -429,7 +381,7 @@ def _energy_swingup(rig: Rig, spec: EnergySwingup, params: RigParams, balance: D
     switch = HysteresisSwitch(
         first=pump,
         second=_law_of(balance),
-        region=_catch(rig, spec.goal, spec.catch, spec.release, states=False),
+        region=catch_region(rig, spec.goal, spec.catch, spec.release, states=False),
     )
     return Design(
         name=spec.name,
@@ -501,7 +453,6 @@ def observer_poles(a: np.ndarray, l_gain: np.ndarray, c: np.ndarray) -> np.ndarr
 
 
 __all__ = [
-    "CATCH_LEAD",
     "Design",
     "designs_for",
     "observer_feedback",

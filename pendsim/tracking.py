@@ -1,8 +1,9 @@
 """Plans on the MuJoCo rigs: following one with time-varying LQR on a time-varying Kalman
-filter from MuJoCo's own linearisation along it (:func:`trajectory_tracker`), and the check
-that a plan holds on MuJoCo (:func:`check_on_mujoco`). The arithmetic is in
-:mod:`controllers.tracking`; the swing-up designs that follow a shipped plan and hand over to
-a balance design are built in :mod:`pendsim.designs`.
+filter from MuJoCo's own linearisation along it (:func:`trajectory_tracker`), handing the run
+over to a balance law (:func:`catch_region`, :func:`armed_at`, :func:`planned_switch`), and
+the check that a plan holds on MuJoCo (:func:`check_on_mujoco`). The arithmetic is in
+:mod:`controllers.tracking`; the swing-up designs that follow a shipped plan are built in
+:mod:`pendsim.designs`.
 """
 
 from __future__ import annotations
@@ -12,9 +13,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.angles import wrap_angle
-from controllers.laws import Signals
+from controllers.laws import Law, Signals
+from controllers.switch import CatchRegion, HysteresisSwitch
 from controllers.tracking import TrajectoryTracker, tv_kalman, tvlqr
-from pendsim.declarations import Tracking
+from pendsim.declarations import PlannedSwingup, Tracking
 from pendsim.errors import InputError
 from pendsim.linearization import linearize, linearize_along
 from pendsim.params import RigParams
@@ -117,6 +119,62 @@ def tracking_along(
         Q=q,
         R=float(tracking.r_weight),
     )
+
+
+# s: a planned swing-up's catch is armed this long before the plan enters the catch zone
+CATCH_LEAD = 0.2
+
+
+def catch_region(rig: Rig, goal: str, catch: float, release: float, *, states: bool) -> CatchRegion:
+    """Where a swing-up hands over: every pendulum encoder within ``catch`` rad of ``goal``
+    (handed back beyond ``release``), angles wrapped; ``states``: the estimates move with the
+    readings' whole turns."""
+    x_goal = rig.equilibrium_state(goal)
+    sensors = tuple(j.sensor for j in rig.pendulum_joints)
+    centre = tuple(float(x_goal[rig.joint_names.index(j.name)]) for j in rig.pendulum_joints)
+    return CatchRegion(
+        outputs=sensors,
+        center=centre,
+        catch=(catch,) * len(sensors),
+        release=(release,) * len(sensors),
+        wrap=(True,) * len(sensors),
+        states=tuple(j.name for j in rig.pendulum_joints) if states else (),
+    )
+
+
+def armed_at(rig: Rig, route: Plan, region: CatchRegion, catch: float) -> float:
+    """The time a catch is armed: CATCH_LEAD s before ``route`` enters the catch zone for good,
+    so a fast pass through the zone on the way up is not caught."""
+    columns = [rig.joint_names.index(j.name) for j in rig.pendulum_joints]
+    outside = np.any(
+        np.abs(wrap_angle(route.states[:, columns] - np.array(region.center))) >= catch,
+        axis=1,
+    )
+    entered = float(route.time[np.flatnonzero(outside)[-1] + 1]) if outside.any() else 0.0
+    return max(entered - CATCH_LEAD, 0.0)
+
+
+def planned_switch(
+    rig: Rig,
+    spec: PlannedSwingup,
+    route: Plan,
+    balance: Law,
+    *,
+    params: RigParams,
+    along: TrackingAlong | None = None,
+) -> tuple[HysteresisSwitch, TrajectoryTracker]:
+    """Plan ``route`` followed by the rig's tracking on ``params`` and caught by ``balance``
+    as ``spec`` says (its catch and release angles): the law of a planned swing-up, and its
+    tracker."""
+    tracker = trajectory_tracker(rig, route, params=params, along=along)
+    region = catch_region(rig, route.spec.goal, spec.catch, spec.release, states=True)
+    switch = HysteresisSwitch(
+        first=tracker,
+        second=balance,
+        region=region,
+        catch_after=armed_at(rig, route, region, spec.catch),
+    )
+    return switch, tracker
 
 
 GOAL_BAND = 0.05  # rad: every pendulum joint within this of the goal counts as arrived

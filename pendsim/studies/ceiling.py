@@ -18,11 +18,12 @@ import numpy as np
 
 from pendsim import planning, rigs
 from pendsim.declarations import PlannedSwingup
-from pendsim.designs import planned_switch, runnable_law
+from pendsim.designs import runnable_law
 from pendsim.errors import InputError
 from pendsim.studies.plan import StudyPlan
 from pendsim.studies.run import run_chunk
 from pendsim.studies.statistics import wilson_interval
+from pendsim.tracking import planned_switch
 
 
 def ceiling(plan: StudyPlan, *, progress: bool = True) -> dict:
