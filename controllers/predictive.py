@@ -18,7 +18,7 @@ shifted by one step is run on the model from the predicted start in closed loop 
 time-varying LQR of its own linearisation (pre-stabilised shooting: an unstable upright does
 not blow the condensed problem up over a long horizon), linearised along the way, condensed to
 the feed-forward corrections alone and the resulting dense QP (the inputs' limits and the
-rail as linear rows) solved by an active-set solver (``qp``).
+rail as linear rows) solved by an active-set solver (DAQP).
 
 **Real time.** A solve uses the readings of the sample it starts at and its inputs take
 effect one MPC step later: it starts from the estimate *predicted* ``every`` samples ahead
@@ -48,7 +48,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -109,10 +109,9 @@ class PredictiveSwingup:
     ``closed(x0, feed (H,), gains (H, n), about (H+1, n))`` the model run over the horizon
     with ``u_j = clip(feed_j − gains_j·(x_j − about_j))``, its states ``(H+1, n)`` and
     inputs ``(H,)``; ``predict(x (N, n), u (N,))`` the model's state one control period on.
-    ``angles``: the
-    indices of the angle states (whole turns), ``pendulum``: those the supervisor watches,
-    ``bound``: ``(index, limit)`` of a cart, or None. ``qp(h, g, a, lba, uba, lbx, ubx)`` →
-    ``(x, ok)``: a dense convex QP solver (default: DAQP through casadi).
+    ``angles``: the indices of the angle states (whole turns), ``pendulum``: those the
+    supervisor watches, ``bound``: ``(index, limit)`` of a cart, or None. The QPs are solved by
+    DAQP through casadi.
     """
 
     dt: float
@@ -144,10 +143,8 @@ class PredictiveSwingup:
     bound: tuple[int, float] | None = None
     iterations: int = 1
     arrive_after: int | None = None  # the plan's sample a catch may come from (None: its end)
-    inner: float = 1.0  # the share of the plan's LQR gains held on between solves
     lost: float = LOST
     rest: tuple[float, float, float] = REST
-    qp: Any = dataclasses.field(default=None, repr=False, compare=False)
     _solver: dict = dataclasses.field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -304,7 +301,7 @@ class PredictiveSwingup:
         # (recovering, the solution alone: the plan's gains are for the plan)
         k_gain = np.where(
             (mode == SWING)[:, None, None],
-            self.inner * self.gains[np.minimum(kk, self.samples - 1).astype(int)],
+            self.gains[np.minimum(kk, self.samples - 1).astype(int)],
             0.0,
         )
         u = np.clip(applied_u[:, :1] - matvec(k_gain, x - target), -self.u_max, self.u_max)
@@ -458,7 +455,7 @@ class PredictiveSwingup:
         lba = np.concatenate([-self.u_max - u, np.full(count, -np.inf), lower])
         uba = np.concatenate([self.u_max - u, upper, np.full(count, np.inf)])
         lbx = np.concatenate([np.full(self.horizon, -np.inf), np.zeros(count)])
-        solver = self.qp if self.qp is not None else self._daqp(size, a.shape[0])
+        solver = self._daqp(size, a.shape[0])
         z, ok = solver(h, g, a, lba, uba, lbx, np.full(size, np.inf))
         return z[: self.horizon], ok
 

@@ -304,27 +304,37 @@ def _along(rig: Rig, plan: str, params: RigParams) -> tuple[Plan, TrackingAlong]
     return route, tracking_along(rig, route, params=params)
 
 
-def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
-    route, along = _along(rig, spec.plan, params)
-    switch, tracker = planned_switch(rig, spec, route, _law_of(balance), params=params, along=along)
+def _following(
+    rig: Rig, spec: PlannedSwingup, along: TrackingAlong, switch: HysteresisSwitch, gains: dict
+) -> Design:
+    # a design that follows a plan: its gains and poles are the tracking's at the goal
     return Design(
         name=spec.name,
         kind=spec.kind,
-        state_names=tracker.signals.estimates,
+        state_names=along.signals.estimates,
         dt=rig.control_period,
         discretization="zoh",
-        closed_loop_poles=np.linalg.eigvals(tracker.A[-1] - tracker.B[-1] @ tracker.gains[-1]),
-        K=tracker.gains[0],
+        closed_loop_poles=np.linalg.eigvals(along.A[-1] - along.B[-1] @ along.gains[-1]),
+        K=along.gains[0],
         law=switch,
         gains={
-            "horizon": float(route.spec.horizon),
-            "samples": len(route.time),
+            **gains,
             "catch_angle": spec.catch,
             "catch_after": switch.catch_after,
             "release_angle": spec.release,
-            "peak_planned_input": float(np.max(np.abs(route.inputs))),
         },
     )
+
+
+def _planned_swingup(rig: Rig, spec: PlannedSwingup, params: RigParams, balance: Design) -> Design:
+    route, along = _along(rig, spec.plan, params)
+    switch = planned_switch(rig, spec, route, _law_of(balance), params=params, along=along)
+    figures = {
+        "horizon": float(route.spec.horizon),
+        "samples": len(route.time),
+        "peak_planned_input": float(np.max(np.abs(route.inputs))),
+    }
+    return _following(rig, spec, along, switch, figures)
 
 
 def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design) -> Design:
@@ -343,25 +353,13 @@ def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design)
     switch = HysteresisSwitch(
         first=law, second=_law_of(balance), region=region, catch_after=armed, arrived=law.arrived
     )
-    return Design(
-        name=spec.name,
-        kind=spec.kind,
-        state_names=law.signals.estimates,
-        dt=rig.control_period,
-        discretization="zoh",
-        closed_loop_poles=np.linalg.eigvals(along.A[-1] - along.B[-1] @ along.gains[-1]),
-        K=along.gains[0],
-        law=switch,
-        gains={
-            "plan_horizon": float(route.spec.horizon),
-            "mpc_step": law.every * law.dt,
-            "mpc_horizon": law.horizon * law.every * law.dt,
-            "latency": law.latency,
-            "catch_angle": spec.catch,
-            "catch_after": switch.catch_after,
-            "release_angle": spec.release,
-        },
-    )
+    figures = {
+        "plan_horizon": float(route.spec.horizon),
+        "mpc_step": law.every * law.dt,
+        "mpc_horizon": law.horizon * law.every * law.dt,
+        "latency": law.latency,
+    }
+    return _following(rig, spec, along, switch, figures)
 
 
 def _energy_swingup(rig: Rig, spec: EnergySwingup, params: RigParams, balance: Design) -> Design:

@@ -162,19 +162,16 @@ def planned_switch(
     *,
     params: RigParams,
     along: TrackingAlong | None = None,
-) -> tuple[HysteresisSwitch, TrajectoryTracker]:
+) -> HysteresisSwitch:
     """Plan ``route`` followed by the rig's tracking on ``params`` and caught by ``balance``
-    as ``spec`` says (its catch and release angles): the law of a planned swing-up, and its
-    tracker."""
-    tracker = trajectory_tracker(rig, route, params=params, along=along)
+    as ``spec`` says (its catch and release angles): the law of a planned swing-up."""
     region = catch_region(rig, route.spec.goal, spec.catch, spec.release, states=True)
-    switch = HysteresisSwitch(
-        first=tracker,
+    return HysteresisSwitch(
+        first=trajectory_tracker(rig, route, params=params, along=along),
         second=balance,
         region=region,
         catch_after=armed_at(rig, route, region, spec.catch),
     )
-    return switch, tracker
 
 
 GOAL_BAND = 0.05  # rad: every pendulum joint within this of the goal counts as arrived

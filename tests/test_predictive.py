@@ -69,9 +69,10 @@ def test_a_solve_warm_started_from_its_optimum_returns_it_in_one_iteration():
     assert np.max(np.abs(optimum - inputs)) > 1e-2
 
 
-def _recorded(law):
-    # the law's own outputs, as it asked for them (before the runner applies them)
-    asked = []
+def _recorded(law, of):
+    # the law, keeping ``of(step)`` of every sample it steps (what it asked for, before the
+    # runner applies it)
+    kept = []
 
     class Recording:
         def __getattr__(self, name):
@@ -79,10 +80,10 @@ def _recorded(law):
 
         def step(self, state, y, r=0.0):
             out = law.step(state, y, r)
-            asked.append(np.array(out.u, dtype=float))
+            kept.append(of(out))
             return out
 
-    return Recording(), asked
+    return Recording(), kept
 
 
 def test_every_sample_keeps_the_input_limit_and_the_rail():
@@ -90,7 +91,7 @@ def test_every_sample_keeps_the_input_limit_and_the_rail():
     # holds the cart inside the rail less RAIL_MARGIN at its steps; between them the inner
     # LQR may not add more than the end-stop margin (the run would stop there).
     rig = rigs.get("cartpole")
-    law, asked = _recorded(runnable_law(rig, "nmpc"))
+    law, asked = _recorded(runnable_law(rig, "nmpc"), lambda out: np.array(out.u, dtype=float))
     params = rig.Params()
     run = simulate(rig.build_model(), law, rig.equilibrium_state("down"), duration=5.0)
     u = np.concatenate(asked)
@@ -104,22 +105,14 @@ def test_the_supervisor_swings_up_again_after_a_kick_throws_it_over():
     # (it falls out of the release zone); the law brings it to rest hanging, swings it up
     # again along the plan and the balance design catches it before the run ends.
     rig = rigs.get("unam_double_pendulum")
-    switch = runnable_law(rig, "nmpc")
-    modes = []
-
-    class Watching:
-        def __getattr__(self, name):
-            return getattr(switch, name)
-
-        def step(self, state, y, r=0.0):
-            out = switch.step(state, y, r)
-            modes.append((int(out.state.mode), int(out.state.first.mode)))
-            return out
+    watching, modes = _recorded(
+        runnable_law(rig, "nmpc"), lambda out: (int(out.state.mode), int(out.state.first.mode))
+    )
 
     kick = Disturbance(joint="elbow", time=5.0, value=0.5, duration=0.1)
     run = simulate(
         rig.build_model(),
-        Watching(),
+        watching,
         rig.equilibrium_state("down_down"),
         duration=16.0,
         disturbances=[kick],

@@ -58,7 +58,7 @@ def ceiling(plan: StudyPlan, *, progress: bool = True) -> dict:
             outcomes.append({"planned": False, "success": False})
             continue
         seconds.append(time.perf_counter() - began)
-        law, _ = planned_switch(
+        law = planned_switch(
             rig, spec, route, runnable_law(rig, spec.balance, params), params=params
         )
         chunk = dataclasses.replace(template, runs=(run,))
