@@ -5,6 +5,13 @@ IPOPT, the solution sampled at the control period, and the stiff re-integration 
 
 from __future__ import annotations
 
+import atexit
+import contextlib
+import functools
+import os
+import shutil
+import tempfile
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -14,15 +21,44 @@ from pendsim.rig import Rig
 
 DEGREE = 5  # Radau collocation points per interval
 TOLERANCE = 1e-9  # IPOPT's tolerance
+# A twin this small (ẋ in casadi instructions) solves sooner in casadi's virtual machine than
+# its problem compiles: the cart-pole's 44 (its plan: 0.9 s in the machine, 2.4 s compiled);
+# the others' 238–342 solve two to four times faster compiled, the compile included.
+COMPILE_ABOVE = 100
 
 
-def casadi_dynamics(rig: Rig, params: RigParams):
-    # ẋ = f(x, u) of the analytic twin in the report's coordinates, as a casadi Function
+@dataclass(frozen=True)
+class Family:
+    """ẋ = ``function(x, u, p)`` of rig ``name``'s analytic twin with its parameters ``p`` an
+    input: one problem built on it serves every parameter set."""
+
+    name: str
+    function: Any = field(compare=False, repr=False)
+
+
+@dataclass(frozen=True)
+class Twin:
+    """ẋ = ``function(x, u)`` of rig ``name``'s analytic twin for the parameter ``values``, in
+    the report's coordinates (callable on numbers or casadi symbols), its parameters folded in
+    as numbers; ``family`` the same twin with them an input. Twins of the same rig and values
+    are equal, so a problem built for one serves the other."""
+
+    name: str
+    values: tuple[float, ...]
+    function: Any = field(compare=False, repr=False)
+    family: Family = field(compare=False, repr=False)
+
+    def __call__(self, x, u):
+        return self.function(x, u)
+
+
+@functools.cache
+def _lambdified(rig: Rig):
+    # the twin's mass matrix M(q, p) and forces F(q, q̇, u, p) as functions of casadi symbols
     import casadi as ca
     import sympy as sp
 
-    model = rig.analytic_model(params)
-    q_s, qd_s, u_s, p_s, mass, forcing = model.lagrangian.symbolic
+    q_s, qd_s, u_s, p_s, mass, forcing = rig.analytic_model().lagrangian.symbolic
 
     def matrix(rows):
         return ca.vertcat(*[ca.horzcat(*row) for row in rows])
@@ -31,17 +67,83 @@ def casadi_dynamics(rig: Rig, params: RigParams):
     names |= {"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt, "atan": ca.atan}
     mass_of = sp.lambdify((q_s, p_s), mass, modules=[names])
     force_of = sp.lambdify((q_s, qd_s, u_s, p_s), forcing, modules=[names])
-    n = len(q_s)
-    order = list(model.order)
-    x, u = ca.SX.sym("x", 2 * n), ca.SX.sym("u")
+    return mass_of, force_of, len(q_s), len(p_s), list(rig.analytic_model().order)
+
+
+def _rate(rig: Rig, x, u, values):
+    # ẋ in the report's order, for parameter values (numbers or symbols)
+    import casadi as ca
+
+    mass_of, force_of, n, _, order = _lambdified(rig)
     generalised: list[Any] = [x[order.index(o)] for o in range(2 * n)]
     q, qd = generalised[:n], generalised[n:]
-    values = [float(v) for v in model.parameter_values]
     qdd = ca.solve(mass_of(q, values), force_of(q, qd, u, values))
     rate = ca.vertcat(*qd, qdd)
-    return ca.Function("f", [x, u], [ca.vertcat(*[rate[o] for o in order])]), model
+    return ca.vertcat(*[rate[o] for o in order])
 
 
+@functools.cache
+def _family(rig: Rig) -> Family:
+    import casadi as ca
+
+    _, _, n, count, _ = _lambdified(rig)
+    x, u, p = ca.SX.sym("x", 2 * n), ca.SX.sym("u"), ca.SX.sym("p", count)
+    rate = _rate(rig, x, u, [p[i] for i in range(count)])
+    return Family(name=rig.name, function=ca.Function("f", [x, u, p], [rate]))
+
+
+def casadi_dynamics(rig: Rig, params: RigParams) -> tuple[Twin, Any]:
+    """The analytic twin for ``params`` as a :class:`Twin`, and the analytic model itself."""
+    import casadi as ca
+
+    model = rig.analytic_model(params)
+    values = [float(v) for v in model.parameter_values]
+    _, _, n, _, _ = _lambdified(rig)
+    x, u = ca.SX.sym("x", 2 * n), ca.SX.sym("u")
+    function = ca.Function("f", [x, u], [_rate(rig, x, u, values)])
+    twin = Twin(name=rig.name, values=tuple(values), function=function, family=_family(rig))
+    return twin, model
+
+
+@functools.cache
+def compiled_options() -> dict:
+    """casadi's options that compile a solver's functions to machine code (C, by the system's
+    compiler, in a directory of this process's own that is removed at exit), or none where
+    there is no compiler: the same arithmetic, about ten times faster than casadi's virtual
+    machine on the twins' Hessians."""
+    compiler = shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        return {}
+    directory, owner = tempfile.mkdtemp(prefix="pendsim-jit-"), os.getpid()
+
+    def remove() -> None:  # by the process that made it (a forked child may exit first)
+        if os.getpid() == owner:
+            shutil.rmtree(directory, ignore_errors=True)
+
+    atexit.register(remove)
+    options: dict[str, Any] = {
+        "jit": True,
+        "compiler": "shell",
+        "jit_temp_suffix": True,
+        "jit_cleanup": False,  # the directory goes at exit, with what the compiler made
+        "jit_options": {
+            "compiler": compiler,
+            "flags": ["-O1"],
+            "directory": directory + os.sep,
+            "cleanup": False,
+        },
+    }
+    import casadi as ca
+
+    try:  # a compiler that cannot build casadi's code leaves the virtual machine
+        x = ca.SX.sym("x")
+        ca.Function("probe", [x], [x * x], options)
+    except RuntimeError:
+        return {}
+    return options
+
+
+@functools.cache
 def radau_matrices(degree: int):
     import casadi as ca
 
@@ -62,97 +164,140 @@ def radau_matrices(degree: int):
     return roots, derivative, end, polynomials
 
 
-def solve(
-    dynamics, x0, xg, count, interval, u_max, cart, x_max, guess=None, warm: bool = False
-) -> dict:
+@functools.lru_cache(maxsize=8)
+def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, warm, compiled):
+    # The collocation NLP of one shape on a twin (its numbers folded in) or on a rig's family
+    # (its parameters an input), built (and compiled) once and solved for any start, goal,
+    # limits, guess and, on a family, parameters: unknowns [knots (n, K+1); points (n, K·D);
+    # u (K)], parameters [x0; goal] and a family's.
     import casadi as ca
 
-    n = len(x0)
-    _, derivative, end, _ = radau_matrices(DEGREE)
-    opti = ca.Opti()
-    knots = opti.variable(n, count + 1)
-    inner = opti.variable(n, count * DEGREE)  # interval k's points: columns kD … kD+D-1
-    u = opti.variable(1, count)
+    _, derivative, end, _ = radau_matrices(degree)
+    knots, inner = ca.MX.sym("knots", n, count + 1), ca.MX.sym("inner", n, count * degree)
+    u = ca.MX.sym("u", 1, count)
+    x0, goal = ca.MX.sym("x0", n), ca.MX.sym("goal", n)
+    shared = isinstance(source, Family)
+    p = ca.MX.sym("p", source.function.size1_in(2) if shared else 0)
     # The whole collocation as a few matrix products (one mapped call of the dynamics, not one
     # per point): interval k's points stacked as a column of n·D, their slopes
     # x_k·D[0, 1:] + X_k·D[1:, 1:] and end point x_k·e_0 + X_k·e[1:] by Kronecker products.
-    stacked = ca.reshape(inner, n * DEGREE, count)
+    stacked = ca.reshape(inner, n * degree, count)
 
     def spread(matrix: np.ndarray):  # matrix ⊗ I_n, its zeros structural (a sparse Jacobian)
         return ca.sparsify(ca.DM(np.kron(matrix, np.eye(n))))
 
     slopes = ca.mtimes(spread(derivative[1:, 1:].T), stacked) + ca.mtimes(
-        spread(derivative[0, 1:].reshape(DEGREE, 1)), knots[:, :count]
+        spread(derivative[0, 1:].reshape(degree, 1)), knots[:, :count]
     )
-    held = ca.reshape(ca.repmat(u, DEGREE, 1), 1, count * DEGREE)  # u_k at each of its points
-    rates = dynamics.map(count * DEGREE)(inner, held)
-    opti.subject_to(interval * ca.reshape(rates, n * DEGREE, count) == slopes)
-    ends = end[0] * knots[:, :count] + ca.mtimes(spread(end[1:].reshape(1, DEGREE)), stacked)
-    opti.subject_to(knots[:, 1:] == ends)
-    cost = interval * ca.sumsqr(u)
-    opti.minimize(cost)
-    opti.subject_to(opti.bounded(-u_max, u, u_max))
-    if cart is not None and x_max is not None:
-        opti.subject_to(opti.bounded(-x_max, knots[cart, :], x_max))
-        opti.subject_to(opti.bounded(-x_max, inner[cart, :], x_max))
-    opti.subject_to(knots[:, 0] == x0)
-    opti.subject_to(knots[:, count] == xg)
-    share = np.linspace(0.0, 1.0, count + 1)
-    if guess is None:  # a straight line from start to goal
-        start_guess = np.asarray(x0)[:, None] * (1 - share) + np.asarray(xg)[:, None] * share
-        opti.set_initial(knots, start_guess)
-        opti.set_initial(inner, np.repeat(start_guess[:, :-1], DEGREE, axis=1))
-    else:  # an earlier solution, stretched onto this horizon
-        old = guess["knots"]
-        old_share = np.linspace(0.0, 1.0, old.shape[1])
-        stretched = np.array([np.interp(share, old_share, row) for row in old])
-        opti.set_initial(knots, stretched)
-        old_inner = np.linspace(0.0, 1.0, guess["inner"].shape[1])
-        new_inner = np.linspace(0.0, 1.0, count * DEGREE)
-        opti.set_initial(
-            inner, np.array([np.interp(new_inner, old_inner, r) for r in guess["inner"]])
-        )
-        old_u = np.linspace(0.0, 1.0, len(guess["u"]))
-        opti.set_initial(u, np.interp(np.linspace(0.0, 1.0, count), old_u, guess["u"]))
-    opti.solver(
-        "ipopt",
-        {"print_time": False, "ipopt.sb": "yes"},
+    held = ca.reshape(ca.repmat(u, degree, 1), 1, count * degree)  # u_k at each of its points
+    mapped = source.function.map(count * degree)
+    rates = mapped(inner, held, p) if shared else mapped(inner, held)  # p to every point
+    ends = end[0] * knots[:, :count] + ca.mtimes(spread(end[1:].reshape(1, degree)), stacked)
+    rows = [
+        ca.vec(interval * ca.reshape(rates, n * degree, count) - slopes),  # = 0
+        ca.vec(knots[:, 1:] - ends),  # = 0
+        ca.vec(u),  # within ±u_max
+        *([knots[cart, :].T, inner[cart, :].T] if railed else []),  # within ±x_max
+        knots[:, 0] - x0,  # = 0
+        knots[:, count] - goal,  # = 0
+    ]
+    nlp = {
+        "x": ca.vertcat(ca.vec(knots), ca.vec(inner), ca.vec(u)),
+        "p": ca.vertcat(x0, goal, p),
+        "f": interval * ca.sumsqr(u),
+        "g": ca.vertcat(*rows),
+    }
+    ipopt = {
+        "print_level": 0,
+        "sb": "yes",
+        "max_iter": 3000,
+        "tol": TOLERANCE,
         # METIS orders MUMPS's factorisations (pivot order 5): on these banded KKT systems its
         # inertia is found without the repeated regularisation the default ordering falls
         # into (the double cart-pole's first solve: 33 iterations instead of 432)
-        {
-            "print_level": 0,
-            "max_iter": 3000,
-            "tol": TOLERANCE,
-            "mumps_pivot_order": 5,
-            # from a nearby solution: start the barrier small, and the guess inside its bounds
-            **(
-                {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
-                if warm
-                else {}
-            ),
-        },
+        "mumps_pivot_order": 5,
+    }
+    if warm:  # from a nearby solution: start the barrier small, and the guess inside its bounds
+        ipopt |= {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
+    jit = compiled_options() if compiled else {}
+    options = {"print_time": False, "ipopt": ipopt, **jit}
+    if not jit:
+        return ca.nlpsol("collocation", "ipopt", nlp, options)
+    # casadi writes a copy of the generated source into the working directory: build there
+    with contextlib.chdir(jit["jit_options"]["directory"]):
+        return ca.nlpsol("collocation", "ipopt", nlp, options)
+
+
+def solve(
+    twin: Twin,
+    x0,
+    xg,
+    count,
+    interval,
+    u_max,
+    cart,
+    x_max,
+    guess=None,
+    warm: bool = False,
+    degree: int = DEGREE,
+    compiled: bool = True,
+    shared: bool = False,
+) -> dict:
+    """The minimum-effort problem from ``x0`` to ``xg`` over ``count`` intervals of
+    ``interval`` s (report coordinates), Radau IIA of ``degree`` on each, solved by IPOPT from
+    a straight line or from ``guess`` (an earlier solution, stretched onto this grid and
+    degree). ``compiled``: the NLP's functions compiled to machine code where there is a C
+    compiler (:func:`compiled_options`) and the twin is larger than :data:`COMPILE_ABOVE`; a
+    small problem solves sooner without the compile.
+    A problem is built once per process for its twin and shape, whatever the numbers;
+    ``shared``: on the rig's :class:`Family`, for any parameters (a warm start for a changed
+    rig: round-off differs from the twin's, and a cold solve may take another path)."""
+    n = len(x0)
+    railed = cart is not None and x_max is not None
+    source = twin.family if shared else twin
+    compiled = compiled and twin.function.n_instructions() > COMPILE_ABOVE
+    solver = _problem(source, n, count, interval, degree, cart, railed, bool(warm), compiled)
+    share = np.linspace(0.0, 1.0, count + 1)
+    if guess is None:  # a straight line from start to goal
+        knots = np.asarray(x0)[:, None] * (1 - share) + np.asarray(xg)[:, None] * share
+        inner = np.repeat(knots[:, :-1], degree, axis=1)
+        u = np.zeros(count)
+    else:  # an earlier solution, stretched onto this horizon
+        old = guess["knots"]
+        old_share = np.linspace(0.0, 1.0, old.shape[1])
+        knots = np.array([np.interp(share, old_share, row) for row in old])
+        old_inner = np.linspace(0.0, 1.0, guess["inner"].shape[1])
+        new_inner = np.linspace(0.0, 1.0, count * degree)
+        inner = np.array([np.interp(new_inner, old_inner, r) for r in guess["inner"]])
+        old_u = np.linspace(0.0, 1.0, len(guess["u"]))
+        u = np.interp(np.linspace(0.0, 1.0, count), old_u, guess["u"])
+    zeros = np.zeros(n * (degree + 1) * count)
+    bound = [np.full(count, u_max)] + (
+        [np.full(count + 1, x_max), np.full(count * degree, x_max)] if railed else []
     )
-    solution: Any  # casadi's OptiSol, or on failure its OptiAdvanced (the last iterate)
-    try:
-        solution = opti.solve()
-        ok = True
-    except RuntimeError:
-        solution, ok = opti.debug, False
-    stats = opti.stats()
-    g_values = np.asarray(solution.value(opti.g)).ravel()
-    lower = np.asarray(solution.value(opti.lbg)).ravel()
-    upper = np.asarray(solution.value(opti.ubg)).ravel()
+    lower = np.concatenate([zeros, *(-b for b in bound), np.zeros(2 * n)])
+    upper = np.concatenate([zeros, *bound, np.zeros(2 * n)])
+    start = np.concatenate([knots.ravel(order="F"), inner.ravel(order="F"), u])
+    result = solver(
+        x0=start,
+        p=np.concatenate([x0, xg, twin.values if shared else []]),
+        lbg=lower,
+        ubg=upper,
+    )
+    stats = solver.stats()
+    g_values = np.asarray(result["g"]).ravel()
     violation = float(np.max(np.maximum(lower - g_values, g_values - upper), initial=0.0))
+    w = np.asarray(result["x"]).ravel()
+    sizes = np.cumsum([n * (count + 1), n * count * degree])
     return {
-        "ok": ok,
+        "ok": bool(stats["success"]),
         "status": str(stats["return_status"]),
         "iterations": int(stats["iter_count"]),
-        "objective": float(solution.value(cost)),
+        "objective": float(result["f"]),
         "violation": max(violation, 0.0),
-        "knots": np.asarray(solution.value(knots)).reshape(n, count + 1),
-        "inner": np.asarray(solution.value(inner)).reshape(n, count * DEGREE),
-        "u": np.asarray(solution.value(u)).ravel(),
+        "knots": w[: sizes[0]].reshape(n, count + 1, order="F"),
+        "inner": w[sizes[0] : sizes[1]].reshape(n, count * degree, order="F"),
+        "u": w[sizes[1] :].copy(),
         "goal": np.asarray(xg, dtype=float),
     }
 

@@ -386,8 +386,8 @@ class PlanSpec:
     horizon: float
     interval: float
     x_max: float | None = None
-    # easier problems solved first, each one's solution the next one's starting guess:
-    # (horizon, x_max) pairs, the last one this spec's own
+    # easier problems solved first (on a coarse grid), each solution the next one's guess:
+    # (horizon, x_max) pairs, followed by this spec's own problem
     stages: tuple[tuple[float, float | None], ...] = ()
 
     @property

@@ -46,6 +46,12 @@ from pendsim.rig import Rig
 # this machine solves to the same numbers, and elsewhere a different BLAS may move the last
 # digits, amplified by the problem's conditioning.
 PLAN_TOLERANCE = 1e-6
+# A continuation's easier problems (a plan's declared stages) only lead the way to the last:
+# they are solved on a coarse grid, 30 ms intervals of Radau degree 2 (a sixth of the
+# unknowns of 10 ms of degree 5, and a narrower band in the KKT systems), and only the plan's
+# own problem at its interval and degree. The cart-pole's plan is the same either way (to
+# IPOPT's tolerance), five times sooner.
+COARSE_INTERVAL, COARSE_DEGREE = 0.03, 2
 
 
 @dataclass(frozen=True)
@@ -182,6 +188,8 @@ def plan(
     if warm is not None:
         return _warm_plan(rig, spec, params, dynamics, warm, x0, cart)
     first_horizon, first_rail = steps[0]
+    staged = len(steps) > 1  # the first problem an easier one: on the coarse grid
+    grid, degree = (COARSE_INTERVAL, COARSE_DEGREE) if staged else (interval, DEGREE)
     mirrored = _mirror_symmetric(twin, x0, xg, angles, params.u_max)
     targets: list[np.ndarray] = []
     for turns in np.ndindex(*(3,) * len(angles)):
@@ -197,11 +205,13 @@ def plan(
             dynamics,
             x0,
             target,
-            round(first_horizon / interval),
-            interval,
+            round(first_horizon / grid),
+            grid,
             params.u_max,
             cart,
             first_rail,
+            degree=degree,
+            compiled=not staged,
         )
         tried.append(solved["status"])
         # the cheapest; of two within the solver's tolerance (mirror images the symmetry
@@ -209,19 +219,22 @@ def plan(
         margin = TOLERANCE * max(1.0, abs(best["objective"])) if best is not None else 0.0
         if solved["ok"] and (best is None or solved["objective"] < best["objective"] - margin):
             best = solved
-    for stage_horizon, stage_rail in steps[1:]:  # continuation from the easier problem
-        if best is None:
+    for number, (stage_horizon, stage_rail) in enumerate(steps[1:], start=2):
+        if best is None:  # continuation from the easier problem; the last one on the plan's grid
             break
+        last = number == len(steps)
         best = solve(
             dynamics,
             x0,
             best["goal"],
-            round(stage_horizon / interval),
-            interval,
+            round(stage_horizon / (interval if last else grid)),
+            interval if last else grid,
             params.u_max,
             cart,
             stage_rail,
             guess=best,
+            degree=DEGREE if last else degree,
+            compiled=last,
         )
         tried.append(best["status"])
         best = best if best["ok"] else None
@@ -263,6 +276,7 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
         spec.x_max,
         guess=guess,
         warm=True,
+        shared=True,
     )
     seconds = time.perf_counter() - began
     if not solved["ok"]:

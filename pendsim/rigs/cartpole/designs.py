@@ -42,7 +42,8 @@ CATCH_ANGLE, RELEASE_ANGLE = 0.2, 0.6
 # The planned swing-up from hanging (shipped in plans/, solved by scripts/generate_plans.py):
 # 3 s with the cart inside ±0.14 m of its ±0.16 m rail, the voltage held over 10 ms. From a
 # straight-line guess IPOPT finds no 3 s plan; it is reached by continuation: 5 s on a free
-# rail, then 5, 4, 3.5 and 3 s inside ±0.14 m, each solution the next one's guess.
+# rail, then 5, 4 and 3.5 s inside ±0.14 m on a coarse grid (planning.COARSE_INTERVAL), each
+# solution the next one's guess, and at last the 3 s plan itself at 10 ms.
 PLANS = (
     PlanSpec(
         start="down",
