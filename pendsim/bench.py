@@ -15,6 +15,12 @@ No test asserts any of them. The figures and their targets:
   a compiled model; target ≤ 2 ms (the slower of the two).
 - ``cli``: ``pendsim --help`` as a whole process, seconds; target ≤ 0.5 s (and its ratio to a
   bare ``python -c pass``).
+- ``plan_cold``: every shipped plan as ``pendsim plan`` makes it from nothing — a whole
+  process, its problems built (and compiled) afresh, the MuJoCo check and the files included —
+  seconds, and its solve alone; target ≤ 10 s (the slowest command).
+- ``plan_warm``: per rig, warm starts from the shipped plan for the plants of a perturbed
+  study, in this process: the first (which builds the problem the rest share) and the median
+  of the rest; target ≤ 1 s (the slowest rig's median).
 - ``law_step``, ``mpc_step``: each rig's swing-up law (the planned one; the re-planning
   MPC), the wall time of every sample of its nominal run
   (the run's readings replayed through a fresh law, one run, as the runner steps it): median,
@@ -199,6 +205,81 @@ def cli(*, repeats: int) -> dict:
     return {"seconds": spread(helps), "ratio_to_bare_python": spread(ratios)}
 
 
+PLAN_COLD_S, PLAN_WARM_S = 10.0, 1.0  # the plans' targets, seconds
+
+
+def plan_cold(*, quick: bool = False) -> dict:
+    """Per shipped plan (``quick``: the UNAM rig's first): ``pendsim plan`` as a whole
+    process, seconds, and the solve's own seconds from its ``stats.json``."""
+    import json
+    import tempfile
+
+    from pendsim import rigs
+
+    found: dict[str, dict] = {}
+    for name, rig in rigs.RIGS.items():
+        if quick and name != "unam_double_pendulum":
+            continue
+        for spec in rig.plans[:1] if quick else rig.plans:
+            with tempfile.TemporaryDirectory() as out:
+                command = [sys.executable, "-m", "pendsim.cli", "plan", name]
+                command += ["--from", spec.start, "--to", spec.goal, "--out", out]
+                began = time.perf_counter()
+                subprocess.run(command, capture_output=True, check=True)
+                seconds = time.perf_counter() - began
+                with open(f"{out}/stats.json", encoding="utf-8") as handle:
+                    solve = json.load(handle)["solve"]["solve_seconds"]
+            found[f"{name} {spec.name}"] = {"command_s": seconds, "solve_s": float(solve)}
+    worst = max(found.values(), key=lambda f: f["command_s"])
+    return {
+        "plans": found,
+        "worst_command_s": worst["command_s"],
+        "target": f"<= {PLAN_COLD_S:g}",
+        "meets_target": worst["command_s"] <= PLAN_COLD_S,
+    }
+
+
+def plan_warm(*, plants: int = 6, quick: bool = False) -> dict:
+    """Per rig (``quick``: the UNAM rig), its first swing-up's plan solved warm from the
+    shipped one for the first ``plants`` plants of a perturbed study (seed 0): the first
+    solve's seconds and the median of the rest."""
+    from pendsim import planning, rigs
+    from pendsim.declarations import PlannedSwingup
+    from pendsim.errors import InputError
+    from pendsim.studies import plan_study
+
+    found: dict[str, dict] = {}
+    for name, rig in rigs.RIGS.items():
+        if quick and name != "unam_double_pendulum":
+            continue
+        spec = next(d for d in rig.designs if type(d) is PlannedSwingup)
+        shipped = planning.read_plan(rig, spec.plan)
+        study = plan_study(rig, spec.name, "perturbed", n=plants, seed=0)
+        seconds, failed = [], 0
+        for run in study.runs:
+            params = rig.Params().replace(**dict(run.params))
+            start = time.perf_counter()
+            try:
+                planning.plan(rig, spec.start, spec.goal, params=params, warm=shipped)
+            except InputError:  # a plant with no plan near the warm start
+                failed += 1
+            seconds.append(time.perf_counter() - start)
+        found[name] = {
+            "plan": spec.plan,
+            "first_s": seconds[0],
+            "median_rest_s": float(np.median(seconds[1:])),
+            "plants": plants,
+            "failed": failed,
+        }
+    worst = max(f["median_rest_s"] for f in found.values())
+    return {
+        "rigs": found,
+        "worst_median_s": worst,
+        "target": f"<= {PLAN_WARM_S:g}",
+        "meets_target": worst <= PLAN_WARM_S,
+    }
+
+
 def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> dict:
     """Per rig: the swing-up law's (the first design of ``kind``: ``planned_swingup`` or the
     re-planning ``mpc_swingup``) wall time per sample over its nominal run (the first
@@ -269,6 +350,8 @@ def run(*, quick: bool = False) -> dict:
         "cli": cli(repeats=repeats),
         "law_step": law_step(seconds=0.2 if quick else None),
         "mpc_step": law_step(seconds=0.2 if quick else None, kind="mpc_swingup"),
+        "plan_cold": plan_cold(quick=quick),
+        "plan_warm": plan_warm(plants=3 if quick else 6, quick=quick),
         "quick": quick,
     }
     for name, (sense, target) in TARGETS.items():
@@ -325,6 +408,26 @@ def report(figures: dict) -> str:
         f"{_spread_text(cli_['ratio_to_bare_python'], 1)} × a bare python "
         f"(target {cli_['target']} s: {verdict('cli')})",
     ]
+    cold, warm = figures["plan_cold"], figures["plan_warm"]
+    lines.append(
+        f"  plan, cold           slowest `pendsim plan` {cold['worst_command_s']:.1f} s as a "
+        f"whole process (target {cold['target']} s: "
+        f"{'meets' if cold['meets_target'] else 'misses'})"
+    )
+    for name, plan in cold["plans"].items():
+        lines.append(
+            f"    {name:<38} {plan['command_s']:5.1f} s, its solve {plan['solve_s']:.1f} s"
+        )
+    lines.append(
+        f"  plan, warm           slowest rig's median {warm['worst_median_s']:.2f} s from the "
+        f"shipped plan (target {warm['target']} s: {'meets' if warm['meets_target'] else 'misses'})"
+    )
+    for name, plan in warm["rigs"].items():
+        lines.append(
+            f"    {name:<38} first {plan['first_s']:.1f} s (builds the problem), then median "
+            f"{plan['median_rest_s']:.2f} s ({plan['plants']} plants, "
+            f"{plan['failed']} without a plan)"
+        )
     for name, step in [*figures["law_step"].items(), *figures["mpc_step"].items()]:
         lines.append(
             f"  law per sample       {name} {step['design']}: median {step['median_us']:.0f} µs, "

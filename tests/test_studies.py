@@ -495,6 +495,18 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
         word = "meets" if figures[name]["meets_target"] else "misses"
         assert line.endswith(f"{figures[name]['target']}: {word})"), line
     assert "same outcomes: yes" in lines[3]
+    # the plans: each cold command's solve inside it, the worst judged; the warm first and rest
+    cold, warm = figures["plan_cold"], figures["plan_warm"]
+    assert set(cold["plans"]) == {"unam_double_pendulum down_down-up_up"}
+    for plan in cold["plans"].values():
+        assert 0 < plan["solve_s"] < plan["command_s"]
+    assert cold["worst_command_s"] == max(p["command_s"] for p in cold["plans"].values())
+    assert cold["meets_target"] is (cold["worst_command_s"] <= bench.PLAN_COLD_S)
+    assert warm["rigs"]["unam_double_pendulum"]["plants"] == 3
+    assert warm["worst_median_s"] == max(r["median_rest_s"] for r in warm["rigs"].values())
+    assert warm["meets_target"] is (warm["worst_median_s"] <= bench.PLAN_WARM_S)
+    assert any(line.startswith("  plan, cold           slowest") for line in lines)
+    assert any(line.startswith("  plan, warm           slowest") for line in lines)
     # every rig's swing-up law timed per sample, ordered and against its own period
     from pendsim import rigs
 
