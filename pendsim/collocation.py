@@ -165,7 +165,7 @@ def radau_matrices(degree: int):
 
 
 @functools.lru_cache(maxsize=8)
-def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, warm, compiled):
+def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, near, compiled):
     # The collocation NLP of one shape on a twin (its numbers folded in) or on a rig's family
     # (its parameters an input), built (and compiled) once and solved for any start, goal,
     # limits, guess and, on a family, parameters: unknowns [knots (n, K+1); points (n, K·D);
@@ -217,7 +217,7 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, wa
         # into (the double cart-pole's first solve: 33 iterations instead of 432)
         "mumps_pivot_order": 5,
     }
-    if warm:  # from a nearby solution: start the barrier small, and the guess inside its bounds
+    if near:  # from a nearby solution: the barrier started small, the guess barely pushed in
         ipopt |= {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
     jit = compiled_options() if compiled else {}
     options = {"print_time": False, "ipopt": ipopt, **jit}
@@ -250,13 +250,19 @@ def solve(
     compiler (:func:`compiled_options`) and the twin is larger than :data:`COMPILE_ABOVE`; a
     small problem solves sooner without the compile.
     A problem is built once per process for its twin and shape, whatever the numbers;
-    ``shared``: on the rig's :class:`Family`, for any parameters (a warm start for a changed
-    rig: round-off differs from the twin's, and a cold solve may take another path)."""
+    ``shared``: a compiled problem on the rig's :class:`Family`, for any parameters (a warm
+    start for a changed rig: round-off differs from the twin's, and a cold solve may take
+    another path)."""
     n = len(x0)
     railed = cart is not None and x_max is not None
-    source = twin.family if shared else twin
     compiled = compiled and twin.function.n_instructions() > COMPILE_ABOVE
-    solver = _problem(source, n, count, interval, degree, cart, railed, bool(warm), compiled)
+    shared = shared and compiled  # what sharing saves is the compile
+    source = twin.family if shared else twin
+    # ``warm`` (``guess`` a solution of a nearby problem) starts IPOPT's barrier small, except
+    # on a rail: a guess on the rail's bound, barely pushed in and with no multipliers, stalls
+    # (six perturbed cart-poles took 37 to 2 523 iterations so; from IPOPT's own start, 20–28)
+    near = warm and not railed
+    solver = _problem(source, n, count, interval, degree, cart, railed, near, compiled)
     share = np.linspace(0.0, 1.0, count + 1)
     if guess is None:  # a straight line from start to goal
         knots = np.asarray(x0)[:, None] * (1 - share) + np.asarray(xg)[:, None] * share
