@@ -1,6 +1,6 @@
 """Solve every rig's shipped plans again (``RIG.plans``) and write them into
-``pendsim/rigs/<rig>/plans/`` (each file atomically). Takes minutes: the scenarios and the
-demo use the shipped files and never wait for a solver.
+``pendsim/rigs/<rig>/plans/`` (each file atomically). Takes about half a minute: the scenarios
+and the demo use the shipped files and never wait for a solver.
 
 ``--check`` writes nothing and exits 1 if a solved plan differs from the shipped one by more
 than ``PLAN_TOLERANCE`` (states in rad, m, rad/s, m/s; the input in its unit).

@@ -6,6 +6,7 @@ answers bad requests in one line and solves one small plan to the shipped number
 from __future__ import annotations
 
 import json
+import tempfile
 
 import numpy as np
 import pytest
@@ -17,7 +18,7 @@ from pendsim.declarations import PlannedSwingup
 from pendsim.designs import designs_for
 from pendsim.errors import InputError
 from pendsim.planning import PLAN_TOLERANCE, plan, read_plan
-from tests.conftest import cli_error
+from tests.conftest import cli_error, require_tool
 
 SHIPPED = [
     pytest.param(name, spec, id=f"{name}-{spec.name}")
@@ -238,12 +239,44 @@ def _plan_cli(capsys, tmp_path, system: str, start: str, goal: str, *extra: str)
 
 
 # Each rig's swing-up solved from scratch (a straight-line guess, through its declared easier
-# problems) as `pendsim plan` solves it: the cart-pole's about a minute, the others ~10 s.
+# problems on the coarse grid) as `pendsim plan` solves it, in 5–10 s each: the cart-pole's
+# in casadi's virtual machine, the others compiled where there is a C compiler.
 FRESH = {
     "cartpole": ("down", "up"),
     "double_cartpole": ("down", "up"),
     "unam_double_pendulum": ("down_down", "up_up"),
+    "dfki_pendubot": ("hanging", "upright"),
 }
+
+
+def test_a_compiled_problem_solves_as_the_virtual_machine_does_and_leaves_nothing_behind(
+    tmp_path, monkeypatch
+):
+    # The same small problem (the UNAM arm from hanging to a point 0.3 rad on, at rest, in
+    # 0.5 s) compiled to machine code and in casadi's virtual machine: the same arithmetic in a
+    # different order, so the optimum agrees to IPOPT's tolerance scaled by the problem's
+    # conditioning (1e-6 on the states and inputs, as PLAN_TOLERANCE), and the compile writes
+    # nothing into the working directory (its files live in the process's own directory).
+    from pendsim import collocation
+
+    require_tool("cc")
+    assert collocation.compiled_options()["jit"] is True
+    monkeypatch.chdir(tmp_path)
+    rig = rigs.get("unam_double_pendulum")
+    twin, _ = collocation.casadi_dynamics(rig, rig.Params())
+    assert twin.function.n_instructions() > collocation.COMPILE_ABOVE  # so it compiles
+    x0 = rig.to_report(rig.equilibrium_state("down_down"))
+    goal = x0 + np.array([0.3, 0.0, 0.0, 0.0])
+    found = [
+        collocation.solve(twin, x0, goal, 20, 0.025, 24.0, None, None, compiled=compiled)
+        for compiled in (True, False)
+    ]
+    assert all(f["ok"] for f in found)
+    for key in ("knots", "inner", "u"):
+        assert np.max(np.abs(found[0][key] - found[1][key])) <= PLAN_TOLERANCE
+    assert list(tmp_path.iterdir()) == []
+    directory = collocation.compiled_options()["jit_options"]["directory"]
+    assert directory.startswith(tempfile.gettempdir())
 
 
 @pytest.mark.slow
