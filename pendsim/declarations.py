@@ -20,7 +20,6 @@ from pendsim.errors import InputError
 
 PURPOSES = ("balance", "swingup", "continuous")  # what a design is for
 
-
 DISTURBANCE_SHAPES = ("step", "gaussian")
 GAUSSIAN_REACH = 8.0  # a Gaussian pulse acts within this many widths of its centre (e^-32)
 
@@ -294,10 +293,11 @@ class PlannedSwingup:
 @dataclass(frozen=True, kw_only=True)
 class MPCSwingup(PlannedSwingup):
     """A swing-up re-planning along ``plan`` (:mod:`controllers.predictive`): nonlinear MPC on
-    the twin in ``step`` s steps (its latency), ``horizon`` s ahead; caught once it arrives."""
+    the twin, ``iterations`` SQP steps each ``step`` s (its latency), ``horizon`` s ahead."""
 
     horizon: float
     step: float
+    iterations: int = 1
     kind: str = "mpc_swingup"
 
 

@@ -347,6 +347,7 @@ def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design)
         horizon=spec.horizon,
         step=spec.step,
         params=params,
+        iterations=spec.iterations,
         along=along,
         arrive_after=round(armed / rig.control_period),
     )

@@ -111,8 +111,8 @@ DESIGNS = (
     MPCSwingup(
         name="nmpc",
         summary="re-planning: nonlinear MPC on the twin along the shipped plan to up-up "
-        "(0.3 s ahead, 10 ms steps), starting again when lost; caught by "
-        "pole_placement_digital",
+        "(0.3 s ahead, 10 ms steps of two SQP iterations), starting again when lost; caught "
+        "by pole_placement_digital",
         plan="down_down-up_up",
         balance="pole_placement_digital",
         catch=CATCH_ANGLE,
@@ -120,6 +120,9 @@ DESIGNS = (
         duration=12.0,
         horizon=0.3,
         step=0.01,
+        # one iteration's solves take a third of the step, so a second fits (5.1 ms median,
+        # 7.4 ms worst): 86 % of the 100 perturbed plants (seed 0) caught, one iteration 83 %
+        iterations=2,
     ),
     _swingup("swingup_down_up", "down_up", "lqr_down_up"),
     _swingup("swingup_up_down", "up_down", "lqr_up_down"),
