@@ -19,8 +19,9 @@ No test asserts any of them. The figures and their targets:
   process, its problems built (and compiled) afresh, the MuJoCo check and the files included —
   seconds, and its solve alone; target ≤ 10 s (the slowest command).
 - ``plan_warm``: per rig, warm starts from the shipped plan for the plants of a perturbed
-  study, in this process: the first (which builds the problem the rest share) and the median
-  of the rest; target ≤ 1 s (the slowest rig's median).
+  study, in this process: the first (in casadi's virtual machine, as ``pendsim plan --param``
+  solves it) and the median of the rest (the second compiles the problem they all share);
+  target ≤ 1 s (the slowest rig's median).
 - ``law_step``, ``mpc_step``: each rig's swing-up law (the planned one; the re-planning
   MPC), the wall time of every sample of its nominal run
   (the run's readings replayed through a fresh law, one run, as the runner steps it): median,
@@ -424,7 +425,7 @@ def report(figures: dict) -> str:
     )
     for name, plan in warm["rigs"].items():
         lines.append(
-            f"    {name:<38} first {plan['first_s']:.1f} s (builds the problem), then median "
+            f"    {name:<38} first {plan['first_s']:.1f} s, then median "
             f"{plan['median_rest_s']:.2f} s ({plan['plants']} plants, "
             f"{plan['failed']} without a plan)"
         )

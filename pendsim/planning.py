@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,6 +53,7 @@ PLAN_TOLERANCE = 1e-6
 # own problem at its interval and degree. The cart-pole's plan is the same either way (to
 # IPOPT's tolerance), five times sooner.
 COARSE_INTERVAL, COARSE_DEGREE = 0.03, 2
+_WARM_PLANS: Counter[str] = Counter()  # warm plans solved in this process, per rig
 
 
 @dataclass(frozen=True)
@@ -265,6 +267,10 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
     count = round(spec.horizon / spec.interval)
     began = time.perf_counter()
     guess = _guess_from(rig, warm, per_interval, count)
+    # a process's first warm plan of a rig solves sooner in casadi's virtual machine than its
+    # problem compiles (`pendsim plan --param`: the double cart-pole's 1.6 s against 4.9 s);
+    # from the second on (the plants of a study), one compiled problem serves them all
+    again = _WARM_PLANS[rig.name] > 0
     solved = solve(
         dynamics,
         x0,
@@ -276,8 +282,10 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
         spec.x_max,
         guess=guess,
         warm=True,
-        shared=True,
+        shared=again,
+        compiled=again,
     )
+    _WARM_PLANS[rig.name] += 1
     seconds = time.perf_counter() - began
     if not solved["ok"]:
         raise InputError(
