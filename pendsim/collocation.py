@@ -224,6 +224,7 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, ne
     if not jit:
         return ca.nlpsol("collocation", "ipopt", nlp, options)
     # casadi writes a copy of the generated source into the working directory: build there
+    # (the working directory is the process's: plans are built before any run's threads start)
     with contextlib.chdir(jit["jit_options"]["directory"]):
         return ca.nlpsol("collocation", "ipopt", nlp, options)
 
