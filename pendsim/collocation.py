@@ -58,7 +58,8 @@ def _lambdified(rig: Rig):
     import casadi as ca
     import sympy as sp
 
-    q_s, qd_s, u_s, p_s, mass, forcing = rig.analytic_model().lagrangian.symbolic
+    model = rig.analytic_model()
+    q_s, qd_s, u_s, p_s, mass, forcing = model.lagrangian.symbolic
 
     def matrix(rows):
         return ca.vertcat(*[ca.horzcat(*row) for row in rows])
@@ -67,7 +68,7 @@ def _lambdified(rig: Rig):
     names |= {"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt, "atan": ca.atan}
     mass_of = sp.lambdify((q_s, p_s), mass, modules=[names])
     force_of = sp.lambdify((q_s, qd_s, u_s, p_s), forcing, modules=[names])
-    return mass_of, force_of, len(q_s), len(p_s), list(rig.analytic_model().order)
+    return mass_of, force_of, len(q_s), len(p_s), list(model.order)
 
 
 def _rate(rig: Rig, x, u, values):

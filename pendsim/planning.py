@@ -190,8 +190,12 @@ def plan(
     if warm is not None:
         return _warm_plan(rig, spec, params, dynamics, warm, x0, cart)
     first_horizon, first_rail = steps[0]
-    staged = len(steps) > 1  # the first problem an easier one: on the coarse grid
-    grid, degree = (COARSE_INTERVAL, COARSE_DEGREE) if staged else (interval, DEGREE)
+
+    def grid(final: bool) -> tuple[float, int]:  # the plan's own, or an easier problem's
+        return (interval, DEGREE) if final else (COARSE_INTERVAL, COARSE_DEGREE)
+
+    alone = len(steps) == 1  # the first problem the plan's own: no easier one before it
+    first_step, first_degree = grid(alone)
     mirrored = _mirror_symmetric(twin, x0, xg, angles, params.u_max)
     targets: list[np.ndarray] = []
     for turns in np.ndindex(*(3,) * len(angles)):
@@ -207,13 +211,13 @@ def plan(
             dynamics,
             x0,
             target,
-            round(first_horizon / grid),
-            grid,
+            round(first_horizon / first_step),
+            first_step,
             params.u_max,
             cart,
             first_rail,
-            degree=degree,
-            compiled=not staged,
+            degree=first_degree,
+            compiled=alone,
         )
         tried.append(solved["status"])
         # the cheapest; of two within the solver's tolerance (mirror images the symmetry
@@ -225,17 +229,18 @@ def plan(
         if best is None:  # continuation from the easier problem; the last one on the plan's grid
             break
         last = number == len(steps)
+        step, degree = grid(last)
         best = solve(
             dynamics,
             x0,
             best["goal"],
-            round(stage_horizon / (interval if last else grid)),
-            interval if last else grid,
+            round(stage_horizon / step),
+            step,
             params.u_max,
             cart,
             stage_rail,
             guess=best,
-            degree=DEGREE if last else degree,
+            degree=degree,
             compiled=last,
         )
         tried.append(best["status"])
