@@ -1,14 +1,19 @@
 """A rig's designed law as C for its microcontroller, or as JSON (``pendsim export``); the
 compiled C run back in the simulator (software in the loop), and its time per call.
 
-The C is :func:`controllers.export.c_source`'s: ``pendsim_<rig>_<design>.h/.c``, float32,
-no dependencies. Compiling needs a C compiler (``cc``) only for :func:`compile_library` and
-:func:`time_step`; writing the files needs nothing.
+The C is :func:`controllers.export.c_source`'s (``--form float32``: float32, no
+dependencies) or :func:`controllers.fixed_c.c_fixed_source`'s (``--form fixed``: integers
+only, for a processor without floating point), ``pendsim_<rig>_<design>.h/.c`` either way.
+The fixed form is scaled from the signals' ranges in :func:`recording`, a closed loop of the
+Python law: :data:`RANGE_MARGIN` times each signal's largest deviation there. Compiling
+needs a C compiler (``cc``) only for :func:`compile_library` and :func:`time_step`; writing
+the files needs nothing.
 """
 
 from __future__ import annotations
 
 import ctypes
+import functools
 import json
 import shutil
 import subprocess
@@ -18,7 +23,17 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.export import c_source, exportable, json_description, state_lines
+from controllers.affine import AffineSample
+from controllers.export import (
+    NotExportable,
+    affine_step,
+    c_source,
+    exportable,
+    json_description,
+    state_lines,
+)
+from controllers.fixed import FixedStep, fixed_step
+from controllers.fixed_c import c_fixed_source
 from controllers.laws import Law, Signals, Step
 from pendsim import rigs
 from pendsim.designs import runnable_law
@@ -26,8 +41,15 @@ from pendsim.errors import InputError
 from pendsim.files import write_text
 from pendsim.params import RigParams
 from pendsim.rig import Rig
+from pendsim.runs import Trajectory
+from pendsim.simulate import simulate
 
 LANGUAGES = ("c", "json")
+FORMS = ("float32", "fixed")
+RECORD_OFFSET = 0.03  # rad on the first pendulum joint: a start every balance design catches
+RECORD_SECONDS = 2.0
+RANGE_MARGIN = 8.0  # a signal's range: this many times its largest deviation in the record
+MIN_COUNTS = 256  # and at least this many counts of a reading
 
 
 def prefix(rig: Rig, design: str) -> str:
@@ -50,9 +72,130 @@ def describe(rig: Rig, design: str, law: Law) -> str:
     return "\n".join([*lines, *state_lines(linear)])
 
 
-def check_exportable(rig: Rig, design: str, params: RigParams | None = None) -> None:
-    """``InputError`` (one line) unless ``design`` is runnable and its law exports."""
-    exportable(runnable_law(rig, design, params))
+def check_exportable(
+    rig: Rig, design: str, params: RigParams | None = None, *, form: str = "float32"
+) -> None:
+    """``InputError`` (one line) unless ``design`` is runnable and its law exports in
+    ``form``."""
+    law = runnable_law(rig, design, params)
+    exportable(law)
+    check_form(form, law)
+
+
+def check_form(form: str, law: Law) -> None:
+    """``InputError`` unless ``form`` is one of :data:`FORMS` and ``law`` has it (the fixed
+    form is an observer-feedback law's)."""
+    if form not in FORMS:
+        raise InputError(f"form must be one of: {', '.join(FORMS)}; got {form!r}")
+    if form == "fixed" and not isinstance(exportable(law).sample(), AffineSample):
+        raise NotExportable(
+            f"the fixed form is written for observer feedback; a {type(law).__name__} "
+            "exports as float32 only"
+        )
+
+
+@dataclass(frozen=True)
+class Recording:
+    """A closed loop of a design's Python law on its MuJoCo rig, from the operating point with
+    :data:`RECORD_OFFSET` on the first pendulum joint, for :data:`RECORD_SECONDS`: the
+    readings and references it was given, and its states (one more than samples)."""
+
+    run: Trajectory
+    readings: np.ndarray  # (N, p)
+    references: np.ndarray  # (N,)
+    states: np.ndarray  # (N + 1, nz)
+
+
+@functools.lru_cache(maxsize=16)
+def recording(rig: Rig, design: str, params: RigParams | None = None) -> Recording:
+    """The :class:`Recording` of ``design`` (its law stepped again on the run's readings
+    gives its states); kept for the process (its arrays are read, never written)."""
+    law = runnable_law(rig, design, params)
+    run = simulate(rig.build_model(params), law, start(rig, law), duration=RECORD_SECONDS)
+    readings = np.column_stack([run[s] for s in law.signals.outputs])
+    references = np.asarray(run["r"], dtype=float)
+    states = [np.asarray(law.initial_state(), dtype=float)]
+    for y, r in zip(readings, references, strict=True):
+        states.append(np.asarray(law.step(states[-1], y, float(r)).state, dtype=float))
+    return Recording(run, readings, references, np.array(states))
+
+
+def start(rig: Rig, law: Law) -> np.ndarray:
+    """The law's operating point (its design model's, else the rig's equilibrium) with
+    :data:`RECORD_OFFSET` added on the first pendulum joint."""
+    plant = exportable(law).design_model()
+    x0 = rig.equilibrium_state() if plant is None else np.asarray(plant.x_op, dtype=float)
+    x0 = np.array(x0, dtype=float)
+    x0[rig.joint_names.index(rig.pendulum_joints[0].name)] += RECORD_OFFSET
+    return x0
+
+
+def fixed_form(rig: Rig, design: str, params: RigParams | None = None) -> FixedStep:
+    """``design``'s law in fixed point (:mod:`controllers.fixed`), each signal's range
+    :data:`RANGE_MARGIN` times its largest deviation in the :func:`recording` (a reading's at
+    least :data:`MIN_COUNTS` counts), the reference's ±1 in its unit."""
+    law = runnable_law(rig, design, params)
+    check_form("fixed", law)
+    linear = exportable(law)
+    sample = linear.sample()
+    assert isinstance(sample, AffineSample)  # check_form said so
+    step = affine_step(sample, linear.linear_controller().y_op)
+    record = recording(rig, design, params)
+    steps = rig.encoder_resolutions(params)
+    reading_step = np.array([steps[s] for s in law.signals.outputs])
+    deviation = np.max(np.abs(record.readings - step.y_op), axis=0)
+    reading_range = np.maximum(RANGE_MARGIN * deviation, MIN_COUNTS * reading_step)
+    state_range = RANGE_MARGIN * np.max(np.abs(record.states), axis=0)
+    if not (np.all(reading_range > 0) and np.all(state_range > 0)):
+        raise NotExportable(f"{design}: a signal that never moves in the record has no range")
+    measures = _measured_states(linear)
+    innovation_range = np.zeros(len(measures))
+    for m, j in enumerate(measures):
+        if j >= 0:
+            gap = record.readings[:, m] - step.y_op[m] - record.states[:-1, j]
+            innovation_range[m] = max(RANGE_MARGIN * np.max(np.abs(gap)),
+                                      MIN_COUNTS * reading_step[m])  # fmt: skip
+    return fixed_step(
+        step,
+        reading_step=reading_step,
+        reading_range=reading_range,
+        state_range=state_range,
+        measures=measures,
+        innovation_range=innovation_range,
+    )
+
+
+def _measured_states(linear) -> np.ndarray:
+    # the state each reading reads (its row of the design model's C is within 1 % of a unit
+    # vector: MuJoCo's sensors, read before the step integrates, add terms of order dt), −1
+    # where none does; the rewrite is exact whatever C is, this only picks where it helps
+    plant = linear.design_model()
+    rows = np.zeros((len(linear.signals.outputs), 0)) if plant is None else np.asarray(plant.C)
+    measures = np.full(rows.shape[0], -1)
+    for m, row in enumerate(rows):
+        if not row.size:
+            continue
+        j = int(np.argmax(np.abs(row)))
+        if abs(row[j] - 1) < 0.01 and np.sum(np.abs(np.delete(row, j))) < 0.01:
+            measures[m] = j
+    return measures
+
+
+def fixed_lines(rig: Rig, fixed: FixedStep, law: Law) -> list[str]:
+    """What the fixed form's integers mean, as lines of its header comment."""
+    units = {j.sensor: j.unit for j in rig.joints}
+    lines = ["Integers (each value = integer × its scale):"]
+    for i, sensor in enumerate(law.signals.outputs):
+        lines.append(
+            f"  count[{i}] = {sensor}: {fixed.reading_scale[i]:.9g} {units.get(sensor, '')} "
+            f"per count; the law takes count − {int(fixed.reading_op[i])}, saturated at "
+            f"±{int(fixed.reading_limit[i])}"
+        )
+    lines.append(f"  r: {fixed.reference_scale:.9g} per unit of the int16")
+    lines.append(f"  u_q: {fixed.input_scale:.9g} {rig.input_unit} per unit (±32767: the limit)")
+    scales = ", ".join(f"{v:.6g}" for v in fixed.state_scale / 2**16)
+    lines.append(f"  z[i]: the state's deviation, per unit: {scales}")
+    return lines
 
 
 def export(
@@ -61,26 +204,43 @@ def export(
     lang: str,
     directory: str | Path,
     *,
+    form: str = "float32",
     params: RigParams | None = None,
 ) -> list[Path]:
-    """Write ``design``'s law as ``lang`` (``c``: ``.h`` and ``.c``; ``json``) into
-    ``directory``, each file atomically; returns the paths."""
+    """Write ``design``'s law as ``lang`` (``c``: ``.h`` and ``.c``; ``json``) in ``form``
+    (``float32``; ``fixed``: C only) into ``directory``, each file atomically; returns the
+    paths."""
     if lang not in LANGUAGES:
         raise InputError(f"lang must be one of: {', '.join(LANGUAGES)}; got {lang!r}")
     rig = rigs.get(rig)
-    law = runnable_law(rig, design, params)
-    name = prefix(rig, design)
+    check_exportable(rig, design, params, form=form)
+    if form == "fixed" and lang != "c":
+        raise InputError(f"form fixed is written as C only; got lang {lang!r}")
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
+    return [
+        write_text(directory / file, text)
+        for file, text in sources(rig, design, lang, form=form, params=params).items()
+    ]
+
+
+def sources(
+    rig: Rig, design: str, lang: str, *, form: str = "float32", params: RigParams | None = None
+) -> dict[str, str]:
+    """What :func:`export` writes: file name → text."""
+    law = runnable_law(rig, design, params)
+    name = prefix(rig, design)
+    if form == "fixed":
+        fixed = fixed_form(rig, design, params)
+        comment = "\n".join([describe(rig, design, law), *fixed_lines(rig, fixed, law)])
+        header, source = c_fixed_source(fixed, name=name, comment=comment, dt=law.dt)
+        return {f"{name}.h": header, f"{name}.c": source}
     if lang == "json":
         payload = {"rig": rig.name, "design": design, **json_description(law)}
         payload["input_unit"] = rig.input_unit
-        return [write_text(directory / f"{name}.json", json.dumps(payload, indent=1) + "\n")]
+        return {f"{name}.json": json.dumps(payload, indent=1) + "\n"}
     header, source = c_source(law, name=name, comment=describe(rig, design, law))
-    return [
-        write_text(directory / f"{name}.h", header),
-        write_text(directory / f"{name}.c", source),
-    ]
+    return {f"{name}.h": header, f"{name}.c": source}
 
 
 def compiler() -> str:
@@ -215,4 +375,17 @@ def _operating_readings(law: Law) -> np.ndarray:
     return np.asarray(exportable(law).linear_controller().y_op, dtype=float)
 
 
-__all__ = ["LANGUAGES", "CompiledLaw", "compile_library", "export", "prefix", "time_step"]
+__all__ = [
+    "FORMS",
+    "LANGUAGES",
+    "CompiledLaw",
+    "Recording",
+    "check_form",
+    "compile_library",
+    "export",
+    "fixed_form",
+    "prefix",
+    "recording",
+    "sources",
+    "time_step",
+]

@@ -154,13 +154,35 @@ def quantisation_bound(system: str, law, noise_std=0.0, at: str | None = None) -
     cycles included). Shape ``(n,)``, MuJoCo's state order; about equilibrium ``at``."""
     loop, b_w, n, steps = _loop_with_reading_error(system, law, at)
     amplitude = steps / 2 + 4 * np.broadcast_to(np.asarray(noise_std, dtype=float), steps.shape)
+    return _l1_bound(loop, b_w, n, amplitude)
+
+
+def _l1_bound(loop: np.ndarray, b: np.ndarray, n: int, amplitude: np.ndarray) -> np.ndarray:
+    # |x_j| ≤ Σ_i amplitude_i·Σ_k |h_ji(k)|, h the loop's response from input i (column i of b)
+    # to the plant's state j
     if np.max(np.abs(np.linalg.eigvals(loop))) >= 1:
         raise AssertionError("the design's linearised loop is not stable")
-    total, response = np.zeros((n, len(steps))), b_w
-    while np.max(np.abs(response)) > 1e-13 * np.max(np.abs(b_w)):
+    total, response = np.zeros((n, b.shape[1])), b
+    while np.max(np.abs(response)) > 1e-13 * np.max(np.abs(b)):
         total += np.abs(response[:n])
         response = loop @ response
     return total @ amplitude
+
+
+def arithmetic_bound(
+    system: str, law, input_error: float, state_error: np.ndarray, at: str | None = None
+) -> np.ndarray:
+    """The most each plant state can deviate, in steady state, when the law's arithmetic errs
+    by at most ``input_error`` on its input and ``state_error`` on its next state at every
+    sample (the same ℓ1 argument as :func:`quantisation_bound`, the errors entering the loop
+    at the plant's input and at the law's state); about equilibrium ``at``."""
+    loop, _, n, _ = _loop_with_reading_error(system, law, at)
+    plant = sampled_plant(system, law.dt, at)
+    nz = loop.shape[0] - n
+    b = np.zeros((n + nz, 1 + nz))
+    b[:n, 0] = plant.B[:, 0]
+    b[n:, 1:] = np.eye(nz)
+    return _l1_bound(loop, b, n, np.concatenate([[input_error], state_error]))
 
 
 def rounding_spread(system: str, law) -> np.ndarray:

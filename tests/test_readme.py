@@ -25,3 +25,13 @@ def test_quick_start_is_two_commands_and_ci_runs_them():
     ci = (README.parent / ".ci" / "run").read_text(encoding="utf-8")
     for command in commands:
         assert command in ci
+
+
+def test_the_avr_packages_are_named_alike_by_the_readme_ci_and_the_code():
+    # the README's one line, .ci/run's install and the one-line error a user without them gets
+    from pendsim import avr
+
+    text = README.read_text(encoding="utf-8")
+    ci = (README.parent / ".ci" / "run").read_text(encoding="utf-8")
+    assert f"sudo apt-get install -y {avr.PACKAGES}`" in text
+    assert f"apt-get update && apt-get install -y {avr.PACKAGES}\n" in ci

@@ -67,14 +67,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``pendsim`` console script; returns the exit status."""
     args = build_parser().parse_args(argv)
     try:
-        args.handler(args)
+        status = args.handler(args)
     except InputError as error:  # bad input: one line, no traceback
         print(f"pendsim {args.command}: error: {error}", file=sys.stderr)
         return 2
     except render.RenderingError as error:  # no OpenGL to be had: one line too
         print(f"pendsim {args.command}: error: {error}", file=sys.stderr)
         return 1
-    return 0
+    return int(status or 0)  # a command may return its own status (export --require-fit)
 
 
 __all__ = ["COMMANDS", "build_parser", "main"]
