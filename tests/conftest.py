@@ -144,15 +144,19 @@ def _loop_with_reading_error(system: str, law, at: str | None = None):
     return loop, b_w, lin.A.shape[0], steps
 
 
-def quantisation_bound(system: str, law, noise_std=0.0, at: str | None = None) -> np.ndarray:
+def quantisation_bound(
+    system: str, law, noise_std=0.0, at: str | None = None, steps: np.ndarray | None = None
+) -> np.ndarray:
     """The most each state can deviate from the operating point, in steady state, when the
     only thing disturbing the design's linearised loop is what is wrong with the readings:
     each is off by at most half a count (plus, with Gaussian noise, four of its standard
     deviations, exceeded once in ~16 000 samples), so
     ``|x_j| ≤ Σ_i w_i·Σ_k |h_ji(k)|`` with ``w_i`` that error and ``h_ji`` the loop's response
     from reading i to state j (its ℓ1 norm: a guaranteed bound for the linear loop, limit
-    cycles included). Shape ``(n,)``, MuJoCo's state order; about equilibrium ``at``."""
-    loop, b_w, n, steps = _loop_with_reading_error(system, law, at)
+    cycles included). Shape ``(n,)``, MuJoCo's state order; about equilibrium ``at``; ``steps``
+    (one per reading) in place of the encoders' counts."""
+    loop, b_w, n, counts = _loop_with_reading_error(system, law, at)
+    steps = counts if steps is None else np.asarray(steps, dtype=float)
     amplitude = steps / 2 + 4 * np.broadcast_to(np.asarray(noise_std, dtype=float), steps.shape)
     return _l1_bound(loop, b_w, n, amplitude)
 
@@ -167,22 +171,6 @@ def _l1_bound(loop: np.ndarray, b: np.ndarray, n: int, amplitude: np.ndarray) ->
         total += np.abs(response[:n])
         response = loop @ response
     return total @ amplitude
-
-
-def arithmetic_bound(
-    system: str, law, input_error: float, state_error: np.ndarray, at: str | None = None
-) -> np.ndarray:
-    """The most each plant state can deviate, in steady state, when the law's arithmetic errs
-    by at most ``input_error`` on its input and ``state_error`` on its next state at every
-    sample (the same ℓ1 argument as :func:`quantisation_bound`, the errors entering the loop
-    at the plant's input and at the law's state); about equilibrium ``at``."""
-    loop, _, n, _ = _loop_with_reading_error(system, law, at)
-    plant = sampled_plant(system, law.dt, at)
-    nz = loop.shape[0] - n
-    b = np.zeros((n + nz, 1 + nz))
-    b[:n, 0] = plant.B[:, 0]
-    b[n:, 1:] = np.eye(nz)
-    return _l1_bound(loop, b, n, np.concatenate([[input_error], state_error]))
 
 
 def rounding_spread(system: str, law) -> np.ndarray:

@@ -19,7 +19,7 @@ from pendsim import avr, export, onboard, rigs
 from pendsim.cli import main
 from pendsim.designs import designs_for
 from pendsim.simulate import simulate
-from tests.conftest import arithmetic_bound, cli_error, quantisation_bound, require_tool
+from tests.conftest import cli_error, quantisation_bound, require_tool
 from tests.test_export import CASES, _equilibrium_name, _operating_state, _worst
 
 FIXED = [(s, d) for s, d in CASES if d != "pid"]  # observer feedback: the PID stays float32
@@ -233,13 +233,14 @@ def test_every_balance_design_fits_a_quarter_of_its_period_on_the_mega(toolchain
 def test_the_fixed_law_closes_the_loop_on_mujoco_inside_the_python_band(
     fixed_forms, system, design
 ):
-    # as the float32 C does (tests/test_export.py), the arithmetic's own part derived from the
-    # fixed form's bound: its largest per-sample error on input and state over the recording
-    # (twice: the closed loop's states are not the recording's), carried through the loop
+    # As the float32 C does (tests/test_export.py): inside what the readings' rounding alone
+    # allows the linear loop (1.5× as the balanced scenarios), or the Python run's own
+    # excursion. A reading no encoder counts is rounded by the fixed form to its own scale,
+    # which is its count here. No allowance for the integers' own errors: measured, they
+    # keep the loop within 0.4 of that band.
     module = rigs.get(system)
     law = designs_for(system)[design].law
     fixed = fixed_forms[(system, design)]
-    record = export.recording(module, design)
     x0 = export.start(module, law)
     model = module.build_model()
     c_run = simulate(model, FixedLaw.of(fixed, law), x0, duration=5.0)
@@ -247,15 +248,12 @@ def test_the_fixed_law_closes_the_loop_on_mujoco_inside_the_python_band(
     target = _operating_state(system, law)
     late = c_run["time"] >= 3.0
     c_worst = _worst(module, c_run.states[late], target)
-    bounds = [fixed.bound(z, y, float(r)) for z, y, r in
-              zip(record.states, record.readings, record.references, strict=False)]  # fmt: skip
-    input_error = 2 * max(b[0] for b in bounds)
-    state_error = 2 * np.max([b[1] for b in bounds], axis=0)
-    at = _equilibrium_name(system, law)
-    own = arithmetic_bound(system, law, input_error, state_error, at=at)
-    band = 1.5 * quantisation_bound(system, law, at=at)
+    counts = module.encoder_resolutions()
+    steps = [counts[s] or scale for s, scale in zip(law.signals.outputs, fixed.reading_scale,
+                                                     strict=True)]  # fmt: skip
+    band = 1.5 * quantisation_bound(system, law, at=_equilibrium_name(system, law), steps=steps)
     python = _worst(module, py_run.states[late], target)
-    assert np.all(c_worst <= np.maximum(band, python) + own + 1e-9), (c_worst, band, python, own)
+    assert np.all(c_worst <= np.maximum(band, python)), (c_worst, band, python)
 
 
 def test_pendsim_export_target_measures_and_writes_export_json(toolchain, tmp_path, capsys):
