@@ -22,7 +22,7 @@ NOT_IN_REPO = ("out/", "DIR/", ".venv/", "rig.csv")
 # ending in a file of a kind the repository holds; formulas such as K/R or units such as N/V
 # are neither.
 TOP = r"(?:\.\.|models|pendsim|controllers|scripts|tests|docs|common|\.ci)"
-FILE = r"[\w.<>-]+\.(?:py|xml|md|png|csv|toml|json|mp4|txt)"
+FILE = r"[\w.<>-]+\.(?:py|xml|md|png|csv|toml|json|mp4|txt|c|h)"
 PATH = re.compile(
     rf"(?<![\w./-])({TOP}/(?:[\w.<>-]+/)*(?:{FILE}|[\w<>-]+/?)?|(?:[\w.<>-]+/)+{FILE})"
 )
