@@ -44,7 +44,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Generic, NamedTuple, Protocol, TypeVar
+from typing import Any, Generic, NamedTuple, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -107,6 +107,19 @@ class Law(Protocol[S]):
 
     def linear(self) -> LinearLaw | None:
         """The law as a :class:`LinearLaw`, or None where it is not linear."""
+        ...
+
+
+@runtime_checkable
+class LateInput(Protocol):
+    """What a law declares whose input reaches the plant some time after its sample (a law on
+    a processor in the loop, which computes and sends it): the plant keeps its previous input
+    until ``input_delay(state)`` seconds after the sample of the step that returned ``state``
+    (at most the period; an input later than that is the next period's, returned by the next
+    step). One run at a time."""
+
+    def input_delay(self, state: Any) -> float:
+        """Seconds after the last sample at which that step's input took effect."""
         ...
 
 

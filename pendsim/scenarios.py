@@ -76,14 +76,16 @@ def run_scenario(
     seed: int = 0,
     design_params: RigParams | None = None,
     plant_params: RigParams | None = None,
+    law: Law | None = None,
 ) -> Result:
-    """Design on ``design_params``, simulate on ``plant_params`` (defaults: documented)."""
+    """Design on ``design_params``, simulate on ``plant_params`` (defaults: documented);
+    ``law`` in place of the scenario's own (a processor in the loop, say)."""
     rig = rigs.get(rig)
     scenario = rig.scenario(name)
     duration = scenario.duration if duration is None else duration
     if not np.isfinite(duration) or duration <= 0:
         raise InputError(f"duration must be a positive number of seconds; got {duration}")
-    law = scenario_law(rig, scenario, design_params)
+    law = scenario_law(rig, scenario, design_params) if law is None else law
     x0 = rig.from_report(scenario.start)
     disturb: Callable[[float], float] | None = None
     if scenario.input_step is not None:

@@ -27,6 +27,7 @@ not return, every control period starts from a zero warm start on both back-ends
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -34,7 +35,7 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike
 
-from controllers.laws import Law, take_runs
+from controllers.laws import LateInput, Law, take_runs
 from pendsim.declarations import Disturbance, Sensing
 from pendsim.encoders import resolutions
 from pendsim.errors import InputError
@@ -139,6 +140,9 @@ def _loop(
     rates = nv  # one dof per joint: x[rates + j] is joint j's velocity
     x: list[Any] = []
     u: Any = 0.0
+    # a late input: one run (simulate_batch refuses a batch of it)
+    delay_of = law.input_delay if isinstance(law, LateInput) else None
+    held: Any = 0.0  # what the plant had before this sample's input took effect
     for k in range(n_samples + 1):
         t = physics.time
         x = states()
@@ -212,9 +216,18 @@ def _loop(
             )
             if beyond is not None:
                 u = u - beyond  # what the actuator takes; the rest is in the forces
-            physics.advance(u, n_steps, forces[0] if one else forces)
+            forces = forces[0] if one else forces
         else:
-            physics.advance(u, n_steps)
+            forces = None
+        if delay_of is not None:  # the previous input until this one arrives (a step's start)
+            m = min(n_steps, math.ceil(delay_of(state) / h - 1e-9))
+            if m:
+                physics.advance(held, m, None if forces is None else forces[:m])
+            if m < n_steps:
+                physics.advance(u, n_steps - m, None if forces is None else forces[m:])
+            held = u
+        else:
+            physics.advance(u, n_steps, forces)
     out["final"][alive] = np.array([x]) if one else np.column_stack(x)
     lanes.peak, lanes.saturated = peak, saturated
     lanes.applied = applied
@@ -308,6 +321,8 @@ def simulate_batch(
     models = runs.models
     names = StateMap.of(models[0])
     _check(models, law, names)
+    if isinstance(law, LateInput) and len(models) > 1:
+        raise InputError(f"a law whose input arrives late runs one run; got {len(models)}")
     n_steps = steps_per_sample(models[0], law.dt, name="the law's dt")
     joints = names.state_names[: len(names.state_names) // 2]
     unknown = sorted({d.joint for ds in runs.disturbances for d in ds} - set(joints))

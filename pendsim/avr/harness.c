@@ -20,6 +20,7 @@
 
 #include "avr_uart.h"
 #include "sim_avr.h"
+#include "sim_cycle_timers.h"
 #include "sim_elf.h"
 #include "sim_irq.h"
 
@@ -73,6 +74,16 @@ static void to_stderr(struct avr_t *avr_, const int level, const char *format, v
     if (level <= LOG_WARNING) { /* simavr's messages stay off the protocol on stdout */
         vfprintf(stderr, format, ap);
     }
+}
+
+/* A timer at the cycle a run ends, so that a sleeping CPU (which simavr advances from one
+ * timer to the next) stops there exactly rather than at the next event of its own. */
+static avr_cycle_count_t stop_here(struct avr_t *avr_, avr_cycle_count_t when, void *param)
+{
+    (void)avr_;
+    (void)when;
+    (void)param;
+    return 0;
 }
 
 static const char *state_name(int state)
@@ -143,10 +154,14 @@ int main(int argc, char **argv)
             unsigned long wanted = waiting ? strtoul(rest, &rest, 10) : 0;
             unsigned long long until = strtoull(rest, NULL, 10);
             written = 0;
+            if (until > avr->cycle) {
+                avr_cycle_timer_register(avr, until - avr->cycle, stop_here, NULL);
+            }
             while (avr->cycle < until && state != cpu_Done && state != cpu_Crashed
                    && !(waiting && written >= wanted)) {
                 state = avr_run(avr);
             }
+            avr_cycle_timer_cancel(avr, stop_here, NULL);
             printf("t %llu %s\n", (unsigned long long)avr->cycle, state_name(state));
             fflush(stdout);
         } else if (strncmp(line, "quit", 4) == 0) {

@@ -27,6 +27,7 @@ from pendsim.cli import (
     identify,
     linearize,
     params,
+    pil,
     plan,
     run,
     sweep,
@@ -47,6 +48,7 @@ COMMANDS = (
     plan,
     identify,
     export,
+    pil,
     bench,
     params,
 )

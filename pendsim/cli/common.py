@@ -75,6 +75,43 @@ def params_from(rig: Rig, args: argparse.Namespace, *, from_file: bool = True) -
     return base.replace_from_strings(changes)
 
 
+def add_run_output(parser: argparse.ArgumentParser) -> None:
+    """The flags of what a run writes beside its trajectory: its video and plot."""
+    from pendsim import render
+
+    parser.add_argument("--no-video", action="store_true", help="do not write video.mp4")
+    parser.add_argument("--no-plot", action="store_true", help="do not write plot.png")
+    parser.add_argument(
+        "--fps",
+        type=int,
+        default=render.DEFAULT_FPS,
+        help=f"video frame rate (default {render.DEFAULT_FPS})",
+    )
+    parser.add_argument(
+        "--size",
+        default="{}x{}".format(*render.DEFAULT_SIZE),
+        metavar="WxH",
+        help="video size in pixels (default 640x480)",
+    )
+    parser.add_argument(
+        "--camera",
+        default=render.DEFAULT_CAMERA,
+        metavar="NAME",
+        help="camera: track (default) or fixed",
+    )
+
+
+def run_output_from(args: argparse.Namespace, rig: Rig, params: RigParams) -> tuple[int, int]:
+    """The video's size, once :func:`add_run_output`'s flags are checked (one line each)."""
+    from pendsim import render
+
+    size = render.parse_size(args.size, name="--size")
+    render.check_camera(rig.build_model(params), args.camera, name="--camera")
+    if args.fps <= 0:
+        raise InputError(f"--fps must be a positive integer; got {args.fps}")
+    return size
+
+
 def positive(value: float | None, flag: str, *, unit: str = "seconds") -> None:
     """``InputError`` naming ``flag`` unless ``value`` is None or a finite number > 0."""
     if value is not None and not (math.isfinite(value) and value > 0):

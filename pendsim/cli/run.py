@@ -4,8 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from pendsim import render
-from pendsim.cli.common import add_params, add_rig, params_from, positive, rig_from
+from pendsim.cli.common import (
+    add_params,
+    add_rig,
+    add_run_output,
+    params_from,
+    positive,
+    rig_from,
+    run_output_from,
+)
 from pendsim.errors import InputError
 
 NAME = "run"
@@ -32,26 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", metavar="N", type=int, default=0, help="noise seed (default 0)")
     parser.add_argument("--list", action="store_true", help="list the scenarios and exit")
     add_params(parser, "change a parameter of the rig, for design and plant (repeatable)")
-    parser.add_argument("--no-video", action="store_true", help="do not write video.mp4")
-    parser.add_argument("--no-plot", action="store_true", help="do not write plot.png")
-    parser.add_argument(
-        "--fps",
-        type=int,
-        default=render.DEFAULT_FPS,
-        help=f"video frame rate (default {render.DEFAULT_FPS})",
-    )
-    parser.add_argument(
-        "--size",
-        default="{}x{}".format(*render.DEFAULT_SIZE),
-        metavar="WxH",
-        help="video size in pixels (default 640x480)",
-    )
-    parser.add_argument(
-        "--camera",
-        default=render.DEFAULT_CAMERA,
-        metavar="NAME",
-        help="camera: track (default) or fixed",
-    )
+    add_run_output(parser)
 
 
 def run(args: argparse.Namespace) -> None:
@@ -68,11 +56,8 @@ def run(args: argparse.Namespace) -> None:
     rig = rig_from(args)
     scenario = rig.scenario(args.scenario)  # bad names fail before any work
     positive(args.duration, "--duration")
-    size = render.parse_size(args.size, name="--size")
     params = params_from(rig, args)
-    render.check_camera(rig.build_model(params), args.camera, name="--camera")
-    if args.fps <= 0:
-        raise InputError(f"--fps must be a positive integer; got {args.fps}")
+    size = run_output_from(args, rig, params)
     out = args.out or f"out/{rig.name}/{scenario.name}"
     with output_directory(out, name="--out") as directory:  # refused before simulating
         result = scenarios.run_scenario(
@@ -92,7 +77,12 @@ def run(args: argparse.Namespace) -> None:
             size=size,
             camera=args.camera,
         )
-    trajectory = result.trajectory
+    print_run(result, written.values())
+
+
+def print_run(result, written) -> None:
+    """A scenario result's summary and the files written."""
+    rig, scenario, trajectory = result.rig, result.scenario, result.trajectory
     settling = "—" if result.settling_time is None else f"{result.settling_time:.3f} s"
     print(f"{rig.name} / {scenario.name}: {scenario.summary}")
     print(f"  simulated     {trajectory['time'][-1]:.3f} s, {len(trajectory['time'])} samples")
@@ -102,5 +92,5 @@ def run(args: argparse.Namespace) -> None:
     at_limit = result.saturated_samples * rig.control_period
     print(f"  at the limit  {result.saturated_samples} samples ({at_limit:.3g} s)")
     print(f"  final error   {result.final_error:.4g} (largest position deviation)")
-    for path in written.values():
+    for path in written:
         print(f"  wrote         {path}")
