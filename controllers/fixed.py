@@ -47,11 +47,12 @@ from controllers.laws import Law, Signals, Step
 INT16 = 32767
 STATE_LIMIT = 2**30 - 1  # |Z|: a sum of two such values fits an int32
 ACC_LIMIT = 2**31 - 1
-SPREAD = 8  # bits: a group holds coefficients within 2^SPREAD of its largest
+SPREAD = 10  # bits: a group holds coefficients within 2^SPREAD of its largest
 STATE_FRACTION = 16  # bits of Z below the high word a row multiplies
 HALF_WORD = 2 ** (STATE_FRACTION - 1)  # a row multiplies the high word rounded
 STATE_WORD = 2**14  # |Z >> 16| ≤ 2¹⁴: a state's range in units of its scale
 REFERENCE_WORD = 2**15
+MIN_INNOVATION = 256  # the least an innovation's range is, in its reading's units
 COUNT_LIMIT = 2**30  # the counts the step takes are within ±2³⁰ (an encoder's counter)
 
 
@@ -192,7 +193,7 @@ def _accumulate(row: Row, q: list[int]) -> int:
             part += row.coefficients[j] * q[j]
             if abs(part) > ACC_LIMIT:
                 raise OverflowError("a partial sum left int32: the derived bound is wrong")
-        acc += part >> shift
+        acc += (part + (1 << shift >> 1)) >> shift  # rounded: a floor's bias would integrate
         if abs(acc) > ACC_LIMIT:
             raise OverflowError("a partial sum left int32: the derived bound is wrong")
     return acc
@@ -216,8 +217,8 @@ def _clamp(value: int, limit: int) -> int:
 
 def _row_bound(row: Row, q_size: np.ndarray, q_error: np.ndarray) -> float:
     # in the row's output units: each term's real coefficient times its integer's error, its
-    # coefficient's rounding (half a unit of 2^-(k + g)) times the integer, a group's floor
-    # where it shifts (one unit of 2^-k); the offset's rounding; the row's own rounding
+    # coefficient's rounding (half a unit of 2^-(k + g)) times the integer, a group's rounding
+    # where it shifts (half a unit of 2^-k); the offset's rounding; the row's own rounding
     alpha = np.abs(np.asarray(row.alpha, dtype=float))
     used = alpha != 0
     unit = 2.0**-row.shift
@@ -226,7 +227,7 @@ def _row_bound(row: Row, q_size: np.ndarray, q_error: np.ndarray) -> float:
     return float(
         np.sum(alpha[used] * q_error[used])
         + 0.5 * np.sum(resolution[used] * q_size[used])
-        + unit * floors
+        + 0.5 * unit * floors
         + 0.5 * unit
         + (0.5 if row.shift > 0 else 0.0)  # exact for a left shift
     )
@@ -340,7 +341,10 @@ def fixed_step(
             continue
         state_scale[j] = reading_scale[m] / 2**t
         innovation_shift[m] = t
-        innovation_limit[m] = min(INT16, math.ceil(innovation_range[m] / state_scale[j]))
+        # at least MIN_INNOVATION of the reading's own units (counts, or its scale)
+        innovation_limit[m] = min(
+            INT16, max(math.ceil(innovation_range[m] / state_scale[j]), MIN_INNOVATION * 2**t)
+        )
         for matrix in (matrix_u[None, :], matrix_z):  # M_y·y + M_z·z → M_y·e + (M_z + M_y)·z
             matrix[:, j] += matrix[:, nz + m]
     innovation = measures >= 0

@@ -144,7 +144,7 @@ def _c_row(row: Row, q: list[str], target: str, limit: int) -> list[str]:
             continue
         lines.append("    part = 0;")
         lines += [f"    part = mac(part, {q[j]}, {row.coefficients[j]});" for j in columns]
-        lines.append(f"    acc += part >> {shift};")
+        lines.append(f"    acc += (part + {1 << (shift - 1)}L) >> {shift};")
     bound = limit or STATE_LIMIT
     if row.shift >= 0:
         value = f"(acc >> {row.shift})" if row.shift else "acc"

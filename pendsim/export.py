@@ -46,10 +46,11 @@ from pendsim.simulate import simulate
 
 LANGUAGES = ("c", "json")
 FORMS = ("float32", "fixed")
-RECORD_OFFSET = 0.03  # rad on the first pendulum joint: a start every balance design catches
+RECORD_OFFSET = 0.1  # rad on the first pendulum joint: a start every balance design catches
 RECORD_SECONDS = 2.0
-RANGE_MARGIN = 8.0  # a signal's range: this many times its largest deviation in the record
+RANGE_MARGIN = 4.0  # a signal's range: this many times its largest deviation in the record
 MIN_COUNTS = 256  # and at least this many counts of a reading
+ENVELOPE_SECONDS = 4.0  # the longest run of a scenario the ranges are taken from
 
 
 def prefix(rig: Rig, design: str) -> str:
@@ -106,12 +107,40 @@ class Recording:
     states: np.ndarray  # (N + 1, nz)
 
 
-@functools.lru_cache(maxsize=16)
 def recording(rig: Rig, design: str, params: RigParams | None = None) -> Recording:
-    """The :class:`Recording` of ``design`` (its law stepped again on the run's readings
-    gives its states); kept for the process (its arrays are read, never written)."""
+    """The :class:`Recording` of ``design`` from :func:`start` (its law stepped again on the
+    run's readings gives its states); kept for the process (its arrays are read, never
+    written)."""
     law = runnable_law(rig, design, params)
-    run = simulate(rig.build_model(params), law, start(rig, law), duration=RECORD_SECONDS)
+    return _record(rig, design, params, tuple(start(rig, law)), RECORD_SECONDS)
+
+
+def envelope(rig: Rig, design: str, params: RigParams | None = None) -> list[Recording]:
+    """What the fixed form's ranges are taken from: the :func:`recording`, and ``design``'s
+    law run from the start of every scenario of the rig that balances about the same
+    operating point (its documented experiments: a cart off centre, a pendulum moving), each
+    for at most :data:`ENVELOPE_SECONDS`."""
+    law = runnable_law(rig, design, params)
+    x_op = np.asarray(exportable(law).linear_controller().y_op)
+    runs = [recording(rig, design, params)]
+    for scenario in rig.scenarios:
+        if scenario.design is None or not scenario.feedback:
+            continue
+        other = runnable_law(rig, scenario.design, params).linear()
+        if other is None or not np.allclose(other.linear_controller().y_op, x_op):
+            continue
+        seconds = min(scenario.duration, ENVELOPE_SECONDS)
+        x0 = tuple(float(v) for v in rig.from_report(scenario.start))
+        runs.append(_record(rig, design, params, x0, seconds))
+    return runs
+
+
+@functools.lru_cache(maxsize=64)
+def _record(
+    rig: Rig, design: str, params: RigParams | None, x0: tuple[float, ...], seconds: float
+) -> Recording:
+    law = runnable_law(rig, design, params)
+    run = simulate(rig.build_model(params), law, np.array(x0), duration=seconds)
     readings = np.column_stack([run[s] for s in law.signals.outputs])
     references = np.asarray(run["r"], dtype=float)
     states = [np.asarray(law.initial_state(), dtype=float)]
@@ -132,7 +161,7 @@ def start(rig: Rig, law: Law) -> np.ndarray:
 
 def fixed_form(rig: Rig, design: str, params: RigParams | None = None) -> FixedStep:
     """``design``'s law in fixed point (:mod:`controllers.fixed`), each signal's range
-    :data:`RANGE_MARGIN` times its largest deviation in the :func:`recording` (a reading's at
+    :data:`RANGE_MARGIN` times its largest deviation in the :func:`envelope` (a reading's at
     least :data:`MIN_COUNTS` counts), the reference's ±1 in its unit."""
     law = runnable_law(rig, design, params)
     check_form("fixed", law)
@@ -140,19 +169,21 @@ def fixed_form(rig: Rig, design: str, params: RigParams | None = None) -> FixedS
     sample = linear.sample()
     assert isinstance(sample, AffineSample)  # check_form said so
     step = affine_step(sample, linear.linear_controller().y_op)
-    record = recording(rig, design, params)
+    runs = envelope(rig, design, params)
+    readings = np.vstack([run.readings for run in runs])
+    before = np.vstack([run.states[:-1] for run in runs])  # the state each reading meets
     steps = rig.encoder_resolutions(params)
     reading_step = np.array([steps[s] for s in law.signals.outputs])
-    deviation = np.max(np.abs(record.readings - step.y_op), axis=0)
+    deviation = np.max(np.abs(readings - step.y_op), axis=0)
     reading_range = np.maximum(RANGE_MARGIN * deviation, MIN_COUNTS * reading_step)
-    state_range = RANGE_MARGIN * np.max(np.abs(record.states), axis=0)
+    state_range = RANGE_MARGIN * np.max(np.abs(np.vstack([r.states for r in runs])), axis=0)
     if not (np.all(reading_range > 0) and np.all(state_range > 0)):
         raise NotExportable(f"{design}: a signal that never moves in the record has no range")
     measures = _measured_states(linear)
     innovation_range = np.zeros(len(measures))
     for m, j in enumerate(measures):
         if j >= 0:
-            gap = record.readings[:, m] - step.y_op[m] - record.states[:-1, j]
+            gap = readings[:, m] - step.y_op[m] - before[:, j]
             innovation_range[m] = max(RANGE_MARGIN * np.max(np.abs(gap)),
                                       MIN_COUNTS * reading_step[m])  # fmt: skip
     return fixed_step(

@@ -181,11 +181,28 @@ def threads(threads: int | None = None) -> int:
     return int(threads)
 
 
+def advance_late(
+    physics: StepPhysics | RolloutPhysics,
+    held,
+    u,
+    late: int,
+    n_steps: int,
+    forces: np.ndarray | None,
+) -> None:
+    """One control period whose input arrives late: ``held`` for the first ``late`` physics
+    steps, ``u`` for the rest (``forces`` split with them)."""
+    if late:
+        physics.advance(held, late, None if forces is None else forces[:late])
+    if late < n_steps:
+        physics.advance(u, n_steps - late, None if forces is None else forces[late:])
+
+
 __all__ = [
     "CONTROLS",
     "FULL_PHYSICS",
     "RolloutPhysics",
     "StepPhysics",
+    "advance_late",
     "can_constrain",
     "threads",
 ]

@@ -25,20 +25,22 @@ from pendsim.files import write_text
 from pendsim.params import RigParams
 from pendsim.rig import Rig
 
-SAMPLE_COLUMNS = ("time", "sent", "cycles", "latency", "missed")
+SAMPLE_COLUMNS = ("time", "sent", "cycles", "latency", "arrival", "missed")
 
 
 @dataclass(frozen=True)
 class Sample:
     """One control sample on the processor: whether its readings were sent (not while an
     earlier step is still computing), the cycles of the step whose reply came in during this
-    period (0: none came), that reply's latency from its own sample (s, NaN: none), and
-    whether this period ended with a step still unanswered (a missed deadline)."""
+    period (0: none came), that reply's latency from its own sample and its arrival after
+    this one (s; NaN: none), and whether this period ended with a step still unanswered (a
+    missed deadline). The plant takes the reply's input from ``arrival`` on."""
 
     time: float
     sent: bool
     cycles: int
     latency: float
+    arrival: float
     missed: bool
 
 
@@ -95,17 +97,18 @@ class ProcessorLaw:
             self.board.send(self.wire.frame(np.asarray(y, dtype=float), float(r)))
             self._pending = k
         replies = self.board.run(start + self.period)
-        self._delay, cycles, latency = 0.0, 0, float("nan")
+        self._delay, cycles, latency, arrival = 0.0, 0, float("nan"), float("nan")
         if replies:
             (reply,) = replies  # one frame in flight at a time
             assert self._pending is not None  # a reply answers the frame in flight
             asked = self._start + self._pending * self.period
             frequency = self.board.firmware.target.frequency
             self._u = self.wire.input(reply.output)
-            self._delay = (reply.arrival - start) / frequency
+            self._delay = arrival = (reply.arrival - start) / frequency
             cycles, latency = reply.cycles, (reply.arrival - asked) / frequency
             self._pending = None
-        self.log.append(Sample(k * self.dt, sent, cycles, latency, self._pending is not None))
+        missed = self._pending is not None
+        self.log.append(Sample(k * self.dt, sent, cycles, latency, arrival, missed))
         return Step(k + 1, np.array([self._u]), np.zeros(0))
 
 
@@ -129,7 +132,7 @@ class Result:
         """The log as CSV text."""
         rows = [",".join(SAMPLE_COLUMNS)]
         rows += [
-            f"{s.time:.6f},{int(s.sent)},{s.cycles},{s.latency:.9g},{int(s.missed)}"
+            f"{s.time:.6f},{int(s.sent)},{s.cycles},{s.latency:.9g},{s.arrival:.9g},{int(s.missed)}"
             for s in self.samples
         ]
         return "\n".join(rows) + "\n"

@@ -22,6 +22,7 @@ from pendsim.mjstate import StateMap
 # Criteria.max_speed, a cart reached an end stop, or a judged joint left Criteria.fail_band.
 STATUSES = ("ran", "diverged", "end_stop", "left_band")
 NOISE_BLOCK = 64  # samples of noise drawn at once per run (the same numbers as one at a time)
+AT_LIMIT = 1 - 1e-12  # the law asked for its whole authority, to rounding
 
 
 @dataclass(frozen=True)
@@ -49,6 +50,12 @@ class Trajectory:
     def states(self) -> np.ndarray:
         """The true state, shape ``(nsample, nstate)``."""
         return np.column_stack([self[s] for s in self.state_names])
+
+
+def saturated_samples(trajectory: Trajectory, limit: float) -> np.ndarray:
+    """The samples at which the law asked for its whole authority: ``|u_cmd| ≥ limit``
+    (to rounding; a law clips its own output at its limit)."""
+    return np.flatnonzero(np.abs(trajectory["u_cmd"]) >= limit * AT_LIMIT)
 
 
 def _per_run(value, n: int, tail: tuple[int, ...], name: str) -> np.ndarray:
@@ -332,6 +339,7 @@ class Delay:
 
 
 __all__ = [
+    "AT_LIMIT",
     "STATUSES",
     "BatchResult",
     "Criteria",
@@ -340,4 +348,5 @@ __all__ = [
     "Noise",
     "Runs",
     "Trajectory",
+    "saturated_samples",
 ]

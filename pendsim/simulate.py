@@ -5,7 +5,9 @@ Each sample the law sees what the rig's encoders give at that instant: each join
 rounded to a whole count (the resolution in the model's ``<sensor>_resolution`` numerics),
 optional Gaussian noise, and a delay of whole samples. Its output, plus any input noise, is
 clipped to the actuator's ``ctrlrange`` and held (ZOH) over the physics steps until the next
-sample. Disturbances add a generalised force on a named joint over a time window.
+sample (a law that declares its input late, :class:`controllers.laws.LateInput`, has the
+previous one held until then). Disturbances add a generalised force on a named joint over a
+time window.
 
 :func:`simulate_batch` advances ``N`` runs together — different starts, models (parameter
 draws), noise seeds, sensing, disturbances — with the law stepped on all of them at once in
@@ -42,9 +44,10 @@ from pendsim.errors import InputError
 from pendsim.lanes import Lanes
 from pendsim.loads import actuated_dof, atan_friction, input_gain, period_forces
 from pendsim.mjstate import StateMap, steps_per_sample
-from pendsim.physics import RolloutPhysics, StepPhysics
+from pendsim.physics import RolloutPhysics, StepPhysics, advance_late
 from pendsim.physics import threads as physics_threads
 from pendsim.runs import (
+    AT_LIMIT,
     STATUSES,
     BatchResult,
     Criteria,
@@ -53,9 +56,9 @@ from pendsim.runs import (
     Noise,
     Runs,
     Trajectory,
+    saturated_samples,
 )
 
-AT_LIMIT = 1 - 1e-12  # the law asked for its whole authority, to rounding
 READABLE = (int(mujoco.mjtSensor.mjSENS_JOINTPOS), int(mujoco.mjtSensor.mjSENS_JOINTVEL))
 
 
@@ -140,8 +143,7 @@ def _loop(
     rates = nv  # one dof per joint: x[rates + j] is joint j's velocity
     x: list[Any] = []
     u: Any = 0.0
-    # a late input: one run (simulate_batch refuses a batch of it)
-    delay_of = law.input_delay if isinstance(law, LateInput) else None
+    delay_of = law.input_delay if isinstance(law, LateInput) else None  # one run only
     held: Any = 0.0  # what the plant had before this sample's input took effect
     for k in range(n_samples + 1):
         t = physics.time
@@ -202,6 +204,7 @@ def _loop(
                     beyond = beyond[keep]
         if k == n_samples:
             break
+        forces = None
         if pushing or friction is not None or beyond is not None:
             forces = period_forces(
                 pushes if pushing else None,
@@ -217,17 +220,12 @@ def _loop(
             if beyond is not None:
                 u = u - beyond  # what the actuator takes; the rest is in the forces
             forces = forces[0] if one else forces
-        else:
-            forces = None
-        if delay_of is not None:  # the previous input until this one arrives (a step's start)
-            m = min(n_steps, math.ceil(delay_of(state) / h - 1e-9))
-            if m:
-                physics.advance(held, m, None if forces is None else forces[:m])
-            if m < n_steps:
-                physics.advance(u, n_steps - m, None if forces is None else forces[m:])
-            held = u
-        else:
+        if delay_of is None:
             physics.advance(u, n_steps, forces)
+        else:  # the previous input until this one arrives (from a physics step's start)
+            late = math.ceil(delay_of(state) / h - 1e-9)
+            advance_late(physics, held, u, min(n_steps, late), n_steps, forces)
+            held = u
     out["final"][alive] = np.array([x]) if one else np.column_stack(x)
     lanes.peak, lanes.saturated = peak, saturated
     lanes.applied = applied
@@ -467,8 +465,7 @@ def simulate(
 
     ``reference`` is a constant or a function of time; ``input_disturbance(t)`` is added to the
     law's output before clipping (an input step, say). The same ``seed`` gives the same
-    trajectory, bit for bit, and so does the same run inside any batch.
-    """
+    trajectory, bit for bit, and so does the same run inside any batch."""
     constant = 0.0 if callable(reference) else float(reference)
     runs = Runs.of(
         model,
@@ -487,12 +484,6 @@ def simulate(
         input_offset=input_disturbance,
     )
     return result.trajectory(0)
-
-
-def saturated_samples(trajectory: Trajectory, limit: float) -> np.ndarray:
-    """The samples at which the law asked for its whole authority: ``|u_cmd| ≥ limit``
-    (to rounding; a law clips its own output at its limit)."""
-    return np.flatnonzero(np.abs(trajectory["u_cmd"]) >= limit * AT_LIMIT)
 
 
 __all__ = [

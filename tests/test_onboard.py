@@ -237,7 +237,7 @@ def test_the_fixed_law_closes_the_loop_on_mujoco_inside_the_python_band(
     # allows the linear loop (1.5× as the balanced scenarios), or the Python run's own
     # excursion. A reading no encoder counts is rounded by the fixed form to its own scale,
     # which is its count here. No allowance for the integers' own errors: measured, they
-    # keep the loop within 0.4 of that band.
+    # keep the loop within half of that band.
     module = rigs.get(system)
     law = designs_for(system)[design].law
     fixed = fixed_forms[(system, design)]
