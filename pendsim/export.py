@@ -74,20 +74,25 @@ def describe(rig: Rig, design: str, law: Law) -> str:
 
 
 def check_exportable(
-    rig: Rig, design: str, params: RigParams | None = None, *, form: str = "float32"
+    rig: Rig,
+    design: str,
+    params: RigParams | None = None,
+    *,
+    form: str = "float32",
+    argument: str = "form",
 ) -> None:
     """``InputError`` (one line) unless ``design`` is runnable and its law exports in
-    ``form``."""
+    ``form`` (named ``argument`` in the message)."""
     law = runnable_law(rig, design, params)
     exportable(law)
-    check_form(form, law)
+    check_form(form, law, argument=argument)
 
 
-def check_form(form: str, law: Law) -> None:
+def check_form(form: str, law: Law, *, argument: str = "form") -> None:
     """``InputError`` unless ``form`` is one of :data:`FORMS` and ``law`` has it (the fixed
-    form is an observer-feedback law's)."""
+    form is an observer-feedback law's); ``argument`` names it in the message."""
     if form not in FORMS:
-        raise InputError(f"form must be one of: {', '.join(FORMS)}; got {form!r}")
+        raise InputError(f"{argument} must be one of: {', '.join(FORMS)}; got {form!r}")
     if form == "fixed" and not isinstance(exportable(law).sample(), AffineSample):
         raise NotExportable(
             f"the fixed form is written for observer feedback; a {type(law).__name__} "

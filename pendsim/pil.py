@@ -162,7 +162,7 @@ def run_pil(
     if abs(cycles - round(cycles)) > 1e-6:
         raise InputError(f"the period {law.dt} s is not a whole number of {chip.name} cycles")
     signals = Signals(outputs=law.signals.outputs, inputs=law.signals.inputs)
-    with avr.board(firmware, link.out_bytes) as board:
+    with avr.Board(firmware, link.out_bytes) as board:
         processor = ProcessorLaw(board=board, wire=link, dt=law.dt, signals=signals)
         result = scenarios.run_scenario(
             rig,

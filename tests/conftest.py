@@ -32,6 +32,24 @@ def require_tool(name: str) -> str:
     return found
 
 
+@pytest.fixture(scope="session")
+def toolchain() -> None:
+    """The AVR toolchain and simavr's headers (``pendsim.avr.PACKAGES``): a test needing them
+    skips where they are missing, except in CI, where that is a failure."""
+    import os
+
+    from pendsim import avr
+
+    for tool in ("avr-gcc", "avr-size", "cc"):
+        require_tool(tool)
+    try:
+        avr.require_toolchain()
+    except ValueError as error:
+        if os.environ.get("CI"):
+            pytest.fail(f"{error}; CI must install it")
+        pytest.skip(str(error))
+
+
 def load_script(name: str):
     """``scripts/<name>.py`` as a module (its ``__main__`` guard keeps it from running)."""
     import importlib.util

@@ -27,19 +27,6 @@ IDS = [f"{s}-{d}" for s, d in FIXED]
 QUARTER = 0.25  # the issue's budget for the fitting form: a quarter of the period
 
 
-@pytest.fixture(scope="module")
-def toolchain():
-    """The AVR toolchain and simavr (a missing one fails in CI)."""
-    for tool in ("avr-gcc", "avr-size", "cc"):
-        require_tool(tool)
-    try:
-        avr.require_toolchain()
-    except ValueError as error:
-        if __import__("os").environ.get("CI"):
-            pytest.fail(f"{error}; CI must install it")
-        pytest.skip(str(error))
-
-
 def _delay_glue(body: str) -> str:
     # a "law" whose step is a known instruction sequence, for the firmware's timing
     return f"""#include <stdint.h>
@@ -80,7 +67,7 @@ def test_a_reply_arrives_after_the_step_and_its_bytes_at_the_baud_rate(toolchain
     # 10 bits a byte at 1 Mbaud: 160 cycles a byte at 16 MHz; the reply is 6 bytes here
     target = avr.TARGETS["atmega2560"]
     built = avr.build_firmware({}, _delay_glue("__builtin_avr_delay_cycles(20000UL);"), target)
-    with avr.board(built, 1) as running:
+    with avr.Board(built, 1) as running:
         sent = running.cycle
         running.send(b"\x00")
         replies = running.run(sent + 10 * target.frequency // 1000)
@@ -280,6 +267,7 @@ def test_pendsim_export_target_measures_and_writes_export_json(toolchain, tmp_pa
         (["--form", "q15"], "--form must be one of: float32, fixed"),
         (["--form", "fixed", "--lang", "json"], "--form fixed is written as C only"),
         (["--require-fit"], "--require-fit needs a --target chip"),
+        (["--form", "fixed", "--time"], "--time times the float32 C"),
     ],
 )
 def test_pendsim_export_refuses_bad_targets_and_forms_in_one_line(capsys, tmp_path, argv, message):

@@ -18,7 +18,6 @@ from pendsim import avr, export, onboard, pil, rigs, scenarios
 from pendsim.designs import designs_for
 from tests.conftest import cli_error, quantisation_bound
 from tests.test_export import CASES, _equilibrium_name, _operating_state, _worst
-from tests.test_onboard import toolchain  # noqa: F401  (the fixture)
 
 # each design's balance scenario (a start off the operating point, no swing-up)
 SCENARIO = {"cartpole": "disturbance", "double_cartpole": "balance", "dfki_pendubot": "balance"}
@@ -38,7 +37,7 @@ def _form(design: str) -> str:
 @pytest.mark.slow
 @pytest.mark.parametrize(("system", "design"), CASES, ids=IDS)
 def test_on_the_chip_every_design_ends_where_python_ends_with_its_latency(
-    toolchain,  # noqa: F811
+    toolchain,
     system,
     design,
 ):
@@ -133,7 +132,7 @@ def _twin_run(system, design, name, result, duration):
     [("cartpole", "lqg"), ("double_cartpole", "lqr"), ("unam_double_pendulum", "lqr_up_down"),
      ("dfki_pendubot", "lqr")],
 )  # fmt: skip
-def test_the_chip_runs_its_python_twin_to_the_bit(toolchain, system, design):  # noqa: F811
+def test_the_chip_runs_its_python_twin_to_the_bit(toolchain, system, design):
     name = _scenario(system, design)
     result = pil.run_pil(system, design, name, "atmega2560", duration=1.0)
     twin = _twin_run(system, design, name, result, 1.0)
@@ -143,7 +142,7 @@ def test_the_chip_runs_its_python_twin_to_the_bit(toolchain, system, design):  #
 SLOW = 20_000  # cycles added to each step: 1.25 ms of the cart-pole's 1 ms
 
 
-def test_a_law_slower_than_its_period_misses_deadlines_and_arrives_late(toolchain):  # noqa: F811
+def test_a_law_slower_than_its_period_misses_deadlines_and_arrives_late(toolchain):
     rig, design = rigs.get("cartpole"), "lqr"
     chip = avr.TARGETS["atmega2560"]
     link = onboard.wire(rig, design, "fixed")
@@ -194,4 +193,12 @@ def test_pendsim_pil_refuses_bad_input_in_one_line(capsys, tmp_path, argv, messa
             command += [flag, value]
     error = cli_error(capsys, command)
     assert message in error
+    assert not out.exists()
+
+
+def test_pendsim_pil_without_the_toolchain_names_the_packages(capsys, tmp_path, monkeypatch):
+    monkeypatch.setattr(avr, "SIMAVR_HEADERS", tmp_path / "nowhere")
+    out = tmp_path / "never"
+    argv = ["pil", "cartpole", "--design", "lqr", "--scenario", "disturbance", "--out", str(out)]
+    assert f"apt-get install {avr.PACKAGES}" in cli_error(capsys, argv)
     assert not out.exists()

@@ -20,7 +20,6 @@ import struct
 import subprocess
 import tempfile
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -158,7 +157,8 @@ class Reply:
 
 
 class Board:
-    """A running simulated AVR with its firmware (use as a context manager)."""
+    """A running simulated AVR with its firmware (a context manager: leaving it ends the
+    firmware's run and the harness)."""
 
     def __init__(self, firmware: Firmware, output_bytes: int) -> None:
         self.firmware = firmware
@@ -246,21 +246,11 @@ class Board:
             yield Reply(output=raw[1 : 1 + self.output_bytes], cycles=cycles, arrival=last)
 
 
-@contextmanager
-def board(firmware: Firmware, output_bytes: int) -> Iterator[Board]:
-    """A :class:`Board` for ``firmware``, closed on leaving."""
-    running = Board(firmware, output_bytes)
-    try:
-        yield running
-    finally:
-        running.close()
-
-
 def replay(firmware: Firmware, frames: Sequence[bytes], output_bytes: int) -> list[Reply]:
     """Each frame sent once the reply to the one before it is complete; the replies."""
     replies: list[Reply] = []
     budget = 200 * firmware.target.frequency // 1000  # 200 ms for one step: a hung firmware
-    with board(firmware, output_bytes) as avr:
+    with Board(firmware, output_bytes) as avr:
         for frame in frames:
             avr.send(frame)
             got = avr.run(avr.cycle + budget, replies=1)
@@ -279,7 +269,6 @@ __all__ = [
     "Firmware",
     "Reply",
     "Target",
-    "board",
     "build_firmware",
     "harness",
     "replay",

@@ -62,8 +62,6 @@ def run(args: argparse.Namespace) -> int:
     params = params_from(rig, args)
     if args.lang not in export.LANGUAGES:
         raise InputError(f"--lang must be one of: {', '.join(export.LANGUAGES)}; got {args.lang!r}")
-    if args.form not in export.FORMS:
-        raise InputError(f"--form must be one of: {', '.join(export.FORMS)}; got {args.form!r}")
     if args.target not in onboard.TARGETS:
         raise InputError(
             f"--target must be one of: {', '.join(onboard.TARGETS)}; got {args.target!r}"
@@ -73,9 +71,11 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--target {args.target} builds C; got --lang {args.lang!r}")
     if args.require_fit and not on_chip:
         raise InputError("--require-fit needs a --target chip (atmega2560 or atmega328p)")
+    export.check_exportable(rig, args.design, params, form=args.form, argument="--form")
     if args.form == "fixed" and args.lang != "c":
         raise InputError(f"--form fixed is written as C only; got --lang {args.lang!r}")
-    export.check_exportable(rig, args.design, params, form=args.form)  # before any file
+    if args.time and args.form != "float32":
+        raise InputError("--time times the float32 C on this machine; --target counts cycles")
     if args.time:
         export.compiler()  # no compiler: refused before any file is made
     if on_chip:

@@ -14,7 +14,6 @@ from pendsim.cli.common import (
     rig_from,
     run_output_from,
 )
-from pendsim.errors import InputError
 
 NAME = "pil"
 HELP = "processor in the loop: the exported law on a simulated AVR, the rig in MuJoCo"
@@ -59,15 +58,12 @@ def run(args: argparse.Namespace) -> None:
     positive(args.duration, "--duration")
     params = params_from(rig, args)
     size = run_output_from(args, rig, params)
-    if args.target not in avr.TARGETS:
-        raise InputError(f"--target must be one of: {', '.join(avr.TARGETS)}; got {args.target!r}")
-    if args.form not in export.FORMS:
-        raise InputError(f"--form must be one of: {', '.join(export.FORMS)}; got {args.form!r}")
-    export.check_exportable(rig, args.design, params, form=args.form)
+    chip = avr.target(args.target, argument="--target")
+    export.check_exportable(rig, args.design, params, form=args.form, argument="--form")
     avr.require_toolchain()
     out = args.out or f"out/{rig.name}/pil-{args.scenario}"
     with output_directory(out, name="--out") as directory:
-        firmware, _ = onboard.firmware(rig, args.design, args.form, avr.TARGETS[args.target])
+        firmware, _ = onboard.firmware(rig, args.design, args.form, chip)
         result = pil.run_pil(
             rig,
             args.design,
