@@ -44,6 +44,9 @@ CORRELATED_RESIDUALS = 3.0
 # than the encoders explain: the model misses something the recording shows.
 MISSES = 2.0
 ROUNDING = 1 / math.sqrt(12)  # counts RMS: a whole-count rounding, dithered
+# Not a parameter of the rig: how long after its readings each recorded input took effect
+# (s, within one sample), fitted as a share of the sample period from half of one.
+DELAY = "delay"
 
 
 @dataclass(frozen=True)
@@ -120,9 +123,9 @@ def fittable(rig: Rig, params: RigParams | None = None) -> tuple[str, ...]:
 
 
 def check_names(rig: Rig, names, params: RigParams | None = None) -> tuple[str, ...]:
-    """``names`` (stripped, deduplicated) if each is :func:`fittable`; otherwise one line
-    naming those that are not, with what may be fitted."""
-    allowed = fittable(rig, params)
+    """``names`` (stripped, deduplicated) if each is :func:`fittable` or :data:`DELAY`;
+    otherwise one line naming those that are not, with what may be fitted."""
+    allowed = (*fittable(rig, params), DELAY)
     names = tuple(dict.fromkeys(n.strip() for n in names if n.strip()))
     if not names:
         raise InputError(
@@ -137,11 +140,16 @@ def check_names(rig: Rig, names, params: RigParams | None = None) -> tuple[str, 
     return names
 
 
-def _fit_variables(base, names):
-    # the scale each parameter is fitted in, and its lower bound
+def _fit_variables(base, names, period: float):
+    # the scale each parameter is fitted in, and its lower bound (the delay: a share of the
+    # period, from 0)
     fields = {f.name: f for f in dataclasses.fields(base)}
     scales, lower = [], []
     for n in names:
+        if n == DELAY:
+            scales.append(period)
+            lower.append(0.0)
+            continue
         value, meta = getattr(base, n), fields[n].metadata
         scales.append(abs(value) if value != 0 else DRY_SCALE.get(meta["unit"], 1.0))
         # a positive one may go down to a thousandth of its value, a nonnegative one to 0
@@ -170,7 +178,7 @@ def fit(
         raise InputError(f"the recording is of {recording.rig.name}, not {rig.name}")
     base = rig.Params() if params is None else params
     names = check_names(rig, names, base)
-    scales, lower = _fit_variables(base, names)
+    scales, lower = _fit_variables(base, names, rig.control_period)
     steps = np.array([rig.encoder_resolutions(base)[s] for s in rig.sensors])
     measured = recording.matrix()
     k, p = len(names), len(steps)
@@ -179,10 +187,14 @@ def fit(
     # from its first reading (a nuisance: the first reading is rounded like any other).
     scales = np.concatenate([scales, np.ones(p)])
     lower = np.concatenate([lower / scales[:k], np.full(p, -np.inf)])
+    upper = np.full(k + p, np.inf)
+    delay = names.index(DELAY) if DELAY in names else None
+    if delay is not None:
+        upper[delay] = 1.0  # at most one sample
 
     def params_of(theta):
         return base.replace(
-            **{n: float(v * s) for n, v, s in zip(names, theta, scales, strict=False)}
+            **{n: float(v * s) for n, v, s in zip(names, theta, scales, strict=False) if n != DELAY}
         )
 
     def residuals_of(batch):
@@ -192,6 +204,7 @@ def fit(
             [params_of(t) for t in batch],
             recording,
             offsets=np.array([t[k:] for t in batch]) * steps,
+            delays=None if delay is None else np.array([t[delay] * scales[delay] for t in batch]),
             threads=threads,
         )
         return ((sim - measured) / steps).reshape(len(batch), -1)
@@ -216,11 +229,19 @@ def fit(
         return known[key].copy()
 
     theta0 = np.concatenate(
-        [[getattr(base, n) / s for n, s in zip(names, scales, strict=False)], np.zeros(p)]
+        [
+            [
+                0.0 if n == DELAY else getattr(base, n) / s
+                for n, s in zip(names, scales[:k], strict=True)
+            ],
+            np.zeros(p),
+        ]
     )
-    # a parameter documented as 0 on its bound (dry friction) starts at its scale: a fit
-    # started on a bound would see only the one-sided slope there
+    # a parameter documented as 0 on its bound (dry friction) starts at its scale, the delay
+    # half a sample in: a fit started on a bound would see only the one-sided slope there
     start = np.where((theta0 == 0) & (lower == 0), 1.0, theta0)
+    if delay is not None:
+        start[delay] = 0.5
     # a parameter that moves no reading is held where it is (the fit would wander along it)
     column = np.sqrt(np.sum(jac(start)[:, :k] ** 2, axis=0))
     dead = column <= NO_EFFECT * max(float(np.max(column)), 1e-300)
@@ -241,7 +262,7 @@ def fit(
         fun_free,
         start[free],
         jac=jac_free,
-        bounds=(lower[free], np.full(int(free.sum()), np.inf)),
+        bounds=(lower[free], upper[free]),
         x_scale=1.0,
         xtol=1e-6,
         ftol=1e-6,
@@ -278,7 +299,7 @@ def fit(
     return Fit(
         rig=rig.name,
         names=names,
-        nominal={n: float(getattr(base, n)) for n in names},
+        nominal={n: 0.0 if n == DELAY else float(getattr(base, n)) for n in names},
         estimate={n: float(v * s) for n, v, s in zip(names, theta, scales, strict=False)},
         std_error={n: float(e * s) for n, e, s in zip(names, sigma, scales, strict=False)},
         interval={

@@ -141,6 +141,15 @@ class RolloutPhysics:
         out = self._rollout(control)
         return out[:, n_steps - 1 :: n_steps][:, :, self.columns]
 
+    def run_steps(self, u: np.ndarray, n_steps: int) -> np.ndarray:
+        """Open loop in one rollout call: the input ``u[:, i]`` (``(runs, steps, nu)``) over
+        physics step i; the states ``[qpos; qvel]`` at the end of every ``n_steps``,
+        ``(runs, steps // n_steps, 2·nv)``."""
+        control = np.zeros((len(self.state), u.shape[1], self.nu + self.nv))
+        control[:, :, : self.nu] = u
+        out = self._rollout(control)
+        return out[:, n_steps - 1 :: n_steps][:, :, self.columns]
+
     def _rollout(self, control: np.ndarray) -> np.ndarray:
         # every run from its state through ``control`` (inputs, then generalised forces per
         # physics step), from a zero warm start; the full-physics state after each step

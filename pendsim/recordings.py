@@ -110,11 +110,17 @@ def simulate_readings(
     recording: Recording,
     *,
     offsets: np.ndarray | None = None,
+    delays: np.ndarray | None = None,
     threads: int | None = None,
 ) -> np.ndarray:
     """Each parameter set's encoder positions (unrounded) at every sample of ``recording``,
     its input held over each period, from rest at the first readings plus ``offsets``
-    (``(B, p)``, rad or m; default none): ``(B, N, p)``."""
+    (``(B, p)``, rad or m; default none): ``(B, N, p)``.
+
+    ``delays`` (``(B,)``, s, within a period; default none): each sample's input takes effect
+    that long after its readings (the previous one, 0 before the first, held until then). The
+    physics step it falls in takes the two inputs weighted by its share of the step, so the
+    readings move smoothly with the delay (a fit's finite differences see it)."""
     joints = len(rig.joints)
     models = [_model(rig, p) for p in params_list]
     n_steps = steps_per_sample(models[0], rig.control_period)
@@ -131,10 +137,28 @@ def simulate_readings(
     positions[:, 0] = first
     held = np.broadcast_to(recording.u[None, :-1, None], (len(models), len(recording.u) - 1, 1))
     try:
-        positions[:, 1:] = physics.run_held(held, n_steps)[:, :, :joints]
+        if delays is None:
+            positions[:, 1:] = physics.run_held(held, n_steps)[:, :, :joints]
+        else:
+            steps = _late_inputs(recording.u, np.asarray(delays, dtype=float), n_steps, models)
+            positions[:, 1:] = physics.run_steps(steps, n_steps)[:, :, :joints]
     finally:
         physics.close()
     return positions
+
+
+def _late_inputs(u: np.ndarray, delays: np.ndarray, n_steps: int, models) -> np.ndarray:
+    # every physics step's input, (B, (N − 1)·n_steps, 1): in period k the share w_j of step j
+    # before the delay takes u[k − 1], the rest u[k]
+    h = np.array([m.opt.timestep for m in models])
+    j = np.arange(n_steps)
+    before = np.clip(delays[:, None] / h[:, None] - j[None, :], 0.0, 1.0)  # (B, n_steps)
+    previous = np.concatenate([[0.0], u[:-2]])  # the input before each period's, 0 at first
+    now = u[:-1]
+    steps = (
+        before[:, None, :] * previous[None, :, None] + (1 - before[:, None, :]) * now[None, :, None]
+    )
+    return steps.reshape(len(models), -1, 1)
 
 
 def random_steps(
@@ -154,11 +178,19 @@ def random_steps(
 
 
 def synthetic_recording(
-    rig: str | Rig, params, u, *, noise: float = 0.5, seed: int = 0, start=None
+    rig: str | Rig,
+    params,
+    u,
+    *,
+    noise: float = 0.5,
+    seed: int = 0,
+    start=None,
+    delay: float | None = None,
 ) -> Recording:
     """What ``rig`` with ``params`` would record under the input ``u`` (one value per
     sample) from rest at ``start`` (joint positions; default all 0): each encoder reads its
-    joint plus Gaussian noise of ``noise`` counts σ, rounded to a whole count."""
+    joint plus Gaussian noise of ``noise`` counts σ, rounded to a whole count; with
+    ``delay`` (s), each input applied that long after its readings."""
     rig = rigs.get(rig)
     u = np.asarray(u, dtype=float)
     time = np.arange(len(u)) * rig.control_period
@@ -166,7 +198,8 @@ def synthetic_recording(
     at_rest = Recording(
         rig, time, {s: np.full(len(u), x0[i]) for i, s in enumerate(rig.sensors)}, u
     )
-    positions = simulate_readings(rig, [params], at_rest)[0]
+    delays = None if delay is None else np.array([delay])
+    positions = simulate_readings(rig, [params], at_rest, delays=delays)[0]
     steps = np.array([rig.encoder_resolutions(params)[s] for s in rig.sensors])
     rng = np.random.default_rng([seed, 1])  # a stream of its own: not the input's
     read = quantize(positions + noise * steps * rng.standard_normal(positions.shape), steps)

@@ -13,7 +13,9 @@ DESCRIPTION = (
     "rest at the first readings, its encoder readings against the recorded ones in counts. "
     "Prints each estimate with its 95 % interval, which the recording cannot tell apart, and "
     "the residual RMS in counts; writes DIR/identify.png (recorded, nominal, fitted) and "
-    "DIR/params.json for --params-file. Recording format: docs/identification.md."
+    "DIR/params.json for --params-file. --fit may name delay: how long after its readings "
+    "each input took effect (within a sample; reported, not written to params.json). "
+    "Recording format: docs/identification.md."
 )
 
 
@@ -23,7 +25,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--measured", metavar="FILE.csv", required=True, help="time, each encoder, u (CSV)"
     )
     parser.add_argument(
-        "--fit", metavar="NAME[,NAME…]", required=True, help="the parameters to estimate"
+        "--fit",
+        metavar="NAME[,NAME…]",
+        required=True,
+        help="the parameters to estimate (and delay: the input's latency)",
     )
     add_params(parser, "hold a parameter at this value, fitted or not (repeatable)")
     parser.add_argument(
@@ -50,7 +55,11 @@ def run(args: argparse.Namespace) -> None:
         first = recording.matrix()[0]
         start = np.array([found.start[s] for s in rig.sensors])
         nominal, fitted = simulate_readings(
-            rig, [params, found.params], recording, offsets=np.array([0 * first, start - first])
+            rig,
+            [params, found.params],
+            recording,
+            offsets=np.array([0 * first, start - first]),
+            delays=np.array([0.0, found.estimate.get(identify.DELAY, 0.0)]),
         )
         units = {j.sensor: "m" if j.kind == "slide" else "rad" for j in rig.joints}
         plot = plots.plot_identification(
@@ -77,7 +86,7 @@ def run(args: argparse.Namespace) -> None:
         interval = "—" if n in found.no_effect else f"[{low:.5g}, {high:.5g}]"
         print(
             f"  {n:<11}{found.nominal[n]:>12.4g}{found.estimate[n]:>12.4g}   {interval:<26}"
-            f"{rig.Params.unit(n)}"
+            f"{'s' if n == identify.DELAY else rig.Params.unit(n)}"
         )
     rms = "; ".join(
         f"{s} {found.residual_rms_nominal[s]:.3g} nominal → "
@@ -90,7 +99,9 @@ def run(args: argparse.Namespace) -> None:
         print(
             f"  the model misses something: {s}'s fitted residual is "
             f"{found.residual_rms_fitted[s]:.3g} counts RMS, above {identify.MISSES:g}× the "
-            f"readings' own {found.reading_floor[s]:.3g}; fit more parameters, or the rig does "
+            f"readings' own {found.reading_floor[s]:.3g}. Likely causes: a parameter left at "
+            "its documented value (fit it), the readings taken a fraction of a sample before "
+            "the input is applied (fit delay), a recording whose period is not the rig's, or "
             "something the model lacks"
         )
     for a, b, r in found.confounded:
