@@ -1,6 +1,7 @@
 """An observer-feedback law in fixed point, for a processor without floating point (an AVR):
-int16 × int16 → int32 multiply-accumulates, one shift per row, saturation where a derived
-bound does not already exclude overflow. No MuJoCo here.
+int16 × int16 → int32 multiply-accumulates, a shift per row (and per group of small
+coefficients), saturation where a derived bound does not already exclude overflow. No MuJoCo
+here.
 
 The law is the affine sample of :mod:`controllers.export` (``v = [z; y − y_op; r]``), rewritten
 in two ways before it is rounded:
@@ -20,13 +21,15 @@ Integers (each signal ``x = q·s`` with a scale ``s`` of its own):
 - a reading: its encoder count relative to the operating point's (``s`` = one count), saturated
   at its declared range; a reading that is not counted (a rate) is rounded to ``s`` = range/2¹⁴;
 - the state: ``Z`` int32 with ``z = Z·s/2¹⁶``, ``|Z| ≤ 2³⁰ − 1`` (its range is 2¹⁴ of ``s``); a
-  row multiplies its high word ``Z >> 16``;
+  row multiplies its high word, rounded: ``(Z + 2¹⁵) >> 16``;
 - the reference ``r``: int16 with ``s`` = range/2¹⁵; the input: int16, ±32767 is ±``u_max``.
 
 Each row ``acc = O + Σ c_j·q_j`` has int16 coefficients ``c_j = round(α_j·2^k)``, ``α_j`` the
 real coefficient in the row's output units per unit of ``q_j``, and the largest shift ``k`` with
-``max|c_j| ≤ 32767`` and ``|O| + Σ|c_j|·max|q_j| ≤ 2³¹ − 1``: no partial sum can overflow. The
-input is ``acc >> k`` (rounded: ``O`` holds ``2^(k−1)``), saturated at ±32767 (the input
+``max|c_j| ≤ 32767`` and ``|O| + Σ|c_j|·max|q_j| ≤ 2³¹ − 1``: no partial sum can overflow.
+Coefficients more than 2^:data:`SPREAD` smaller than the row's largest are summed in groups of
+their own at a finer scale, each group's sum shifted once (rounded) into ``acc`` (:class:`Row`).
+The input is ``acc >> k`` (rounded: ``O`` holds ``2^(k−1)``), saturated at ±32767 (the input
 limit); a state takes ``Z + (acc >> k)``, saturated at ±(2³⁰ − 1). Exact zeros are skipped.
 
 :meth:`FixedStep.evaluate` runs that integer arithmetic in Python, exactly as the C does;
@@ -153,7 +156,7 @@ class FixedStep:
         """How far this step's ``u`` and decoded ``z⁺`` can be from the float64 law's, one
         sample from the same state ``z`` (encoded by :meth:`encode_state`) and readings
         ``y`` (physical), with every signal inside its range; term by term, in physical
-        units: the state's rounding to ``Z`` and truncation to its high word, a reading's
+        units: the state's rounding to ``Z`` and to its high word, a reading's
         rounding to its scale (none for a count), each coefficient's and offset's rounding
         (half a unit of ``2^-k``), the row's own rounding (half an output unit), and, for a
         state row, the input's own error carried by its coefficient."""

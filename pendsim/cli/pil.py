@@ -86,9 +86,14 @@ def run(args: argparse.Namespace) -> None:
         written["samples"] = pil.write_samples(result, directory)
     print_run(result.run, written.values())
     latency = result.latencies()
+    worst = max(s.cycles for s in result.samples)
+    timing = (
+        f"input latency {1e3 * np.median(latency):.3f} ms median, {1e3 * np.max(latency):.3f} "
+        f"ms worst of the {1e3 * rig.control_period:g} ms period"
+        if latency.size
+        else "no reply came in"
+    )
     print(
-        f"  on the {args.target} ({args.form}): {np.max([s.cycles for s in result.samples])} "
-        f"cycles worst; input latency {1e3 * np.median(latency):.3f} ms median, "
-        f"{1e3 * np.max(latency):.3f} ms worst of the {1e3 * rig.control_period:g} ms period; "
+        f"  on the {args.target} ({args.form}): {worst} cycles worst; {timing}; "
         f"{result.missed} missed deadlines"
     )
