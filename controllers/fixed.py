@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from controllers.export import AffineStep, NotExportable
-from controllers.laws import Law, Signals, Step
+from controllers.laws import Law, Opaque, Signals, Step
 
 INT16 = 32767
 STATE_LIMIT = 2**30 - 1  # |Z|: a sum of two such values fits an int32
@@ -391,7 +391,7 @@ def fixed_step(
 
 
 @dataclass(frozen=True, eq=False)
-class FixedLaw:
+class FixedLaw(Opaque):
     """A :class:`FixedStep` as a law the simulator runs (one run at a time), in exact integer
     arithmetic: its state is ``Z`` (int64 array), readings in physical units are turned into
     counts, the input is ``u_q·u_max/32767``. Made by :meth:`of`."""
@@ -403,7 +403,7 @@ class FixedLaw:
     @classmethod
     def of(cls, fixed: FixedStep, law: Law) -> FixedLaw:
         """The fixed-point law of ``fixed``, made from ``law`` (its period and signals)."""
-        signals = Signals(outputs=law.signals.outputs, inputs=law.signals.inputs)
+        signals = law.signals.without_estimates()
         return cls(fixed=fixed, dt=law.dt, signals=signals)
 
     def initial_state(self, batch: int | None = None) -> np.ndarray:
@@ -411,18 +411,6 @@ class FixedLaw:
         if batch is not None:
             raise NotExportable("the fixed-point law runs one run at a time")
         return np.zeros(self.fixed.n_state, dtype=np.int64)
-
-    def prediction(self, state: np.ndarray) -> np.ndarray:
-        """Nothing is reported: shape ``(0,)``."""
-        return np.zeros(0)
-
-    def seeded_state(self, estimate: np.ndarray) -> np.ndarray:
-        """A fresh state."""
-        return self.initial_state()
-
-    def linear(self) -> None:
-        """Integer arithmetic is not described as a linear system here."""
-        return
 
     def step(self, state: np.ndarray, y, r: float = 0.0) -> Step:
         """One sample."""

@@ -65,6 +65,32 @@ class Signals:
     inputs: tuple[str, ...]
     estimates: tuple[str, ...] = ()
 
+    def without_estimates(self) -> Signals:
+        """The same readings and inputs, no estimate reported."""
+        return Signals(outputs=self.outputs, inputs=self.inputs)
+
+
+class Opaque:
+    """What a law provides that runs one run at a time from its own fresh state, reports no
+    estimate and is not described as linear (compiled C, integers, a chip in the loop): its
+    ``prediction`` is empty, ``seeded_state`` a fresh ``initial_state()``, ``linear()`` None."""
+
+    def initial_state(self, batch: int | None = None) -> Any:
+        """A fresh state (one run)."""
+        raise NotImplementedError
+
+    def prediction(self, state: Any) -> np.ndarray:
+        """Nothing is reported: shape ``(0,)``."""
+        return np.zeros(0)
+
+    def seeded_state(self, estimate: np.ndarray) -> Any:
+        """A fresh state: nothing is carried over."""
+        return self.initial_state()
+
+    def linear(self) -> None:
+        """Not described as a linear system."""
+        return
+
 
 class Step(NamedTuple, Generic[S]):
     """One sample of a law: the next state, the input asked for, the estimate it used."""

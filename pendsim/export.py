@@ -34,7 +34,7 @@ from controllers.export import (
 )
 from controllers.fixed import FixedStep, fixed_step
 from controllers.fixed_c import c_fixed_source
-from controllers.laws import Law, Signals, Step
+from controllers.laws import Law, Opaque, Signals, Step
 from pendsim import rigs
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
@@ -300,7 +300,7 @@ def compile_library(source: Path, directory: Path) -> Path:
 
 
 @dataclass(frozen=True, kw_only=True)
-class CompiledLaw:
+class CompiledLaw(Opaque):
     """The compiled C of a law, as a law the simulator runs (one run at a time): the state is
     the C struct's bytes, the readings are rounded to float32 as the C receives them."""
 
@@ -322,7 +322,7 @@ class CompiledLaw:
             ctypes.c_float,
         ]
         getattr(lib, f"{name}_init").argtypes = [ctypes.c_void_p]
-        signals = Signals(outputs=law.signals.outputs, inputs=law.signals.inputs)
+        signals = law.signals.without_estimates()
         return cls(library=lib, name=name, dt=law.dt, signals=signals, n_state=n_state)
 
     def initial_state(self, batch: int | None = None) -> np.ndarray:
@@ -332,18 +332,6 @@ class CompiledLaw:
         state = np.zeros(self.n_state, dtype=np.float32)
         getattr(self.library, f"{self.name}_init")(state.ctypes.data)
         return state
-
-    def prediction(self, state: np.ndarray) -> np.ndarray:
-        """Nothing is reported: shape ``(0,)``."""
-        return np.zeros(0)
-
-    def seeded_state(self, estimate: np.ndarray) -> np.ndarray:
-        """A fresh state."""
-        return self.initial_state()
-
-    def linear(self) -> None:
-        """Compiled code is not described as a linear system here."""
-        return
 
     def step(self, state: np.ndarray, y, r: float = 0.0) -> Step:
         """One call of the C step."""

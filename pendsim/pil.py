@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.laws import Signals, Step
+from controllers.laws import Opaque, Signals, Step
 from pendsim import avr, onboard, rigs, scenarios
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
@@ -45,7 +45,7 @@ class Sample:
 
 
 @dataclass(eq=False)
-class ProcessorLaw:
+class ProcessorLaw(Opaque):
     """A law whose every step runs on a :class:`pendsim.avr.Board` (one run, once, in order;
     its state is the sample count, the rest lives on the simulated chip). It declares its
     input's arrival (:class:`controllers.laws.LateInput`)."""
@@ -71,18 +71,6 @@ class ProcessorLaw:
             raise InputError("a processor in the loop runs one run at a time")
         self._start = self.board.cycle
         return 0
-
-    def prediction(self, state: int) -> np.ndarray:
-        """Nothing is reported: shape ``(0,)``."""
-        return np.zeros(0)
-
-    def seeded_state(self, estimate: np.ndarray) -> int:
-        """A fresh start."""
-        return self.initial_state()
-
-    def linear(self) -> None:
-        """The law on the chip is not described as a linear system here."""
-        return
 
     def input_delay(self, state: int) -> float:
         """Seconds after the last sample at which its period's reply came in (0: none)."""
@@ -161,7 +149,7 @@ def run_pil(
     cycles = law.dt * chip.frequency
     if abs(cycles - round(cycles)) > 1e-6:
         raise InputError(f"the period {law.dt} s is not a whole number of {chip.name} cycles")
-    signals = Signals(outputs=law.signals.outputs, inputs=law.signals.inputs)
+    signals = law.signals.without_estimates()
     with avr.Board(firmware, link.out_bytes) as board:
         processor = ProcessorLaw(board=board, wire=link, dt=law.dt, signals=signals)
         result = scenarios.run_scenario(

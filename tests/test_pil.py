@@ -13,7 +13,7 @@ import pytest
 
 from controllers.delayed import Delayed
 from controllers.fixed import FixedLaw
-from controllers.laws import Step
+from controllers.laws import Opaque, Step
 from pendsim import avr, export, onboard, pil, rigs, scenarios
 from pendsim.designs import designs_for
 from tests.conftest import cli_error, quantisation_bound
@@ -74,7 +74,7 @@ def test_on_the_chip_every_design_ends_where_python_ends_with_its_latency(
 
 
 @dataclass(eq=False)
-class Twin:
+class Twin(Opaque):
     """The chip's fixed-point law run in Python as the chip ran it: readings taken where the
     chip took them, each input from the instant its reply came in (the chip's log)."""
 
@@ -96,15 +96,6 @@ class Twin:
     def initial_state(self, batch=None):
         self.state = self.law.initial_state()
         return 0
-
-    def prediction(self, state):
-        return np.zeros(0)
-
-    def seeded_state(self, estimate):
-        return self.initial_state()
-
-    def linear(self):
-        return None
 
     def step(self, k, y, r=0.0):
         sample = self.samples[k]
@@ -165,7 +156,9 @@ def test_a_law_slower_than_its_period_misses_deadlines_and_arrives_late(toolchai
         if s.cycles:
             assert s.cycles > SLOW
             least = (frame_in + s.cycles + reply) / chip.frequency
-            assert least <= s.latency <= least + 1000 / chip.frequency  # + the firmware's own
+            # + the firmware's own work around the step: a receive interrupt per byte, the
+            # frame's unpacking, the reply's start (about 880 cycles measured for this frame)
+            assert least <= s.latency <= least + 1000 / chip.frequency
             assert s.latency > rig.control_period
             assert s.arrival == pytest.approx(s.latency - rig.control_period, abs=1e-12)
     # and the plant saw each input from then: the twin given those instants is the same run
