@@ -39,15 +39,41 @@ def write_run(
 ) -> dict[str, Path]:
     """Write a scenario result's ``trajectory.csv``, ``plot.png`` and ``video.mp4`` into
     ``directory`` (each atomically); returns the paths written by kind."""
+    return write_trajectory(
+        result.trajectory,
+        directory,
+        rig=result.rig,
+        params=result.plant_params,
+        title=f"{result.rig.name} / {result.scenario.name}",
+        video=video,
+        plot=plot,
+        fps=fps,
+        size=size,
+        camera=camera,
+    )
+
+
+def write_trajectory(
+    trajectory: Trajectory,
+    directory: str | os.PathLike,
+    *,
+    rig,
+    params,
+    title: str,
+    video: bool = True,
+    plot: bool = True,
+    fps: int = render.DEFAULT_FPS,
+    size: tuple[int, int] = render.DEFAULT_SIZE,
+    camera: str = render.DEFAULT_CAMERA,
+) -> dict[str, Path]:
+    """A run of ``rig`` with ``params`` as :func:`write_run` writes it, titled ``title``."""
     directory = Path(directory)
-    scenario, rig = result.scenario, result.rig
-    model = rig.build_model(result.plant_params)
-    title = f"{rig.name} / {scenario.name}"
-    written = {"csv": write_csv(result.trajectory, directory / "trajectory.csv")}
+    model = rig.build_model(params)
+    written = {"csv": write_csv(trajectory, directory / "trajectory.csv")}
     if plot:
         limit = float(np.max(np.abs(model.actuator(rig.actuator).ctrlrange)))
         written["plot"] = plots.plot_run(
-            result.trajectory,
+            trajectory,
             directory / "plot.png",
             title=title,
             units={j.name: j.unit for j in rig.joints},
@@ -57,7 +83,7 @@ def write_run(
     if video:
         frames = render.render_frames(
             model,
-            result.trajectory,
+            trajectory,
             fps=fps,
             size=size,
             camera=camera,

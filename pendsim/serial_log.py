@@ -8,8 +8,10 @@ The firmware writes one line per control sample, in ASCII:
 (µs, modulo 2³²); each ``count_i`` is encoder i's count from the rig's zero, in the rig's
 sensor order; ``u_q`` is the input it applied from that sample on, as the exported
 fixed-point law returns it (±32 767 is ±the input limit); ``xx`` is the XOR of every byte
-before the ``*``, two hex digits. At :data:`BAUD` a line of at most :func:`line_bytes` bytes
-(10 bits each, 8N1) takes less than the rig's period on the wire (:func:`wire_time`).
+before the ``*``, two hex digits. A line starting with ``#`` is one of the firmware's messages
+(``# armed``, ``# stop: rail end; …``): kept in :attr:`Log.messages`, not a sample. At
+:data:`BAUD` a line of at most :func:`line_bytes` bytes (10 bits each, 8N1) takes less than
+the rig's period on the wire (:func:`wire_time`).
 
 Every sample's sequence and period are checked. A line that does not parse or whose checksum
 is wrong is garbled; a sequence number that skips is a dropped sample; a clock that does not
@@ -89,6 +91,7 @@ class Log:
     counts: np.ndarray  # (N, p)
     u_q: np.ndarray
     problems: tuple[Problem, ...]
+    messages: tuple[tuple[int, str], ...] = ()  # (line, text without the "# ")
 
     @property
     def dropped(self) -> int:
@@ -106,8 +109,12 @@ def read_log(lines: Iterable[str | bytes], n_counts: int, *, period: float) -> L
     period_us = round(period * 1e6)
     rows: list[tuple[int, int, list[int], int]] = []
     problems: list[Problem] = []
+    messages: list[tuple[int, str]] = []
     for number, raw in enumerate(lines, start=1):
         line = raw.decode("ascii", errors="replace") if isinstance(raw, bytes) else raw
+        if line.startswith("#") and line.endswith("\n"):
+            messages.append((number, line[1:].strip()))
+            continue
         parsed = _parse_line(line, n_counts)
         if isinstance(parsed, str):
             problems.append(Problem(number, None, f"garbled: {parsed}"))
@@ -134,13 +141,15 @@ def read_log(lines: Iterable[str | bytes], n_counts: int, *, period: float) -> L
                 )
         rows.append((seq, time_us, counts, u_q))
     if not rows:
-        return Log(np.zeros(0), np.zeros(0), np.zeros((0, n_counts)), np.zeros(0), tuple(problems))
+        empty = np.zeros(0)
+        return Log(empty, empty, np.zeros((0, n_counts)), empty, tuple(problems), tuple(messages))
     return Log(
         seq=np.array([r[0] for r in rows]),
         time_us=np.array([r[1] for r in rows]),
         counts=np.array([r[2] for r in rows], dtype=np.int64),
         u_q=np.array([r[3] for r in rows]),
         problems=tuple(problems),
+        messages=tuple(messages),
     )
 
 

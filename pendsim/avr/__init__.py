@@ -31,6 +31,7 @@ BAUD = 1_000_000  # UART0 with U2X and UBRR0 = 1 at 16 MHz: exactly 1 Mbaud
 BITS_PER_BYTE = 10  # 8N1: a start bit, eight data bits, a stop bit
 SIMAVR_HEADERS = Path("/usr/include/simavr")
 START, END, REPLY = 0xA5, 0xE5, 0x5A  # the frames' first bytes (firmware.c)
+DATA_SPACE = 0x800000  # where avr-gcc's ELF puts data memory
 BOOT = 10_000  # cycles the firmware is given to start (avr-libc's start-up and main's set-up)
 
 
@@ -68,9 +69,10 @@ def target(name: str, *, argument: str = "target") -> Target:
 
 
 def require_toolchain() -> None:
-    """Nothing if avr-gcc, avr-size, cc and simavr's headers are here; otherwise one line
-    naming the Debian packages."""
-    missing = [tool for tool in ("avr-gcc", "avr-size", "cc") if shutil.which(tool) is None]
+    """Nothing if avr-gcc, avr-size, avr-nm, avr-objcopy, cc and simavr's headers are here;
+    otherwise one line naming the Debian packages."""
+    tools = ("avr-gcc", "avr-size", "avr-nm", "avr-objcopy", "cc")
+    missing = [tool for tool in tools if shutil.which(tool) is None]
     if not (SIMAVR_HEADERS / "sim_avr.h").is_file():
         missing.append(str(SIMAVR_HEADERS / "sim_avr.h"))
     if missing:
@@ -130,11 +132,25 @@ def build_firmware(
     folder = Path(tempfile.mkdtemp(prefix="fw-", dir=_scratch()))
     for name, text in {**sources, "glue.h": glue}.items():
         (folder / name).write_text(text, encoding="utf-8")
-    elf = folder / "firmware.elf"
+    c_files = [HERE / "firmware.c", *(folder / name for name in sources if name.endswith(".c"))]
+    return compile_firmware(c_files, [folder], target, folder / "firmware.elf", optimise=optimise)
+
+
+def compile_firmware(
+    c_files: Sequence[Path],
+    include: Sequence[Path],
+    target: Target,
+    elf: Path,
+    *,
+    optimise: str = "-Os",
+) -> Firmware:
+    """``c_files`` compiled and linked into ``elf`` for ``target`` (avr-gcc, C99 with GNU
+    extensions, warnings as errors, ``include`` searched for headers); its sizes."""
+    require_toolchain()
     command = ["avr-gcc", f"-mmcu={target.name}", f"-DF_CPU={target.frequency}UL", optimise]
-    command += ["-std=gnu99", "-Wall", "-Wextra", "-Werror", f"-I{folder}", "-o", str(elf)]
-    command += [str(HERE / "firmware.c")]
-    command += [str(folder / name) for name in sources if name.endswith(".c")]
+    command += ["-std=gnu99", "-Wall", "-Wextra", "-Werror"]
+    command += [f"-I{folder}" for folder in include] + ["-o", str(elf)]
+    command += [str(path) for path in c_files]
     _run(command, f"avr-gcc for the {target.name}")
     sizes = _run(["avr-size", "-A", str(elf)], "avr-size")
     section = {}
@@ -144,6 +160,28 @@ def build_firmware(
             section[parts[0]] = int(parts[1])
     code, data, bss = (section.get(s, 0) for s in (".text", ".data", ".bss"))
     return Firmware(elf=elf, target=target, flash=code + data, ram=data + bss)
+
+
+def symbols(elf: Path) -> dict[str, int]:
+    """The data-memory address of each of the firmware's variables (``avr-nm``: its ELF
+    address less 0x800000, as simavr's data space counts)."""
+    listing = _run(["avr-nm", str(elf)], "avr-nm")
+    found = {}
+    for line in listing.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[1] in "bBdD" and int(parts[0], 16) >= DATA_SPACE:
+            found[parts[2]] = int(parts[0], 16) - DATA_SPACE
+    return found
+
+
+def scratch(prefix: str) -> Path:
+    """A new folder in this process's build directory (removed at exit)."""
+    return Path(tempfile.mkdtemp(prefix=prefix, dir=_scratch()))
+
+
+def run_tool(command: Sequence[str], what: str) -> str:
+    """A toolchain command's output; ``RuntimeError`` with its message if it fails."""
+    return _run(command, what)
 
 
 @dataclass(frozen=True)
@@ -270,8 +308,12 @@ __all__ = [
     "Reply",
     "Target",
     "build_firmware",
+    "compile_firmware",
     "harness",
     "replay",
     "require_toolchain",
+    "run_tool",
+    "scratch",
+    "symbols",
     "target",
 ]

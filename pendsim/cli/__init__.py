@@ -23,6 +23,7 @@ from pendsim.cli import (
     bench,
     demo,
     export,
+    firmware,
     gains,
     identify,
     linearize,
@@ -51,6 +52,7 @@ COMMANDS = (
     identify,
     export,
     pil,
+    firmware,
     bench,
     params,
 )

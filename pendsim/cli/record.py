@@ -48,6 +48,10 @@ def run(args: argparse.Namespace) -> None:
     prepare_directory(out.parent if str(out.parent) else ".", name="--out")
     samples = round(args.duration / rig.control_period)
     lines = serial_log.read_port(args.port, samples, baud=baud, period=rig.control_period)
+    for number, text in serial_log.read_log(
+        lines, len(rig.sensors), period=rig.control_period
+    ).messages:
+        print(f"  the firmware, line {number}: {text}")
     recording = serial_log.parse(rig, lines, params=params, name="--port")
     written = write_recording(
         recording, out, comment=f"recorded by pendsim record from {args.port} at {baud} baud"
