@@ -33,7 +33,6 @@ from __future__ import annotations
 import json
 import re
 import shutil
-import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from pendsim import avr, export, rigs, serial_log
+from pendsim.avr import pins
 from pendsim.errors import InputError
 from pendsim.files import atomic_path, write_text
 from pendsim.loads import disturbance_forces
@@ -56,10 +56,8 @@ TARGET = "atmega2560"
 SPLIT = 8  # physics steps (and AVR runs) per control period
 GUARD = 200  # cycles from a step's start to the sample instant in it
 POINTS = 4  # points per step at which the extrapolated motion is turned into edges
-MIN_SPACING = 100  # cycles: two edges of one encoder closer than this are refused (its ISR)
 LIFT = 0.5  # s: the hand lifts the rig from power-up to the start
 ARM_TIMEOUT = 2.0  # s after the lift: a firmware that has not armed by then is an error
-QUADRATURE = ((0, 0), (1, 0), (1, 1), (0, 1))  # (A, B) at count n mod 4
 DIAGNOSTICS = ("worst_latency", "worst_loop", "overruns", "encoder_errors", "dropped_lines")
 STOPS = {0: "", 1: "rail end", 2: "pendulum lost"}
 ENCODERS = (("CART", "slider_encoder"), ("PENDULUM", "hinge_encoder"))
@@ -204,134 +202,27 @@ def _firmware_files(rig: Rig) -> list[tuple[str, Path]]:
     return [(path.name, path) for path in sorted(folder.iterdir()) if path.suffix in (".c", ".h")]
 
 
-@dataclass
-class Window:
-    """What one run of the AVR gave: the motor's high cycles at +supply and −supply, the
-    sample pin's changes and the cycle of the last, and the UART's bytes."""
-
-    plus: int = 0
-    minus: int = 0
-    changes: int = 0
-    last: int = 0
-    data: bytes = b""
-
-
-class Bench:
-    """The firmware running in simavr, its encoder pins driven and its motor pins read (a
-    context manager). With ``pty``, its UART goes to a pseudo-terminal (:attr:`port`)."""
-
-    def __init__(self, built: Build, *, pty: bool = False) -> None:
-        values = header(built.rig)
-        self.built = built
-        self.pins = [
+def wiring(rig: str = "cartpole") -> pins.Wiring:
+    """The firmware's pins, counts and period, from ``rig.h``."""
+    values = header(rig)
+    return pins.Wiring(
+        encoders=tuple(
             (_pin(values, f"{e}_ENCODER_INPUT", f"{e}_A_BIT"),
              _pin(values, f"{e}_ENCODER_INPUT", f"{e}_B_BIT"))
             for e, _ in ENCODERS
-        ]  # fmt: skip
-        self.counts = [0, constant(values, "PENDULUM_BOOT_COUNT")]
-        self.period = constant(values, "PERIOD_CYCLES")
-        target = built.firmware.target
-        self._process = subprocess.Popen(
-            [str(avr.harness()), target.name, str(target.frequency), str(built.firmware.elf)],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-            text=True,
-        )
-        self.cycle = 0
-        self.port: str | None = None
-        pwm = _pin(values, "MOTOR_PWM_PORT", "MOTOR_PWM_BIT")
-        direction = _pin(values, "MOTOR_DIR_PORT", "MOTOR_DIR_BIT")
-        self._send(f"uart {'pty' if pty else 'bulk'}\ndriver {pwm} {direction}\n")
-        self._send(f"watch {_pin(values, 'SAMPLE_PORT', 'SAMPLE_BIT')}\n")
-        if pty:
-            assert self._process.stdout is not None
-            self._process.stdin.flush()  # type: ignore[union-attr]
-            self.port = self._process.stdout.readline().split()[1]
+        ),
+        names=tuple(sensor for _, sensor in ENCODERS),
+        boot=(0, constant(values, "PENDULUM_BOOT_COUNT")),
+        pwm=_pin(values, "MOTOR_PWM_PORT", "MOTOR_PWM_BIT"),
+        direction=_pin(values, "MOTOR_DIR_PORT", "MOTOR_DIR_BIT"),
+        strobe=_pin(values, "SAMPLE_PORT", "SAMPLE_BIT"),
+        period=constant(values, "PERIOD_CYCLES"),
+    )  # fmt: skip
 
-    def __enter__(self) -> Bench:
-        return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    def close(self) -> None:
-        """End the harness."""
-        assert self._process.stdin is not None
-        if self._process.poll() is None:
-            try:
-                self._send("quit\n")
-                self._process.stdin.flush()
-            except BrokenPipeError:
-                pass
-            self._process.wait(timeout=30)
-        self._process.stdin.close()
-        self._process.stdout.close()  # type: ignore[union-attr]
-
-    def _send(self, text: str) -> None:
-        assert self._process.stdin is not None
-        self._process.stdin.write(text)
-
-    def move(self, encoder: int, targets: Sequence[tuple[int, int]]) -> list[tuple[int, str]]:
-        """Edges that take ``encoder``'s count to each ``(cycle, count)`` in turn, spread
-        evenly since the one before (the first from now); its count follows."""
-        edges: list[tuple[int, str]] = []
-        since = self.cycle
-        a_pin, b_pin = self.pins[encoder]
-        for cycle, target in targets:
-            n = self.counts[encoder]
-            steps = int(target) - n
-            if steps:
-                spacing = (cycle - since) / abs(steps)
-                if spacing < MIN_SPACING:
-                    raise RuntimeError(
-                        f"encoder {ENCODERS[encoder][1]} moved {abs(steps)} counts in "
-                        f"{cycle - since} cycles: faster than one edge per {MIN_SPACING}"
-                    )
-                direction = 1 if steps > 0 else -1
-                for j in range(abs(steps)):
-                    before, after = QUADRATURE[n % 4], QUADRATURE[(n + direction) % 4]
-                    pin, level = (a_pin, after[0]) if before[0] != after[0] else (b_pin, after[1])
-                    edges.append((round(since + (j + 1) * spacing), f"{pin}{level}"))
-                    n += direction
-                self.counts[encoder] = n
-            since = cycle
-        return edges
-
-    def run(self, until: int, edges: Sequence[tuple[int, str]] = ()) -> Window:
-        """Schedule ``edges`` (cycle, pin and level) and run the AVR to cycle ``until``."""
-        assert self._process.stdout is not None
-        for start in range(0, len(edges), 200):
-            chunk = sorted(edges)[start : start + 200]
-            self._send("edges " + " ".join(f"{c} {p}" for c, p in chunk) + "\n")
-        self._send(f"run {int(until)}\n")
-        self._process.stdin.flush()  # type: ignore[union-attr]
-        window = Window()
-        for line in self._process.stdout:
-            kind, *rest = line.split()
-            if kind == "m":
-                window.plus, window.minus = int(rest[0]), int(rest[1])
-            elif kind == "w":
-                window.changes, window.last = int(rest[0]), int(rest[1])
-            elif kind == "u":
-                window.data = bytes.fromhex(rest[0]) if rest else b""
-            elif kind == "t":
-                self.cycle = int(rest[0])
-                if rest[1] == "crashed":
-                    raise RuntimeError(f"the firmware crashed in simavr at cycle {self.cycle}")
-                return window
-        raise RuntimeError("the simavr harness ended")
-
-    def peek(self, name: str, size: int = 2) -> int:
-        """The firmware's variable ``name`` (unsigned, little-endian)."""
-        return self.peek_address(self.built.symbols[name], size)
-
-    def peek_address(self, address: int, size: int = 1) -> int:
-        """``size`` bytes of data memory from ``address`` (unsigned, little-endian): a
-        variable, or an I/O register at its data-space address (PORTB at 0x25)."""
-        assert self._process.stdout is not None
-        self._send(f"peek {address} {size}\n")
-        self._process.stdin.flush()  # type: ignore[union-attr]
-        return int.from_bytes(bytes.fromhex(self._process.stdout.readline().split()[1]), "little")
+def bench(built: Build, *, pty: bool = False) -> pins.Bench:
+    """``built`` running in simavr on its rig's wiring (a context manager)."""
+    return pins.Bench(built.firmware, wiring(built.rig), built.symbols, pty=pty)
 
 
 @dataclass(frozen=True)
@@ -458,7 +349,7 @@ def run_bench(
     model.opt.timestep = h / SPLIT
     n = round(duration / h)
     states, voltage = np.empty((n, len(x0))), np.zeros(n)
-    with Bench(built, pty=pty) as bench:
+    with pins.Bench(built.firmware, wiring(built.rig), built.symbols, pty=pty) as bench:
         if on_port is not None:
             on_port(bench.port)
         period = bench.period
@@ -472,6 +363,7 @@ def run_bench(
         lifted = _lift(boot[:2], x0[:2], round(LIFT / h) * SPLIT)
         hand_limit = round((LIFT + ARM_TIMEOUT) / h) * SPLIT
         changes, last, steps_run, k = 0, 0, 0, 0  # k: samples since time 0
+        late = 0  # cycles: the latest a sample strobe came after the first one's rhythm
         while k < n:
             j = steps_run % SPLIT  # the step within sample seq's period
             begin = sample - GUARD + j * length
@@ -497,17 +389,19 @@ def run_bench(
                 physics.advance(volts, 1, forces if disturbances else None)
                 voltage[k] += volts / SPLIT
             steps_run += 1
-            if j == SPLIT - 1:  # the period is over: its sample came once, where expected
-                if changes != 1 or abs(last - sample) > GUARD:
+            if j == SPLIT - 1:  # the period is over: its sample came once, in its first step
+                if changes != 1 or not -GUARD < last - sample < length - GUARD:
                     raise RuntimeError(
                         f"the firmware's sample {seq} came at cycle {last} ({changes} changes "
-                        f"of its sample pin), expected one near {sample}"
+                        f"of its sample pin), expected one within the step of {sample}"
                     )
+                late = max(late, last - sample)
                 changes, sample, seq = 0, sample + period, seq + 1
                 k += physics is not None
             if physics is None and steps_run >= hand_limit:
                 raise RuntimeError("the firmware did not arm: the start is outside rig.h's window")
         diagnostics = {name: bench.peek(name) for name in DIAGNOSTICS}
+        diagnostics["worst_sample_delay"] = late
         stop = STOPS[bench.peek("stop_reason", 1)]
     assert first_sample is not None
     return BenchRun(
@@ -522,7 +416,7 @@ def run_bench(
     )
 
 
-def _edges(bench: Bench, path, start: int, length: int, steps: np.ndarray, h: float) -> list:
+def _edges(bench: pins.Bench, path, start: int, length: int, steps: np.ndarray, h: float) -> list:
     # both encoders' edges over one physics step from cycle start: each at the count of
     # path(τ) at POINTS points of the step
     cycles = [start + round(length * (m + 1) / POINTS) for m in range(POINTS)]
@@ -546,12 +440,13 @@ __all__ = [
     "MODES",
     "RIGS",
     "SPLIT",
-    "Bench",
     "BenchRun",
     "Build",
+    "bench",
     "build",
     "build_header",
     "header",
     "run_bench",
     "source_dir",
+    "wiring",
 ]

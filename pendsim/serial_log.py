@@ -111,7 +111,7 @@ def read_log(lines: Iterable[str | bytes], n_counts: int, *, period: float) -> L
     problems: list[Problem] = []
     messages: list[tuple[int, str]] = []
     for number, raw in enumerate(lines, start=1):
-        line = raw.decode("ascii", errors="replace") if isinstance(raw, bytes) else raw
+        line = raw.decode("ascii", errors="replace") if isinstance(raw, (bytes, bytearray)) else raw
         if line.startswith("#") and line.endswith("\n"):
             messages.append((number, line[1:].strip()))
             continue
@@ -176,9 +176,10 @@ def _parse_line(line: str, n_counts: int) -> tuple[int, int, list[int], int] | s
 
 
 def read_port(port: str, samples: int, *, baud: int = BAUD, period: float) -> list[bytes]:
-    """``samples`` lines from the serial port ``port`` (pyserial), the first partial line
-    dropped (the port may open mid-line); fewer if the port goes quiet for a second or ends.
-    ``InputError`` if it cannot be opened."""
+    """The lines of ``samples`` samples from the serial port ``port`` (pyserial), with the
+    firmware's ``#`` messages among them, the first partial line dropped (the port may open
+    mid-line); fewer if the port goes quiet for a second or ends. ``InputError`` if it cannot
+    be opened."""
     import serial
 
     try:
@@ -189,11 +190,13 @@ def read_port(port: str, samples: int, *, baud: int = BAUD, period: float) -> li
     with connection:
         connection.reset_input_buffer()
         connection.readline()  # whatever was mid-line when the port opened
-        while len(lines) < samples:
+        read = 0
+        while read < samples:
             line = connection.readline()
             if not line:
                 break
             lines.append(line)
+            read += not line.startswith(b"#")
     return lines
 
 

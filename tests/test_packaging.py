@@ -1,5 +1,6 @@
-"""The wheel carries the MJCF, the shipped plans and the sample recording: build it, install
-it into a throwaway venv, load every model, every plan and the recording."""
+"""The wheel carries the MJCF, the shipped plans, the sample recording and the cart-pole's
+firmware: build it, install it into a throwaway venv, load every model, every plan and the
+recording, and read the firmware's header."""
 
 from __future__ import annotations
 
@@ -33,6 +34,9 @@ for name, module in rigs.RIGS.items():
 from pendsim import recordings
 sample = here.parent / "rigs" / "unam_double_pendulum" / "recordings" / "sample.csv"
 print("recording", len(recordings.read_recording("unam_double_pendulum", sample).time))
+from pendsim import firmware
+assert firmware.source_dir() == here.parent / "_firmware" / "cartpole", firmware.source_dir()
+print("firmware", firmware.header()["PERIOD_CYCLES"])
 """
 
 
@@ -83,9 +87,11 @@ def test_installed_wheel_loads_every_model(tmp_path):
         check=False,
     )
     assert result.returncode == 0, result.stderr
-    *lines, recording = result.stdout.splitlines()
+    *lines, recording, firmware = result.stdout.splitlines()
     assert [line.split()[0] for line in lines] == list(rigs.RIGS)
     # every shipped plan read from the installed package: at least one per rig
     assert all(len(line.split()) >= 4 for line in lines)
     # and the sample recording, whole (3 s at the UNAM rig's 5 ms)
     assert recording == "recording 600"
+    # and the firmware's sources, their header read as pendsim reads it (1 kHz at 16 MHz)
+    assert firmware == "firmware 16000U"

@@ -3,7 +3,7 @@
  * - The two quadrature encoders are decoded in external interrupts, both edges of both
  *   channels (INT0/INT1: the cart; INT4/INT5: the pendulum), a 16-entry table per edge; an
  *   edge that skips a state (both channels changed) is counted in encoder_errors.
- * - Timer4 (clk/1, CTC) interrupts every PERIOD_CYCLES: the counts are taken there, at the
+ * - Timer2 (clk/128, CTC) interrupts every PERIOD_CYCLES: the counts are taken there, at the
  *   sample instant, and the main loop runs the sample: the safety checks, the law (the
  *   exported fixed-point step, law.h/law.c from `pendsim firmware`), the motor's PWM and
  *   direction, then the sample's line queued for the UART (with the input as the PWM
@@ -66,7 +66,7 @@ static uint8_t channels(uint8_t pins, uint8_t a, uint8_t b)
     return (uint8_t)((((pins >> a) & 1u) << 1) | ((pins >> b) & 1u));
 }
 
-static inline void decode(uint8_t i, uint8_t now)
+static inline __attribute__((always_inline)) void decode(uint8_t i, uint8_t now)
 {
     int8_t d = STEP[(uint8_t)(phase[i] << 2) | now];
     phase[i] = now;
@@ -89,7 +89,7 @@ ISR(INT4_vect)
 }
 ISR(INT5_vect, ISR_ALIASOF(INT4_vect));
 
-ISR(TIMER4_COMPA_vect)
+ISR(TIMER2_COMPA_vect)
 {
     SAMPLE_PORT ^= BIT(SAMPLE_BIT);
     sampled[CART] = count[CART];
@@ -379,14 +379,23 @@ int main(void)
     EICRB = BIT(ISC40) | BIT(ISC50);
     EIFR = BIT(INTF0) | BIT(INTF1) | BIT(INTF4) | BIT(INTF5);
     EIMSK = BIT(INT0) | BIT(INT1) | BIT(INT4) | BIT(INT5);
-    /* Timer4: CTC at clk/1, a sample every PERIOD_CYCLES. Started, then given its TOP and
-     * restarted from 0 (simavr takes OCR4A in CTC mode, once its clock runs). */
+    /* The sample: Timer2 (CTC, clk/128, 125 counts = PERIOD_CYCLES), whose interrupt comes
+     * after the encoders' and before the UART's and Timer1's. Timer4 (CTC, clk/1, the same
+     * period) runs in step with it, without an interrupt: TCNT4 is the cycles since the
+     * sample's instant. TSM holds both prescalers until both are set up (simavr starts each
+     * at its TCNT write, two instructions apart). */
+    GTCCR = BIT(TSM) | BIT(PSRASY) | BIT(PSRSYNC);
+    TCCR2A = BIT(WGM21);
+    TCCR2B = BIT(CS22) | BIT(CS20);
+    OCR2A = (uint8_t)(PERIOD_CYCLES / 128u - 1u);
     TCCR4A = 0;
     TCCR4B = BIT(WGM42) | BIT(CS40);
     OCR4A = PERIOD_CYCLES - 1u;
+    TCNT2 = 0;
     TCNT4 = 0;
-    TIFR4 = BIT(OCF4A);
-    TIMSK4 = BIT(OCIE4A);
+    TIFR2 = BIT(OCF2A);
+    TIMSK2 = BIT(OCIE2A);
+    GTCCR = 0;
     set_sleep_mode(SLEEP_MODE_IDLE);
     sei();
     message("pendsim cartpole firmware: " BUILD_NAME);

@@ -36,7 +36,8 @@
 #define MOTOR_DIR_BIT 5
 #define PWM_TOP 799 /* ICR1: the PWM period is PWM_TOP + 1 cycles */
 
-/* The loop: Timer4 at clk/1 in CTC mode, one sample every 16 000 cycles (1 kHz). Arduino pin
+/* The loop: Timer2 at clk/128 in CTC mode, one sample every 16 000 cycles (1 kHz); Timer4 at
+ * clk/1 counts the cycles since it, for the diagnostics. Arduino pin
  * 4 (PG5) toggles at every sample, for a scope (and for pendsim's harness). */
 #define PERIOD_CYCLES 16000U
 #define PERIOD_US 1000UL

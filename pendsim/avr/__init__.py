@@ -255,7 +255,7 @@ class Board:
             self._process.stdin.write(f"wait {max(wanted, 0)} {int(until)}\n")
         self._process.stdin.flush()
         for line in self._process.stdout:
-            kind, cycle, rest = line.split()
+            kind, cycle, rest, *_ = line.split()  # "t CYCLE STATE PC" or "o CYCLE BYTE"
             if kind == "t":
                 self.cycle, self.state = int(cycle), rest
                 break

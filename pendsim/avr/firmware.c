@@ -119,9 +119,6 @@ int main(void)
             frame[i] = take();
         }
         law_unpack(frame);
-        law_unpack(frame);
-        law_unpack(frame);
-        law_unpack(frame);
         c0 = TCNT2;
         t0 = TCNT1;
         u = law_step(&state);

@@ -7,7 +7,8 @@
  *   send HEX      queue these bytes for the firmware's UART0 receiver (the AVR takes them at
  *                 its baud rate: simavr times each received byte)
  *   run CYCLE     run the AVR until its cycle counter reaches CYCLE (or it stops); then print
- *                 "o CYCLE BYTE" for each byte it wrote to UDR0 meanwhile, and "t CYCLE STATE"
+ *                 "o CYCLE BYTE" for each byte it wrote to UDR0 meanwhile, and
+ *                 "t CYCLE STATE PC" (PC in hex, a byte address)
  *   wait N CYCLE  the same, stopping as soon as N bytes have been written since the command
  *   quit
  * STATE is "running", "done" (the firmware slept with interrupts off) or "crashed".
@@ -22,8 +23,8 @@
  *                   the run and the cycle of the last one (0: none)
  *   uart bulk       each run prints "u HEX" (the bytes written to UDR0 during it) instead of
  *                   one "o" line per byte
- *   uart pty        the bytes go to a pseudo-terminal instead, as a USB serial port would
- *                   appear; prints "pty PATH"
+ *   uart pty        the same, and the bytes go to a pseudo-terminal too, as a USB serial
+ *                   port would appear; prints "pty PATH"
  *   peek ADDR N     prints "k HEX": N bytes of data memory from ADDR (ELF address − 0x800000)
  * Built by pendsim (cc, libsimavr); see pendsim/avr/__init__.py. */
 #define _DEFAULT_SOURCE
@@ -95,12 +96,13 @@ static void on_output(struct avr_irq_t *irq, uint32_t value, void *param)
     (void)param;
     if (uart_mode == UART_LINES) {
         printf("o %llu %u\n", (unsigned long long)avr->cycle, (unsigned)byte);
-    } else if (uart_mode == UART_BULK) {
+    } else {
         if (bulked < sizeof bulk) {
             bulk[bulked++] = byte;
         }
-    } else if (write(pty_fd, &byte, 1) != 1) {
-        ++pty_dropped; /* nobody reading and the pty's buffer full: lost, as on a real port */
+        if (uart_mode == UART_PTY && write(pty_fd, &byte, 1) != 1) {
+            ++pty_dropped; /* nobody reading and the pty's buffer full: lost, as on a port */
+        }
     }
     ++written;
 }
@@ -311,11 +313,11 @@ int main(int argc, char **argv)
                 changes = 0;
                 last_change = 0;
             }
-            if (uart_mode == UART_BULK) {
+            if (uart_mode != UART_LINES) {
                 hex_line('u', bulk, bulked);
                 bulked = 0;
             }
-            printf("t %llu %s\n", (unsigned long long)avr->cycle, state_name(state));
+            printf("t %llu %s %x\n", (unsigned long long)avr->cycle, state_name(state), (unsigned)avr->pc);
             fflush(stdout);
         } else if (strncmp(line, "edges ", 6) == 0) {
             char *p = line + 6;
