@@ -7,6 +7,7 @@ rig; bad input is one line."""
 
 from __future__ import annotations
 
+import json
 import math
 import threading
 
@@ -246,20 +247,21 @@ def test_the_bench_loop_recovers_the_bench_rig_and_rebuilds_the_firmware(toolcha
     # input takes effect at a PWM period's start inside the step, through pins whose pulses
     # simavr times to the instruction; its intervals are the noise's, and say nothing of that.
     # So the estimates are held to 0.2 % of the bench rig's values (the documented ones are
-    # 50 % and 5 % off), and the delay's part to what it does to the cart's residual: with it
-    # fitted, within 1.25× the readings' own error; without it, beyond (the input's latency is
-    # then what the model misses).
+    # 50 % and 5 % off), the cart's residual to 1.25× the readings' own error, and the delay
+    # to what the firmware's timing allows: its readings 12.5 µs into the model's step (GUARD),
+    # its worst latency to the PWM's register, and at most one PWM period more.
     script = load_script("bench_loop")
     assert script.main(["--out", str(tmp_path), "--duration", "2"]) == 0
     recording = read_recording(RIG, tmp_path / "excite" / "recording.csv")
     fit = identify.fit(RIG, recording, ["B", "l", "delay"])
     for name, truth in script.TRUTH.items():
         assert fit.estimate[name] == pytest.approx(truth, rel=0.002), name
-    assert 0 < fit.estimate["delay"] < RIG.control_period
     floor = fit.reading_floor["slider_encoder"]
     assert fit.residual_rms_fitted["slider_encoder"] <= 1.25 * floor
-    blind = identify.fit(RIG, recording, ["B", "l"])
-    assert blind.residual_rms_fitted["slider_encoder"] > 1.25 * floor
+    bench = json.loads((tmp_path / "excite" / "bench.json").read_text(encoding="utf-8"))
+    pwm_period = (constant("PWM_TOP") + 1) / FREQUENCY
+    most = (firmware.GUARD + bench["worst_latency"]) / FREQUENCY + pwm_period
+    assert 0 < fit.estimate["delay"] < most
     for name in ("documented", "fitted"):
         assert (tmp_path / f"firmware-{name}" / "firmware.hex").is_file()
         trajectory = np.genfromtxt(

@@ -166,6 +166,10 @@ static char *text(char *p, const char *s)
     return p;
 }
 
+/* A message for the log, sent after the sample's input is out (so that writing it never
+ * delays the motor): set by the sample's control, sent by the main loop. */
+static const char *note;
+
 static void message(const char *what)
 {
     char line[128];
@@ -216,7 +220,7 @@ static void stream(uint32_t k, const int32_t c[2], int16_t u)
  * double-buffered, taking effect at the next PWM period. The direction, and the pin held low
  * or high with the timer disconnected (no time, all the time), change then too: in Timer1's
  * overflow interrupt, once. So a new input reaches the motor whole, at a PWM period's start.
- * Returns the input as applied: the high time as a u_q (× 32 767 / 800). */
+ * What the log records is applied(): the high time as a u_q (× 32 767 / 800). */
 static volatile uint8_t next_output; /* bit 0: direction (+), bit 1: connected, bit 2: held high */
 
 ISR(TIMER1_OVF_vect)
@@ -240,11 +244,15 @@ ISR(TIMER1_OVF_vect)
     TIMSK1 = 0;
 }
 
-static int16_t motor(int16_t u)
+static uint16_t high_time(int16_t u)
 {
     uint16_t magnitude = (uint16_t)(u < 0 ? -(int32_t)u : u);
-    uint16_t high = (uint16_t)(((uint32_t)magnitude * 25u + 512u) >> 10);
-    int16_t applied = (int16_t)(((uint32_t)high * 32767u + 400u) / 800u);
+    return (uint16_t)(((uint32_t)magnitude * 25u + 512u) >> 10);
+}
+
+static void motor(int16_t u)
+{
+    uint16_t high = high_time(u);
     uint8_t output = u < 0 ? 0u : 1u;
     if (high == 0 || high > PWM_TOP) {
         output |= high ? 4u : 0u;
@@ -259,7 +267,13 @@ static int16_t motor(int16_t u)
     TIFR1 = BIT(TOV1);
     TIMSK1 = BIT(TOIE1);
     sei();
-    return u < 0 ? (int16_t)-applied : applied;
+}
+
+/* the input as the PWM applies it: its high time as a u_q */
+static int16_t applied(int16_t u)
+{
+    int16_t q = (int16_t)(((uint32_t)high_time(u) * 32767u + 400u) / 800u);
+    return u < 0 ? (int16_t)-q : q;
 }
 
 static int32_t magnitude(int32_t v)
@@ -281,10 +295,10 @@ static int32_t wrapped(int32_t c)
 
 static void stop(uint8_t why, const char *what)
 {
-    (void)motor(0);
+    motor(0);
     mode = STOPPED;
     stop_reason = why;
-    message(what);
+    note = what;
 }
 
 /* one sample's input, u_q, from the counts taken at its instant */
@@ -307,13 +321,13 @@ static int16_t control(const int32_t c[2], uint32_t k)
         if (k <= SETTLE_SAMPLES || k > SETTLE_SAMPLES + EXCITE_SAMPLES) {
             if (mode == EXCITING) {
                 mode = WAITING;
-                message("excitation: end");
+                note = "excitation: end";
             }
             return 0;
         }
         if (mode == WAITING) {
             mode = EXCITING;
-            message("excitation: start");
+            note = "excitation: start";
         }
         if (++held >= EXCITE_HOLD) {
             held = 0;
@@ -342,7 +356,7 @@ static int16_t control(const int32_t c[2], uint32_t k)
             }
             LAW_INIT(&law);
             mode = BALANCING;
-            message("armed");
+            note = "armed";
         }
         if (magnitude(theta) > LOST_COUNTS) {
             stop(PENDULUM_LOST, "stop: pendulum lost");
@@ -417,10 +431,16 @@ int main(void)
         c[PENDULUM] = sampled[PENDULUM];
         k = ticks;
         sei();
-        u = motor(control(c, k));
+        u = control(c, k);
+        motor(u);
         cycles = TCNT4;
         if (cycles > worst_latency) {
             worst_latency = cycles;
+        }
+        u = applied(u);
+        if (note) {
+            message(note);
+            note = 0;
         }
         stream(k, c, u);
         cycles = TCNT4;
