@@ -17,15 +17,15 @@ with MuJoCo:
 - The motor's voltage over a step is the supply times the PWM pin's high time in it, signed
   by the direction pin (the H-bridge's average; the inductance is neglected, as in the rig's
   model): the input the firmware's pins give, at the cycle it gives it.
-- The firmware's sample instants (its Timer4 interrupt, seen on the sample pin it toggles)
+- The firmware's sample instants (its Timer2 interrupt, seen on the sample pin it toggles)
   fall :data:`GUARD` cycles into a step, so a step's edges are in before its counts are taken.
   A sample's state is the rig's at the start of that step (12.5 µs before the instant).
 
 A balance run starts with the rig at power-up (the cart centred, the pendulum hanging, at
 rest); a hand lifts it to the scenario's start in :data:`LIFT` s and holds it until the
 firmware arms (``rig.h``: ARM_SAMPLES within the arming window); the rig is let go at the
-sample it arms, which is the run's time 0. An excitation run starts at power-up, time 0 at the
-first sample.
+start of the step of the sample it arms at, which is the run's time 0. An excitation run
+starts at power-up, time 0 at the first sample.
 """
 
 from __future__ import annotations
@@ -277,7 +277,7 @@ class BenchRun:
                 return k * self.period
         return None
 
-    def figures(self, rig: Rig) -> dict:
+    def figures(self) -> dict:
         """The run's figures as plain data (``bench.json``): the firmware's diagnostics, in
         cycles and in shares of the period, its stop, its samples."""
         period = round(self.period * avr.TARGETS[TARGET].frequency)
@@ -292,9 +292,9 @@ class BenchRun:
             "stop_time": self.stop_time(),
         }
 
-    def summary_line(self, rig: Rig) -> str:
+    def summary_line(self) -> str:
         """One line for the terminal."""
-        f = self.figures(rig)
+        f = self.figures()
         stopped = (
             "the motor never stopped"
             if not f["stop"]

@@ -60,6 +60,19 @@ def test_the_log_reads_back_as_the_recording_it_was_written_from(recording):
     assert np.max(np.abs(back.u - recording.u)) <= u_step / 2 + 1e-12
 
 
+def test_the_firmwares_messages_are_kept_and_are_not_samples(recording):
+    # "# …" lines between samples: kept by line, not samples, not problems; read_port counts
+    # samples (a message does not end a --duration early)
+    lines = _log(recording)[:20]
+    lines.insert(5, "# armed\n")
+    lines.insert(12, "# stop: rail end; worst latency 2718 cycles\n")
+    log = serial_log.read_log(lines, 2, period=rigs.get(RIG).control_period)
+    assert log.messages == ((6, "armed"), (13, "stop: rail end; worst latency 2718 cycles"))
+    assert not log.problems
+    assert len(log.seq) == 20
+    assert len(serial_log.parse(RIG, lines).time) == 20
+
+
 @pytest.mark.parametrize(
     ("damage", "expected"),
     [
@@ -99,8 +112,10 @@ def test_pendsim_record_reads_a_serial_port_into_a_recording(tmp_path, recording
     def firmware():
         time.sleep(0.5)
         os.write(controller, b"9,12,3*5a\n")  # the tail of a line the port came in on
-        for line in lines[: n + 5]:
+        for k, line in enumerate(lines[: n + 5]):
             os.write(controller, line.encode("ascii"))
+            if k == 50:
+                os.write(controller, b"# armed\n")  # a message: not one of the n samples
 
     writer = threading.Thread(target=firmware)
     writer.start()
@@ -112,7 +127,9 @@ def test_pendsim_record_reads_a_serial_port_into_a_recording(tmp_path, recording
         writer.join()
         os.close(controller)
         os.close(port)
-    assert f"{n} samples" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert f"{n} samples" in printed
+    assert "the firmware, line 52: armed" in printed
     back = recordings.read_recording(RIG, out)
     np.testing.assert_allclose(back.matrix(), recording.matrix()[:n], rtol=0, atol=1e-9)
 

@@ -7,6 +7,9 @@ the AVR sends comes back with the CPU cycle at which it wrote it, so a reply's a
 exact to the cycle: the step's own cycles (Timer1 at clk/1, which simavr counts exactly) plus
 the reply's bytes at the baud rate.
 
+A whole firmware on its rig's pins (encoder edges in, PWM and direction out) is driven by
+:mod:`pendsim.avr.pins`, on the same harness.
+
 Needs the Debian packages of :data:`PACKAGES`; :func:`require_toolchain` says so in one line.
 """
 

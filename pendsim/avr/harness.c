@@ -66,7 +66,6 @@ static size_t edge_head, edge_tail;
 enum { UART_LINES, UART_BULK, UART_PTY };
 static int uart_mode = UART_LINES;
 static int pty_fd = -1, pty_slave = -1;
-static unsigned long pty_dropped;
 static uint8_t bulk[1 << 20];
 static size_t bulked;
 
@@ -101,7 +100,7 @@ static void on_output(struct avr_irq_t *irq, uint32_t value, void *param)
             bulk[bulked++] = byte;
         }
         if (uart_mode == UART_PTY && write(pty_fd, &byte, 1) != 1) {
-            ++pty_dropped; /* nobody reading and the pty's buffer full: lost, as on a port */
+            /* nobody reading and the pty's buffer full: the byte is lost, as on a port */
         }
     }
     ++written;

@@ -156,10 +156,10 @@ def run(args: argparse.Namespace) -> None:
             written["recording"] = write_recording(
                 recording, directory / "recording.csv", comment="the firmware's log in simavr"
             )
-        figures = bench.figures(rig)
+        figures = bench.figures()
         written["bench"] = write_text(
             directory / "bench.json", json.dumps(figures, indent=2) + "\n"
         )
     for path in written.values():
         print(f"  wrote {path}")
-    print(f"  {bench.summary_line(rig)}")
+    print(f"  {bench.summary_line()}")
