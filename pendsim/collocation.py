@@ -315,20 +315,19 @@ def sample(solved: dict, rig: Rig, per_interval: int, dt: float):
     # held over the interval
     _, _, _, polynomials = radau_matrices(DEGREE)
     knots, inner, u = solved["knots"], solved["inner"], solved["u"]
-    count = len(u)
-    report_states, inputs = [], []
-    for k in range(count):
-        points = np.column_stack([knots[:, k], inner[:, k * DEGREE : (k + 1) * DEGREE]])
-        for s in range(per_interval):
-            tau = s / per_interval
-            weights = np.array([p(tau) for p in polynomials])
-            report_states.append(points @ weights)
-            inputs.append(u[k])
-    report_states.append(knots[:, -1])
-    inputs.append(0.0)
-    states = np.array([rig.from_report(x) for x in report_states])
+    count, n = len(u), knots.shape[0]
+    # each sample's weights on its interval's points (the knot, then the inner points)
+    weights = np.array([[p(s / per_interval) for p in polynomials] for s in range(per_interval)])
+    points = np.concatenate(
+        [knots[:, :count, None], inner.reshape(n, count, DEGREE)], axis=2
+    )  # (n, count, DEGREE + 1)
+    report_states = np.einsum("nkd,sd->ksn", points, weights).reshape(count * per_interval, n)
+    report_states = np.vstack([report_states, knots[:, -1]])
+    inputs = np.append(np.repeat(u, per_interval), 0.0)
+    # the report's coordinates are a linear map of MuJoCo's, one matrix for every sample
+    states = np.linalg.solve(rig.report_map.matrix, report_states.T).T
     times = np.arange(len(states)) * dt
-    return times, states, np.array(inputs)
+    return times, states, inputs
 
 
 def defect(dynamics, solved: dict, interval: float) -> float:
