@@ -263,10 +263,16 @@ def test_the_bench_loop_recovers_the_bench_rig_and_rebuilds_the_firmware(toolcha
     most = (firmware.GUARD + bench["worst_latency"]) / FREQUENCY + pwm_period
     assert 0 < fit.estimate["delay"] < most
     for name in ("documented", "fitted"):
-        assert (tmp_path / f"firmware-{name}" / "firmware.hex").is_file()
-        trajectory = np.genfromtxt(
-            tmp_path / f"firmware-{name}" / "trajectory.csv", delimiter=",", names=True
-        )
+        folder = tmp_path / f"firmware-{name}"
+        hex_lines = (folder / "firmware.hex").read_text(encoding="ascii").splitlines()
+        assert hex_lines[0].startswith(":")
+        assert hex_lines[-1] == ":00000001FF"  # Intel HEX, and its end-of-file record
+        summary = json.loads((folder / "firmware.json").read_text(encoding="utf-8"))
+        target = avr.TARGETS[summary["target"]]
+        assert 0 < summary["flash_bytes"] < target.flash
+        assert 0 < summary["ram_bytes"] < target.ram
+        assert {"main.c", "rig.h", "build.h"} <= {p.name for p in folder.iterdir()}
+        trajectory = np.genfromtxt(folder / "trajectory.csv", delimiter=",", names=True)
         assert np.max(np.abs(trajectory["hinge"][trajectory["time"] >= 1.0])) < 0.05
 
 
