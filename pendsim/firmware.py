@@ -267,15 +267,10 @@ class BenchRun:
         message (None: it never did)."""
         log = self.log()
         stops = [line for line, text in log.messages if text.startswith("stop")]
-        if not stops:
+        after = [i for i, line in enumerate(log.line) if stops and line > stops[0]]
+        if not after:
             return None
-        lines = self.lines()
-        for number in range(stops[0], len(lines)):
-            fields = lines[number].split(b",")
-            if not lines[number].startswith(b"#"):
-                k = (int(fields[0]) - self.first_sample) % serial_log.SEQUENCE
-                return k * self.period
-        return None
+        return (int(log.seq[after[0]]) - self.first_sample) % serial_log.SEQUENCE * self.period
 
     def figures(self) -> dict:
         """The run's figures as plain data (``bench.json``): the firmware's diagnostics, in
@@ -416,6 +411,14 @@ def run_bench(
     )
 
 
+def excitation_duration(rig: Rig) -> float:
+    """An excitation firmware's run: its rest, its input (``rig.h``), and 0.5 s of free
+    response after, s."""
+    values = header(rig.name)
+    samples = constant(values, "SETTLE_SAMPLES") + constant(values, "EXCITE_SAMPLES")
+    return samples * rig.control_period + 0.5
+
+
 def _edges(bench: pins.Bench, path, start: int, length: int, steps: np.ndarray, h: float) -> list:
     # both encoders' edges over one physics step from cycle start: each at the count of
     # path(τ) at POINTS points of the step
@@ -445,6 +448,7 @@ __all__ = [
     "bench",
     "build",
     "build_header",
+    "excitation_duration",
     "header",
     "run_bench",
     "source_dir",

@@ -92,6 +92,7 @@ class Log:
     u_q: np.ndarray
     problems: tuple[Problem, ...]
     messages: tuple[tuple[int, str], ...] = ()  # (line, text without the "# ")
+    line: tuple[int, ...] = ()  # each sample's line (1-based, messages counted)
 
     @property
     def dropped(self) -> int:
@@ -108,6 +109,7 @@ def read_log(lines: Iterable[str | bytes], n_counts: int, *, period: float) -> L
     """Every line parsed and checked (``period`` s between samples)."""
     period_us = round(period * 1e6)
     rows: list[tuple[int, int, list[int], int]] = []
+    numbers: list[int] = []
     problems: list[Problem] = []
     messages: list[tuple[int, str]] = []
     for number, raw in enumerate(lines, start=1):
@@ -140,6 +142,7 @@ def read_log(lines: Iterable[str | bytes], n_counts: int, *, period: float) -> L
                     )
                 )
         rows.append((seq, time_us, counts, u_q))
+        numbers.append(number)
     if not rows:
         empty = np.zeros(0)
         return Log(empty, empty, np.zeros((0, n_counts)), empty, tuple(problems), tuple(messages))
@@ -150,6 +153,7 @@ def read_log(lines: Iterable[str | bytes], n_counts: int, *, period: float) -> L
         u_q=np.array([r[3] for r in rows]),
         problems=tuple(problems),
         messages=tuple(messages),
+        line=tuple(numbers),
     )
 
 

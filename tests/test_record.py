@@ -68,6 +68,7 @@ def test_the_firmwares_messages_are_kept_and_are_not_samples(recording):
     lines.insert(12, "# stop: rail end; worst latency 2718 cycles\n")
     log = serial_log.read_log(lines, 2, period=rigs.get(RIG).control_period)
     assert log.messages == ((6, "armed"), (13, "stop: rail end; worst latency 2718 cycles"))
+    assert log.line == (*range(1, 6), *range(7, 13), *range(14, 23))  # each sample's own
     assert not log.problems
     assert len(log.seq) == 20
     assert len(serial_log.parse(RIG, lines).time) == 20

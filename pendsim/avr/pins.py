@@ -131,8 +131,9 @@ class Bench:
     def run(self, until: int, edges: Sequence[tuple[int, str]] = ()) -> Window:
         """Schedule ``edges`` (cycle, pin and level) and run the AVR to cycle ``until``."""
         assert self._process.stdout is not None
-        for start in range(0, len(edges), 200):
-            chunk = sorted(edges)[start : start + 200]
+        ordered = sorted(edges)  # the harness takes them in time order
+        for start in range(0, len(ordered), 200):
+            chunk = ordered[start : start + 200]
             self._send("edges " + " ".join(f"{c} {p}" for c, p in chunk) + "\n")
         self._send(f"run {int(until)}\n")
         self._process.stdin.flush()  # type: ignore[union-attr]

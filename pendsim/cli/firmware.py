@@ -76,12 +76,10 @@ def run(args: argparse.Namespace) -> None:
     firmware.check_rig(rig)
     firmware.check_mode(args.mode, args.design)
     params = params_from(rig, args)
-    plant = params_from(
-        rig,
-        argparse.Namespace(param=args.plant_param, params_file=args.plant_params_file),
-    )
-    if not args.plant_param and not args.plant_params_file:
-        plant = params
+    plant = params  # the simulated rig: the design's, unless told otherwise
+    if args.plant_param or args.plant_params_file:
+        given = argparse.Namespace(param=args.plant_param, params_file=args.plant_params_file)
+        plant = params_from(rig, given)
     positive(args.duration, "--duration")
     scenario = None
     if args.simulate:
@@ -110,15 +108,11 @@ def run(args: argparse.Namespace) -> None:
         print(f"  upload: avrdude -p m2560 -c wiring -P PORT -b 115200 -D -U flash:w:{built.hex}")
         if not args.simulate:
             return
-        values = firmware.header(rig.name)
         if scenario is not None:
             duration = scenario.duration if args.duration is None else args.duration
             start, kicks = rig.from_report(scenario.start), scenario.disturbances
         else:
-            excitation = firmware.constant(values, "SETTLE_SAMPLES") + firmware.constant(
-                values, "EXCITE_SAMPLES"
-            )
-            duration = args.duration or excitation * rig.control_period + 0.5
+            duration = args.duration or firmware.excitation_duration(rig)
             start, kicks = None, ()
 
         def announce(port: str | None) -> None:
