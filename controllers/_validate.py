@@ -107,3 +107,22 @@ def poles(values: object, n: int) -> np.ndarray:
         ):
             raise InputError(f"complex poles must come in conjugate pairs; {value} has no partner")
     return p
+
+
+def shapes(owner: object, expected: dict[str, tuple[int, ...]], signals=None) -> None:
+    """Each attribute of ``owner`` named in ``expected`` has that shape, and ``signals`` (where
+    given) names ``n`` estimates and ``p`` readings for ``expected["C"] == (p, n)``."""
+    for name, shape in expected.items():
+        found = np.shape(getattr(owner, name))
+        if found != shape:
+            raise DimensionError(f"{name} is {found}; expected {shape}")
+    if signals is not None:
+        p, n = expected["C"]
+        if len(signals.estimates) != n or len(signals.outputs) != p:
+            raise DimensionError("signals must name every estimated state and every reading")
+
+
+def whole(value: object, name: str, what: str = "") -> None:
+    """``value`` is a whole number ≥ 1 (``what``: of which, as the message says it)."""
+    if not isinstance(value, int) or value < 1:
+        raise InputError(f"{name} must be a whole number ≥ 1{what}; got {value!r}")

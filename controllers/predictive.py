@@ -21,23 +21,25 @@ the feed-forward corrections alone and the resulting dense QP (the inputs' limit
 rail as linear rows) solved by an active-set solver (DAQP).
 
 **Real time.** A solve uses the readings of the sample it starts at and its inputs take
-effect one MPC step later: it starts from the estimate *predicted* ``every`` samples ahead
-under the inputs already committed. The law's latency is therefore one MPC step, declared
-as :attr:`PredictiveSwingup.latency`, whatever the solve's wall time below it. Between solves
-a time-varying LQR (the plan's gains) holds the run on the solution's predicted states, at
-every control sample.
+effect one MPC step later (it starts from the estimate *predicted* that far under the inputs
+already committed): the latency, :attr:`PredictiveSwingup.latency`, is one MPC step, whatever
+the solve's wall time below it. Between solves the plan's time-varying LQR holds the run on
+the solution's predicted states, every control sample.
 
 **The estimator** predicts with the same nonlinear model at the control period (``predict``)
 and corrects with the plan's Kalman gains (the goal's outside the plan): it stays right where
 a filter linearised about the plan would not (a kick, a spin).
 
-**The supervisor.** ``SWING`` follows the plan from its sample ``k``; a run whose pendulum is
-more than ``lost`` rad from the plan (the goal, past its end) or whose QP fails goes to
-``RECOVER``: the same controller with the start equilibrium as its
-reference (the nearest whole turns, the start's Riccati cost as terminal cost), which brings
-the rig to rest hanging within the input and rail limits; at rest (every angle within
-``rest[0]`` rad, every rate within ``rest[1]``, the cart within ``rest[2]`` m) the plan
-starts again, by the whole turns the pendulum has made. No run ends spinning at full input.
+**The supervisor.** ``SWING`` follows the plan from its sample ``k``. A run whose pendulum is
+more than ``lost`` rad from it (the goal, past its end) *rejoins* it at the sample nearest
+its state in the tracking weights' norm (each angle by its own whole turns), where one is
+within ``rejoin`` of the weights' deviations 1/√Q_ii on every state; where the model is odd
+under x → −x, u → −u and start and goal are their own mirror images (``mirrored``), the plan
+negated is a plan too (the same gains, costs and Kalman gains), searched as well. Near no
+sample, or after a failed QP, ``RECOVER``: the same controller towards the start equilibrium
+(the nearest whole turns, its Riccati cost as terminal cost) within the limits, rejoining on
+the way where it can; at rest (angles within ``rest[0]`` rad, rates within ``rest[1]``, a
+cart within ``rest[2]`` m) the plan starts again. No run ends spinning at full input.
 
 No MuJoCo here: the model's functions are given (:mod:`pendsim.predictive` builds them from
 the analytic twin with casadi).
@@ -53,13 +55,17 @@ from typing import NamedTuple
 import numpy as np
 
 from controllers import _validate
-from controllers.exceptions import DimensionError, InputError
+from controllers.angles import nearest_sample, whole_turns
+from controllers.exceptions import InputError
 from controllers.laws import Signals, Step, batch_size, matvec
-from controllers.rti import condense, daqp_solver, riccati
+from controllers.rti import condense, rail_rows, riccati, soft_qp
 
 SWING, RECOVER = 0, 1
 LOST = 1.0  # rad from the plan: the swing is lost
 REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
+# A lost run rejoins a plan sample within this many of the tracking weights' deviations
+# (1/√Q_ii) of it on every state (the pendubot's: 1.2 rad, 12 rad/s; docs/swingups.md).
+REJOIN = 12.0
 # The rail's slack penalties, per metre beyond it and per metre squared. The terminal cost near
 # the goal weighs a cart rig's angle at up to ~10⁶ per rad²; a millimetre past the rail must
 # cost more than letting the pendulum fall (a fall is recovered, an end stop ends the run).
@@ -71,9 +77,10 @@ class PredictiveState(NamedTuple):
 
     ``k``: the plan's sample now; ``phase``: samples since the last solve; ``mode``: SWING or
     RECOVER; ``estimate``: the state predicted for this sample; ``offset``: whole turns added
-    to the plan; ``applied_u``/``applied_x``: the solution being applied (inputs per MPC step,
-    ``(H,)``, and its predicted states, ``(H+1, n)``); ``next_u``/``next_x``: the solution that
-    takes over at the next MPC step; ``still``: MPC steps spent at rest while recovering;
+    to the plan; ``sign``: 1 along the plan, −1 along its mirror image;
+    ``applied_u``/``applied_x``: the solution being applied (inputs per MPC step, ``(H,)``,
+    and its predicted states, ``(H+1, n)``); ``next_u``/``next_x``: the solution that takes
+    over at the next MPC step; ``still``: MPC steps spent at rest while recovering;
     ``nominal``: the applied solution's state at this sample (the model run on from its step's
     start at the control period); ``feedback``: the last solve's pre-stabilising gains
     ``(H, n)`` (NaN: none yet)."""
@@ -83,6 +90,7 @@ class PredictiveState(NamedTuple):
     mode: np.ndarray
     estimate: np.ndarray
     offset: np.ndarray
+    sign: np.ndarray
     applied_u: np.ndarray
     applied_x: np.ndarray
     next_u: np.ndarray
@@ -110,8 +118,9 @@ class PredictiveSwingup:
     with ``u_j = clip(feed_j − gains_j·(x_j − about_j))``, its states ``(H+1, n)`` and
     inputs ``(H,)``; ``predict(x (N, n), u (N,))`` the model's state one control period on.
     ``angles``: the indices of the angle states (whole turns), ``pendulum``: those the
-    supervisor watches, ``bound``: ``(index, limit)`` of a cart, or None. The QPs are solved by
-    DAQP through casadi.
+    supervisor watches, ``bound``: ``(index, limit)`` of a cart, or None; ``rejoin`` and
+    ``mirrored``: where a lost run takes the plan up again (the module docstring). The QPs are
+    solved by DAQP through casadi.
     """
 
     dt: float
@@ -145,7 +154,8 @@ class PredictiveSwingup:
     arrive_after: int | None = None  # the plan's sample a catch may come from (None: its end)
     lost: float = LOST
     rest: tuple[float, float, float] = REST
-    _solver: dict = dataclasses.field(init=False, repr=False, compare=False)
+    rejoin: float = REJOIN
+    mirrored: bool = False
 
     def __post_init__(self) -> None:
         _validate.sample_period(self.dt)
@@ -160,29 +170,18 @@ class PredictiveSwingup:
             "rest_cost": (n, n),
             "Q": (n, n),
         }
-        for name, shape in expected.items():
-            if np.shape(getattr(self, name)) != shape:
-                raise DimensionError(f"{name} is {np.shape(getattr(self, name))}; expected {shape}")
-        if not isinstance(self.every, int) or self.every < 1:
-            raise InputError(f"every must be a whole number of samples ≥ 1; got {self.every!r}")
-        if not isinstance(self.horizon, int) or self.horizon < 1:
-            raise InputError(
-                f"horizon must be a whole number ≥ 1 of MPC steps ({self.every} periods "
-                f"each); got {self.horizon!r}"
-            )
-        if not isinstance(self.iterations, int) or self.iterations < 1:
-            raise InputError(f"iterations must be a whole number ≥ 1; got {self.iterations!r}")
+        _validate.shapes(self, expected, self.signals)
+        _validate.whole(self.every, "every", " of samples")
+        _validate.whole(self.horizon, "horizon", f" of MPC steps ({self.every} periods each)")
+        _validate.whole(self.iterations, "iterations")
         if not (np.isfinite(self.u_max) and self.u_max > 0):
             raise InputError(f"u_max must be a finite positive limit; got {self.u_max}")
         if self.bound is not None and not (np.isfinite(self.bound[1]) and self.bound[1] > 0):
             raise InputError(f"bound must be (index, positive limit); got {self.bound}")
-        if len(self.signals.estimates) != n or len(self.signals.outputs) != p:
-            raise DimensionError("signals must name every estimated state and every reading")
         if np.any(np.abs(self.inputs) > self.u_max * (1 + 1e-6)):
             raise InputError(
                 f"the plan asks for up to {np.max(np.abs(self.inputs)):g}, beyond ±{self.u_max:g}"
             )
-        object.__setattr__(self, "_solver", {})
 
     # --- the contract ---------------------------------------------------------------------
 
@@ -203,7 +202,7 @@ class PredictiveSwingup:
 
     def initial_state(self, batch: int | None = None) -> PredictiveState:
         """At the plan's first sample, the plan itself as the solutions in hand."""
-        one = self._fresh(SWING, 0, self.states[0], np.zeros(len(self.states[0])))
+        one = self._fresh(SWING, 0, self.states[0], np.zeros(len(self.states[0])), 1.0)
         return _stack(one, batch)
 
     def arrived(self, state: PredictiveState) -> np.ndarray:
@@ -213,7 +212,8 @@ class PredictiveSwingup:
         goal and ``rest[1]`` m/s of rest — a run caught with the cart running at the rail's
         end is lost. The angles are the switch's catch region's to judge."""
         estimate = np.asarray(state.estimate, dtype=float)
-        gap = np.abs(estimate - self.states[-1] - np.asarray(state.offset))
+        goal = np.asarray(state.sign)[..., None] * self.states[-1]
+        gap = np.abs(estimate - goal - np.asarray(state.offset))
         n = len(self.states[0])
         limits = np.full(n, np.inf)
         if self.bound is not None:
@@ -244,14 +244,15 @@ class PredictiveSwingup:
         states = []
         for x in rows:
             if not np.all(np.isfinite(x)):
-                states.append(self._fresh(SWING, 0, self.states[0], np.zeros(len(x))))
+                states.append(self._fresh(SWING, 0, self.states[0], np.zeros(len(x)), 1.0))
                 continue
-            offset = self._turns(x, self.states[-1])
+            offset = whole_turns(x, self.states[-1], self.angles)
             near = np.abs(x - self.states[-1] - offset)[list(self.pendulum)]
             if np.all(near <= self.lost):
-                states.append(self._fresh(SWING, self.samples - 1, x, offset))
+                states.append(self._fresh(SWING, self.samples - 1, x, offset, 1.0))
             else:
-                states.append(self._fresh(RECOVER, 0, x, self._turns(x, self.states[0])))
+                turns = whole_turns(x, self.states[0], self.angles)
+                states.append(self._fresh(RECOVER, 0, x, turns, 1.0))
         if estimate.ndim == 1:
             return states[0]
         return PredictiveState(*(np.stack(f) for f in zip(*states, strict=True)))
@@ -276,18 +277,20 @@ class PredictiveSwingup:
         applied_u, applied_x = s.applied_u.copy(), s.applied_x.copy()
         next_u, next_x = s.next_u.copy(), s.next_x.copy()
         mode, kk, offset, still = s.mode.copy(), s.k.copy(), s.offset.copy(), s.still.copy()
+        sign = s.sign.copy()
         feedback = s.feedback.copy()
         for i in np.flatnonzero(s.phase == 0):  # an MPC step begins: solve the one after it
             applied_u[i], applied_x[i] = next_u[i], next_x[i]
-            mode[i], kk[i], offset[i], still[i] = self._supervise(
-                int(mode[i]), float(kk[i]), offset[i], int(still[i]), x[i]
+            mode[i], kk[i], offset[i], sign[i], still[i] = self._supervise(
+                int(mode[i]), float(kk[i]), offset[i], float(sign[i]), int(still[i]), x[i]
             )
             ahead = self.advance(x[i], float(applied_u[i][0]))
             held = (applied_u[i], applied_x[i], feedback[i])
-            solved = self._plan_next(int(mode[i]), float(kk[i]), offset[i], ahead, *held)
+            where = (int(mode[i]), float(kk[i]), offset[i], float(sign[i]))
+            solved = self._plan_next(*where, ahead, *held)
             if solved is None:  # the QP failed: recover, holding what is in hand
-                mode[i], offset[i] = RECOVER, self._turns(x[i], self.states[0])
-                solved = self._plan_next(RECOVER, 0.0, offset[i], ahead, *held)
+                mode[i], offset[i] = RECOVER, whole_turns(x[i], self.states[0], self.angles)
+                solved = self._plan_next(RECOVER, 0.0, offset[i], 1.0, ahead, *held)
             if solved is None:
                 n = len(ahead)
                 solved = (
@@ -314,6 +317,7 @@ class PredictiveSwingup:
             mode=mode,
             estimate=predicted,
             offset=offset,
+            sign=sign,
             applied_u=applied_u,
             applied_x=applied_x,
             next_u=next_u,
@@ -326,30 +330,49 @@ class PredictiveSwingup:
 
     # --- the supervisor and the solve -----------------------------------------------------
 
-    def _turns(self, x: np.ndarray, reference: np.ndarray) -> np.ndarray:
-        # whole turns taking ``reference``'s angles nearest to ``x``'s
-        offset = np.zeros(len(x))
-        index = list(self.angles)
-        offset[index] = 2 * np.pi * np.round((x[index] - reference[index]) / (2 * np.pi))
-        return offset
-
-    def _supervise(self, mode: int, k: float, offset, still: int, x) -> tuple:
+    def _supervise(self, mode: int, k: float, offset, sign: float, still: int, x) -> tuple:
         if mode == SWING:
             at = min(int(k), self.samples - 1)
-            error = np.abs(x - self.states[at] - offset)[list(self.pendulum)]
+            error = np.abs(x - sign * self.states[at] - offset)[list(self.pendulum)]
             # (a run balanced past the plan's end is held there until it arrives: the cart
             # brought back to the centre before a catch)
             if np.any(error > self.lost):
-                return RECOVER, 0.0, self._turns(x, self.states[0]), 0
-            return mode, k, offset, still
-        offset = self._turns(x, self.states[0])
+                joined = self._rejoin(x)
+                if joined is not None:
+                    return SWING, *joined, 0
+                return RECOVER, 0.0, whole_turns(x, self.states[0], self.angles), 1.0, 0
+            return mode, k, offset, sign, still
+        joined = self._rejoin(x)
+        if joined is not None:
+            return SWING, *joined, 0
+        offset = whole_turns(x, self.states[0], self.angles)
         error = np.abs(x - self.states[0] - offset)
         still = still + 1 if np.all(error <= self._limits()) else 0
         if still >= 2:  # at rest for two MPC steps: swing again
-            return SWING, 0.0, offset, 0
-        return RECOVER, 0.0, offset, still
+            return SWING, 0.0, offset, 1.0, 0
+        return RECOVER, 0.0, offset, 1.0, still
 
-    def _references(self, mode: int, k: float, offset: np.ndarray):
+    def _rejoin(self, x: np.ndarray) -> tuple[float, np.ndarray, float] | None:
+        # the sample of the plan (or of its mirror image, where ``mirrored``) nearest x in
+        # the tracking weights' norm (each angle by its own whole turns), if x is within
+        # ``rejoin`` of the weights' deviations of it on every state: (that sample, its
+        # turns, the sign of the plan it is on); else None
+        if self.rejoin <= 0:
+            return None
+        signs = (1.0, -1.0) if self.mirrored else (1.0,)
+        route = np.concatenate([sign * self.states for sign in signs])
+        # each state's deviation weighing one unit of tracking cost per sample, 1/√Q_ii
+        diagonal = np.diag(np.asarray(self.Q, dtype=float))
+        scales = np.divide(
+            1, np.sqrt(np.abs(diagonal)), out=np.full(len(diagonal), np.inf), where=diagonal > 0
+        )
+        found = nearest_sample(x, route, self.angles, scales, self.rejoin)
+        if found is None:
+            return None
+        row, turns = found
+        return float(row % self.samples), turns, signs[row // self.samples]
+
+    def _references(self, mode: int, k: float, offset: np.ndarray, sign: float = 1.0):
         # the reference states (H+1, n) and inputs (H,) from the sample one MPC step ahead,
         # and the terminal cost
         if mode == RECOVER:
@@ -361,11 +384,11 @@ class PredictiveSwingup:
             )
         last = self.samples - 1
         at = np.minimum(int(k) + self.every * (1 + np.arange(self.horizon + 1)), last)
-        return self.states[at] + offset, self.inputs[at[:-1]], self.costs[at[-1]]
+        return sign * self.states[at] + offset, sign * self.inputs[at[:-1]], self.costs[at[-1]]
 
-    def _plan_next(self, mode: int, k: float, offset, start, previous, previous_x, gains):
+    def _plan_next(self, mode: int, k: float, offset, sign, start, previous, previous_x, gains):
         # from the solution in hand shifted by one step (its states one step on, its gains)
-        reference, inputs, terminal = self._references(mode, k, offset)
+        reference, inputs, terminal = self._references(mode, k, offset, sign)
         guess = np.concatenate([previous[1:], inputs[-1:]])
         along = np.concatenate([previous_x[1:], reference[-1:]])
         shifted = np.concatenate([gains[1:], gains[-1:]])
@@ -425,54 +448,27 @@ class PredictiveSwingup:
                 np.einsum("jnh,jnm,jm->h", sx, weights, x - reference)
                 + r_bar * su.T @ (u - reference_inputs)
             )
-            step, ok = self._qp(hessian, gradient, su, u, *self._rail_rows(x, sx))
+            rail = rail_rows(x, sx, self.bound)
+            penalties = (RAIL_LINEAR, RAIL_QUADRATIC)
+            step, ok = soft_qp(hessian, gradient, su, u, self.u_max, *rail, penalties)
             if not ok:
                 return None
             feed, about = u + step, x
         x, u = self.closed(start, feed, gains, about)
         return u, x, gains
 
-    def _rail_rows(self, x, sensitivity):
-        if self.bound is None:
-            return np.zeros((0, self.horizon)), np.zeros(0), np.zeros(0)
-        index, limit = self.bound
-        rows = sensitivity[1:, index, :]  # the cart at each step after the start
-        return rows, -limit - x[1:, index], limit - x[1:, index]
-
-    def _qp(self, hessian, gradient, su, u, rows, lower, upper):
-        # min ½·δvᵀ·H·δv + gᵀ·δv with the inputs u + su·δv inside ±u_max and the rail
-        # softened by one slack per row (linear and quadratic penalties far above the
-        # tracking cost: it gives way only where the model cannot keep it at all)
-        count = rows.shape[0]
-        size = self.horizon + count
-        h = np.zeros((size, size))
-        h[: self.horizon, : self.horizon] = hessian
-        h[self.horizon :, self.horizon :] = 2 * RAIL_QUADRATIC * np.eye(count)
-        g = np.concatenate([gradient, np.full(count, RAIL_LINEAR)])
-        slack = np.eye(count)
-        inputs = np.hstack([su, np.zeros((self.horizon, count))])
-        a = np.vstack([inputs, np.hstack([rows, -slack]), np.hstack([rows, slack])])
-        lba = np.concatenate([-self.u_max - u, np.full(count, -np.inf), lower])
-        uba = np.concatenate([self.u_max - u, upper, np.full(count, np.inf)])
-        lbx = np.concatenate([np.full(self.horizon, -np.inf), np.zeros(count)])
-        solver = self._daqp(size, a.shape[0])
-        z, ok = solver(h, g, a, lba, uba, lbx, np.full(size, np.inf))
-        return z[: self.horizon], ok
-
-    def _daqp(self, size: int, count: int):
-        if (size, count) not in self._solver:
-            self._solver[size, count] = daqp_solver(size, count)
-        return self._solver[size, count]
-
-    def _fresh(self, mode: int, k: int, x: np.ndarray, offset: np.ndarray) -> PredictiveState:
+    def _fresh(
+        self, mode: int, k: int, x: np.ndarray, offset: np.ndarray, sign: float
+    ) -> PredictiveState:
         # one run's state at plan sample k (SWING) or recovering, the reference as solution
-        reference, inputs, _ = self._references(mode, k - self.every, offset)
+        reference, inputs, _ = self._references(mode, k - self.every, offset, sign)
         return PredictiveState(
             k=np.asarray(float(k)),
             phase=np.asarray(0),
             mode=np.asarray(mode),
             estimate=np.asarray(x, dtype=float),
             offset=np.asarray(offset, dtype=float),
+            sign=np.asarray(float(sign)),
             applied_u=inputs.copy(),
             applied_x=reference.copy(),
             next_u=inputs.copy(),

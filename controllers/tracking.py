@@ -16,7 +16,6 @@ import numpy as np
 import scipy.linalg
 
 from controllers import _validate
-from controllers.exceptions import DimensionError
 from controllers.laws import Signals, Step, batch_size
 
 
@@ -111,11 +110,7 @@ class TrajectoryTracker:
             "gains": (count, m, n),
             "filters": (count, n, p),
         }
-        for name, shape in expected.items():
-            if np.shape(getattr(self, name)) != shape:
-                raise DimensionError(f"{name} is {np.shape(getattr(self, name))}; expected {shape}")
-        if len(self.signals.estimates) != n or len(self.signals.outputs) != p:
-            raise DimensionError("signals must name every estimated state and every reading")
+        _validate.shapes(self, expected, self.signals)
         object.__setattr__(self, "_readings", self.states @ np.asarray(self.C, float).T)
 
     def linear(self) -> None:

@@ -225,6 +225,7 @@ def plan_cold(*, quick: bool = False) -> dict:
             with tempfile.TemporaryDirectory() as out:
                 command = [sys.executable, "-m", "pendsim.cli", "plan", name]
                 command += ["--from", spec.start, "--to", spec.goal, "--out", out]
+                command += ["--label", spec.label] if spec.label else []
                 began = time.perf_counter()
                 subprocess.run(command, capture_output=True, check=True)
                 seconds = time.perf_counter() - began

@@ -188,8 +188,7 @@ class Kalman:
 @dataclass(frozen=True)
 class Measured:
     """No estimator: the rig measures its whole state (an encoder and a velocity sensor on
-    every joint), and the law feeds back the readings themselves (``C`` square and
-    invertible)."""
+    every joint); the law feeds back the readings (``C`` square and invertible)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -379,7 +378,7 @@ class StudySetup:
 class PlanSpec:
     """A transition a rig plans: from and to equilibria, the horizon (s), the collocation
     interval (s, a whole number of control periods) and, on a cart rig, the largest cart
-    excursion allowed (m)."""
+    excursion allowed (m); ``label`` tells a second plan of a transition from the first."""
 
     start: str
     goal: str
@@ -389,11 +388,12 @@ class PlanSpec:
     # easier problems solved first (on a coarse grid), each solution the next one's guess:
     # (horizon, x_max) pairs, followed by this spec's own problem
     stages: tuple[tuple[float, float | None], ...] = ()
+    label: str = ""
 
     @property
     def name(self) -> str:
-        """``<start>-<goal>``, the plan's file name."""
-        return f"{self.start}-{self.goal}"
+        """``<start>-<goal>[-<label>]``, the plan's file name."""
+        return f"{self.start}-{self.goal}" + (f"-{self.label}" if self.label else "")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -75,11 +75,13 @@ class Plan:
         return float(self.time[1] - self.time[0])
 
 
-def _mirror_symmetric(twin, x0, xg, angles, u_max: float) -> bool:
-    # Whether the swing has a mirror image of the same cost: the twin odd under x → −x,
-    # u → −u (checked at a few seeded states; a rig with a bias would fail it) and start and
-    # goal their own mirrors modulo whole turns (equilibria at 0 or π). The mirror of the
-    # problem x0 → target is then x0 → 2·x0 − target.
+def mirror_symmetric(twin, x0, xg, angles, u_max: float) -> bool:
+    """Whether a swing from ``x0`` to ``xg`` (report states) has a mirror image of the same
+    cost: the twin odd under x → −x, u → −u (checked at a few seeded states; a rig with a bias
+    would fail it) and start and goal their own mirrors modulo whole turns (equilibria at 0
+    or π, every other state 0). The mirror of the problem x0 → target is then
+    x0 → 2·x0 − target, and of a plan its states and inputs negated."""
+
     def own_mirror(x: np.ndarray) -> bool:  # −x is x: its angles 0 or π (mod 2π), the rest 0
         x = np.asarray(x, dtype=float)
         doubled = np.remainder(2 * x[angles] + math.pi, 2 * math.pi) - math.pi
@@ -104,19 +106,27 @@ def plan_spec(
     horizon: float | None = None,
     interval: float | None = None,
     x_max: float | None = None,
+    label: str = "",
 ) -> PlanSpec:
-    """The transition :func:`plan` would solve, checked: the rig's declared plan for it where
-    there is one, with any of ``horizon``, ``interval``, ``x_max`` replaced.
+    """The transition :func:`plan` would solve, checked: the rig's declared plan for it (the
+    one labelled ``label``) where there is one, with any of ``horizon``, ``interval``,
+    ``x_max`` replaced.
 
     Raises:
-        InputError: an unknown equilibrium, or a horizon or interval that is not a whole
-            number of control periods and intervals.
+        InputError: an unknown equilibrium or label, or a horizon or interval that is not a
+            whole number of control periods and intervals.
     """
     for name in (start, goal):
         rig.equilibrium_state(name)  # an unknown one fails here, listing the rig's
     if start == goal:
         raise InputError(f"start and goal are both {start!r}; a plan needs two equilibria")
-    known = rig.plan_spec(start, goal)
+    known = rig.plan_spec(start, goal, label)
+    if label and known is None:
+        labels = [p.label for p in rig.plans if (p.start, p.goal) == (start, goal) and p.label]
+        raise InputError(
+            f"label must name a shipped plan from {start} to {goal}; got {label!r} "
+            f"(labelled: {', '.join(labels) or 'none'})"
+        )
     dt = rig.control_period
     horizon = horizon if horizon is not None else (known.horizon if known else 3.0)
     interval = interval if interval is not None else (known.interval if known else 5 * dt)
@@ -145,7 +155,13 @@ def plan_spec(
     # the shipped plan's easier problems lead up to any horizon asked for
     stages = known.stages if known else ()
     return PlanSpec(
-        start=start, goal=goal, horizon=horizon, interval=interval, x_max=x_max, stages=stages
+        start=start,
+        goal=goal,
+        horizon=horizon,
+        interval=interval,
+        x_max=x_max,
+        stages=stages,
+        label=label,
     )
 
 
@@ -159,12 +175,14 @@ def plan(
     x_max: float | None = None,
     params: RigParams | None = None,
     warm: Plan | None = None,
+    label: str | None = None,
 ) -> Plan:
     """The minimum-effort plan (∫u² dt) from equilibrium ``start`` to ``goal``.
 
     Defaults come from the rig's declared plan for this transition where there is one
-    (:func:`plan_spec`). Every angle of the goal may be reached modulo a whole turn: each
-    combination within half a turn of the start is tried and the cheapest solution kept.
+    (:func:`plan_spec`; the one labelled ``label``, by default ``warm``'s label or none).
+    Every angle of the goal may be reached modulo a whole turn: each combination within half
+    a turn of the start is tried and the cheapest solution kept.
     ``warm``: a plan of the same transition, horizon and interval (the shipped one, solved for
     the documented rig) to start from instead: one solve from it, to the same whole turns,
     and no continuation — what a changed or identified parameter set needs.
@@ -174,7 +192,9 @@ def plan(
             solver's status is in the message).
     """
     rig = rigs.get(rig)
-    spec = plan_spec(rig, start, goal, horizon=horizon, interval=interval, x_max=x_max)
+    if label is None:
+        label = warm.spec.label if warm is not None else ""
+    spec = plan_spec(rig, start, goal, horizon=horizon, interval=interval, x_max=x_max, label=label)
     dt = rig.control_period
     horizon, interval, x_max, stages = spec.horizon, spec.interval, spec.x_max, spec.stages
     per_interval = round(interval / dt)
@@ -196,7 +216,7 @@ def plan(
 
     alone = len(steps) == 1  # the first problem the plan's own: no easier one before it
     first_step, first_degree = grid(alone)
-    mirrored = _mirror_symmetric(twin, x0, xg, angles, params.u_max)
+    mirrored = mirror_symmetric(twin, x0, xg, angles, params.u_max)
     targets: list[np.ndarray] = []
     for turns in np.ndindex(*(3,) * len(angles)):
         target = xg.copy()
@@ -339,8 +359,9 @@ PLAN_HEADER = "time"
 
 
 def write_plan(plan: Plan, directory: str | Path) -> Path:
-    """``directory/<start>-<goal>.csv``: time, the MuJoCo states by name, u; then, as a
-    comment line, the spec and the solve's statistics (JSON). Written atomically."""
+    """``directory/<plan name>.csv`` (:attr:`PlanSpec.name`): time, the MuJoCo states by
+    name, u; then, as a comment line, the spec and the solve's statistics (JSON). Written
+    atomically."""
     rig = rigs.get(plan.rig)
     names = (*rig.joint_names, *(f"{j}_dot" for j in rig.joint_names))
     lines = ["# " + json.dumps({"spec": plan.spec.__dict__, "stats": plan.stats})]

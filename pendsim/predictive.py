@@ -20,7 +20,7 @@ from controllers.predictive import PredictiveSwingup
 from pendsim.collocation import casadi_dynamics
 from pendsim.errors import InputError
 from pendsim.params import RigParams
-from pendsim.planning import Plan
+from pendsim.planning import Plan, mirror_symmetric
 from pendsim.rig import Rig
 from pendsim.tracking import TrackingAlong, tracking_along
 
@@ -147,6 +147,12 @@ def predictive_swingup(
         along.A[0], along.B[0], along.Q, np.array([[along.R]])
     )
     angles = tuple(i for i, j in enumerate(rig.joints) if j.kind == "hinge")
+    _, twin = casadi_dynamics(rig, params)
+    report_angles = [rig.report_map.order.index(i) for i in angles]
+    start, goal = (
+        rig.to_report(rig.equilibrium_state(e)) for e in (route.spec.start, route.spec.goal)
+    )
+    mirrored = mirror_symmetric(twin, start, goal, report_angles, params.u_max)
     pendulum = tuple(rig.joint_names.index(j.name) for j in rig.pendulum_joints)
     bound = None
     if rig.cart is not None:
@@ -175,6 +181,7 @@ def predictive_swingup(
         bound=bound,
         iterations=iterations,
         arrive_after=arrive_after,
+        mirrored=mirrored,
     )
 
 

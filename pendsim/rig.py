@@ -362,9 +362,11 @@ class Rig:
         """A scenario by name; ``InputError`` listing the rig's scenarios otherwise."""
         return _named(self.scenarios, name, "scenario", self.name)
 
-    def plan_spec(self, start: str, goal: str) -> PlanSpec | None:
-        """The shipped plan from ``start`` to ``goal``, if the rig ships one."""
-        return next((p for p in self.plans if (p.start, p.goal) == (start, goal)), None)
+    def plan_spec(self, start: str, goal: str, label: str = "") -> PlanSpec | None:
+        """The shipped plan from ``start`` to ``goal`` labelled ``label``, if the rig ships
+        one."""
+        wanted = (start, goal, label)
+        return next((p for p in self.plans if (p.start, p.goal, p.label) == wanted), None)
 
     @property
     def plans_dir(self) -> Path:

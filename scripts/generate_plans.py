@@ -29,7 +29,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     for rig in [rigs.get(args.rig)] if args.rig else list(rigs.RIGS.values()):
         name = rig.name
         for spec in rig.plans:
-            solved = plan(rig, spec.start, spec.goal)
+            solved = plan(rig, spec.start, spec.goal, label=spec.label)
             figures = ", ".join(
                 f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                 for k, v in solved.stats.items()

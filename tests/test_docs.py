@@ -172,5 +172,6 @@ def test_the_swingup_table_names_every_shipped_plan():
         assert row is not None, system
         named = set(re.findall(r"`([\w-]+)`", row.group(1)))
         assert named == {s.name for s in rigs.get(system).plans}
-        horizons = {f"{s.horizon:g} s" for s in rigs.get(system).plans}
-        assert horizons == {row.group(2)}
+        # each horizon once, in the order the rig declares its plans
+        horizons = dict.fromkeys(f"{s.horizon:g} s" for s in rigs.get(system).plans)
+        assert row.group(2) == ", ".join(horizons)

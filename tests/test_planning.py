@@ -212,6 +212,11 @@ def test_plan_requests_that_cannot_be_met_get_one_line(capsys, tmp_path):
     assert "inside the rail's ±0.16 m" in line
     line = cli_error(capsys, [*UNAM_UP, "--interval", "0.007"])
     assert "whole number of 0.005 s periods" in line
+    line = cli_error(capsys, [*UNAM_UP, "--label", "fast"])  # the pendubot's label, not UNAM's
+    assert "label must name a shipped plan from down_down to up_up; got 'fast'" in line
+    assert "(labelled: none)" in line
+    pendubot = ["plan", "dfki_pendubot", "--from", "hanging", "--to", "upright"]
+    assert "(labelled: fast)" in cli_error(capsys, [*pendubot, "--label", "slow"])
     for flag in ("--interval", "--horizon"):
         line = cli_error(capsys, [*UNAM_UP, flag, "inf"])
         assert f"{flag.removeprefix('--')} must be a positive number of seconds; got inf" in line
@@ -223,7 +228,9 @@ def test_plan_requests_that_cannot_be_met_get_one_line(capsys, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def _plan_cli(capsys, tmp_path, system: str, start: str, goal: str, *extra: str) -> dict:
+def _plan_cli(
+    capsys, tmp_path, system: str, start: str, goal: str, *extra: str, name: str = ""
+) -> dict:
     from pendsim.cli import main
 
     argv = ["plan", system, "--from", start, "--to", goal, *extra, "--out", str(tmp_path)]
@@ -231,7 +238,7 @@ def _plan_cli(capsys, tmp_path, system: str, start: str, goal: str, *extra: str)
     out = capsys.readouterr().out
     assert "reached the goal" in out
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        f"{start}-{goal}.csv",
+        f"{name or f'{start}-{goal}'}.csv",
         "plan.png",
         "stats.json",
     ]
@@ -241,11 +248,12 @@ def _plan_cli(capsys, tmp_path, system: str, start: str, goal: str, *extra: str)
 # Each rig's swing-up solved from scratch (a straight-line guess, through its declared easier
 # problems on the coarse grid) as `pendsim plan` solves it, in 5–10 s each: the cart-pole's
 # in casadi's virtual machine, the others compiled where there is a C compiler.
-FRESH = {
-    "cartpole": ("down", "up"),
-    "double_cartpole": ("down", "up"),
-    "unam_double_pendulum": ("down_down", "up_up"),
-    "dfki_pendubot": ("hanging", "upright"),
+FRESH = {  # the swing-up plans: (rig, start, goal, label)
+    "cartpole": ("cartpole", "down", "up", ""),
+    "double_cartpole": ("double_cartpole", "down", "up", ""),
+    "unam_double_pendulum": ("unam_double_pendulum", "down_down", "up_up", ""),
+    "dfki_pendubot": ("dfki_pendubot", "hanging", "upright", ""),
+    "dfki_pendubot-fast": ("dfki_pendubot", "hanging", "upright", "fast"),  # the nmpc's
 }
 
 
@@ -280,15 +288,17 @@ def test_a_compiled_problem_solves_as_the_virtual_machine_does_and_leaves_nothin
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("system", list(FRESH))
-def test_each_rig_plans_its_swingup_from_scratch_to_the_shipped_numbers(system, tmp_path, capsys):
+@pytest.mark.parametrize("which", list(FRESH))
+def test_each_rig_plans_its_swingup_from_scratch_to_the_shipped_numbers(which, tmp_path, capsys):
     # The shipped file is what the planner finds today (the same local optimum, to the plan
     # tolerance), and the fresh solution passes the independent checks on its own: its
     # constraints, scipy's stiff re-integration of the numpy twin, and MuJoCo with tracking.
-    start, goal = FRESH[system]
-    stats = _plan_cli(capsys, tmp_path, system, start, goal)
-    solved = read_plan(rigs.get(system), f"{start}-{goal}", tmp_path)
-    shipped = read_plan(rigs.get(system), f"{start}-{goal}")
+    system, start, goal, label = FRESH[which]
+    name = f"{start}-{goal}" + (f"-{label}" if label else "")
+    extra = ("--label", label) if label else ()
+    stats = _plan_cli(capsys, tmp_path, system, start, goal, *extra, name=name)
+    solved = read_plan(rigs.get(system), name, tmp_path)
+    shipped = read_plan(rigs.get(system), name)
     assert solved.spec == shipped.spec
     assert np.max(np.abs(solved.states - shipped.states)) <= PLAN_TOLERANCE
     assert np.max(np.abs(solved.inputs - shipped.inputs)) <= PLAN_TOLERANCE

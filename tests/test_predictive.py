@@ -102,11 +102,14 @@ def test_every_sample_keeps_the_input_limit_and_the_rail():
 
 def test_the_supervisor_swings_up_again_after_a_kick_throws_it_over():
     # Balanced upright at 5 s, a 0.1 s kick on the elbow of 0.5 N·m throws the pendulum over
-    # (it falls out of the release zone); the law brings it to rest hanging, swings it up
-    # again along the plan and the balance design catches it before the run ends.
+    # (it falls out of the release zone); the law takes the plan up again (where the run
+    # rejoins it, or from rest hanging), swings up and the balance design catches it before
+    # the run ends.
     rig = rigs.get("unam_double_pendulum")
+    law = runnable_law(rig, "nmpc")
     watching, modes = _recorded(
-        runnable_law(rig, "nmpc"), lambda out: (int(out.state.mode), int(out.state.first.mode))
+        law,
+        lambda out: (int(out.state.mode), int(out.state.first.mode), float(out.state.first.k)),
     )
 
     kick = Disturbance(joint="elbow", time=5.0, value=0.5, duration=0.1)
@@ -123,13 +126,39 @@ def test_the_supervisor_swings_up_again_after_a_kick_throws_it_over():
     after = modes[round(5.2 / dt) :]
     assert before[-1, 0] == 1  # caught before the kick
     assert np.any(after[:, 0] == 0)  # thrown over: handed back
-    assert np.any(after[:, 1] == RECOVER)  # and recovering
+    # and the plan taken up again before its end (rejoined, or started again from rest)
+    assert np.any((after[:, 1] == SWING) & (after[:, 2] < law.first.samples - 1))
     assert after[-1, 0] == 1  # caught again
     goal = rig.equilibrium_state("up_up")
     for joint in rig.pendulum_joints:
         gap = run[joint.name][-1] - goal[rig.joint_names.index(joint.name)]
         assert abs((gap + np.pi) % (2 * np.pi) - np.pi) < 0.05
     assert np.all(np.abs(run["u"]) <= rig.Params().u_max)
+
+
+def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest():
+    # The pendubot's twin is odd under x → −x, u → −u and hanging and upright are their own
+    # mirror images, so the plan negated is a plan as well. A run taken over at the mirror
+    # image of the fast plan's sample 250 (0.5 s in, mid-swing), a whole turn round on the
+    # shoulder, has its elbow 1.9 rad from the start's and the goal's: the supervisor takes
+    # it straight to that sample of the mirror image, by that turn (an exact match: no other
+    # sample is as near), and one sample later it is at the next. A run spinning at 30 rad/s
+    # on each joint, more than the rejoin box (REJOIN × the tracking's 1 rad/s) beyond every
+    # sample's rates (the plan's fastest is 11 rad/s), is brought to rest instead.
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    assert law.mirrored
+    k, turn = 250, np.array([2 * np.pi, 0.0, 0.0, 0.0])
+    x = -law.states[k] + turn
+    assert np.max(np.abs(x - law.states[0] - turn)[list(law.pendulum)]) > law.lost
+    out = law.step(law.seeded_state(x), x @ law.C.T)
+    assert int(out.state.mode) == SWING
+    assert float(out.state.k) == k + 1
+    assert float(out.state.sign) == -1.0
+    assert np.allclose(out.state.offset, turn, atol=1e-12)
+    spinning = law.states[0] + np.array([0.0, 0.0, 30.0, -30.0])
+    assert np.all(np.max(np.abs(law.states[:, 2:]), axis=0) < 30.0 - law.rejoin * 1.0)
+    out = law.step(law.seeded_state(spinning), spinning @ law.C.T)
+    assert int(out.state.mode) == RECOVER
 
 
 def test_a_batch_steps_each_run_as_it_would_alone():

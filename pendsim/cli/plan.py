@@ -17,7 +17,8 @@ DESCRIPTION = (
     "Then run it on MuJoCo with time-varying LQR and a Kalman filter on the encoders. For a "
     "changed rig (--param, --params-file) the solve starts from the shipped plan of the "
     "same transition, horizon and interval (--cold: from a straight line, as the shipped "
-    "plans were solved). Writes DIR/START-GOAL.csv, plan.png and stats.json."
+    "plans were solved). Writes DIR/START-GOAL.csv (START-GOAL-L.csv with --label), plan.png "
+    "and stats.json."
 )
 
 
@@ -31,6 +32,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--x-max", type=float, default=None, metavar="M", help="cart rigs: largest |x|"
+    )
+    parser.add_argument(
+        "--label",
+        default="",
+        metavar="L",
+        help="the transition's shipped plan labelled L (its horizon and interval the "
+        "defaults; written as START-GOAL-L.csv)",
     )
     add_params(parser)
     parser.add_argument(
@@ -56,12 +64,13 @@ def run(args: argparse.Namespace) -> None:
         horizon=args.horizon,
         interval=args.interval,
         x_max=args.x_max,
+        label=args.label,
     )
     out = args.out or f"out/{rig.name}/plan-{spec.name}"
     warm = None
     changed = bool(args.param or args.params_file)
     if changed and not args.cold:  # the shipped plan of this very problem, if there is one
-        shipped = rig.plan_spec(spec.start, spec.goal)
+        shipped = rig.plan_spec(spec.start, spec.goal, spec.label)
         if shipped is not None and (shipped.horizon, shipped.interval, shipped.x_max) == (
             spec.horizon,
             spec.interval,
@@ -79,6 +88,7 @@ def run(args: argparse.Namespace) -> None:
             x_max=spec.x_max,
             params=params,
             warm=warm,
+            label=spec.label,
         )
         check = tracking.check_on_mujoco(rig, solved, params=params)
         csv = planning.write_plan(solved, directory)

@@ -26,8 +26,13 @@ BALANCE_WEIGHTS = LQR(q=(1 / 0.3**2, 1 / 0.3**2, 1 / 1.5**2, 1 / 1.5**2), r=1 / 
 NEAR_UPRIGHT = (math.pi - 0.1, 0.1, 0.0, 0.0)
 
 # The swing-up from hanging (shipped in plans/, solved by scripts/generate_plans.py): 3 s,
-# the torque held over 10 ms (five control periods).
-PLANS = (PlanSpec(start="hanging", goal="upright", horizon=3.0, interval=0.01),)
+# the torque held over 10 ms (five control periods); and a fast one in 1 s for the
+# re-planning swing-up (its least-effort input peaks at 3.5 of the 6 N·m, leaving the MPC
+# room; a swing restarted after a reset is up sooner).
+PLANS = (
+    PlanSpec(start="hanging", goal="upright", horizon=3.0, interval=0.01),
+    PlanSpec(start="hanging", goal="upright", horizon=1.0, interval=0.01, label="fast"),
+)
 # Tracking it: time-varying LQR with the balance weights' angles and rates, the filter's
 # input noise 0.5 N·m (what the twin's torque may be off by); caught by the LQR inside 0.2
 # rad of upright on both joints, handed back beyond 0.6 rad.
@@ -57,9 +62,9 @@ DESIGNS = (
     ),
     MPCSwingup(
         name="nmpc",
-        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.4 s "
-        "ahead, 10 ms steps), starting again when lost; caught by lqr",
-        plan="hanging-upright",
+        summary="re-planning: nonlinear MPC on the twin along the shipped 1 s plan (0.4 s "
+        "ahead, 10 ms steps), rejoining it where lost; caught by lqr",
+        plan="hanging-upright-fast",
         balance="lqr",
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
