@@ -254,6 +254,7 @@ FRESH = {  # the swing-up plans: (rig, start, goal, label)
     "unam_double_pendulum": ("unam_double_pendulum", "down_down", "up_up", ""),
     "dfki_pendubot": ("dfki_pendubot", "hanging", "upright", ""),
     "dfki_pendubot-fast": ("dfki_pendubot", "hanging", "upright", "fast"),  # the nmpc's
+    "double_cartpole-gentle": ("double_cartpole", "down", "up", "gentle"),  # the nmpc's
 }
 
 

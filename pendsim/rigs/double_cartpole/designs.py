@@ -25,8 +25,23 @@ LQR_WEIGHTS = LQR(q=(10.0, 100.0, 100.0, 1.0, 1.0, 1.0), r=0.1)
 OBSERVER = Luenberger(poles=(-20.0, -22.0, -24.0, -26.0, -28.0, -30.0))
 
 # The swing-up from hanging (shipped in plans/, solved by scripts/generate_plans.py): 1.5 s,
-# the force held over 10 ms, the cart inside ±0.8 m of its ±1 m rail.
-PLANS = (PlanSpec(start="down", goal="up", horizon=1.5, interval=0.01, x_max=0.8),)
+# the force held over 10 ms, the cart inside ±0.8 m of its ±1 m rail; and a gentler 2.5 s
+# one for the re-planning swing-up, its least-effort force at most 12.4 of the 20 N and the
+# cart within 0.3 m, so the MPC has force and rail in hand for a plant off the model (found
+# from the same horizon without the rail on the coarse grid: 1.5 s cold, against 33 s
+# from a straight line to the same optimum).
+PLANS = (
+    PlanSpec(start="down", goal="up", horizon=1.5, interval=0.01, x_max=0.8),
+    PlanSpec(
+        start="down",
+        goal="up",
+        horizon=2.5,
+        interval=0.01,
+        x_max=0.8,
+        stages=((2.5, None),),
+        label="gentle",
+    ),
+)
 # Tracking it: time-varying LQR on (x, θ1, θ2, ẋ, θ̇1, θ̇2), the filter's input noise 1 N;
 # caught by the LQR inside 0.15 rad of upright on both encoders, handed back beyond 0.5 rad.
 TRACKING = Tracking(q_report=(10.0, 10.0, 10.0, 0.1, 0.1, 0.1), r_weight=0.01, input_noise=1.0)
@@ -62,9 +77,9 @@ DESIGNS = (
     ),
     MPCSwingup(
         name="nmpc",
-        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.4 s "
-        "ahead, 10 ms steps), starting again when lost; caught by the LQR",
-        plan="down-up",
+        summary="re-planning: nonlinear MPC on the twin along the shipped 2.5 s plan (0.4 s "
+        "ahead, 10 ms steps), rejoining it where lost; caught by the LQR",
+        plan="down-up-gentle",
         balance="lqr",
         catch=0.15,
         release=0.5,
