@@ -26,17 +26,17 @@ already committed): the latency, :attr:`PredictiveSwingup.latency`, is one MPC s
 the solve's wall time below it. Between solves the plan's time-varying LQR holds the run on
 the solution's predicted states, every control sample.
 
-**The estimator** predicts with the same nonlinear model at the control period (``predict``)
-and corrects with the plan's Kalman gains (the goal's outside the plan): it stays right where
-a filter linearised about the plan would not (a kick, a spin).
+**The estimator** predicts with the nonlinear model at the control period (``predict``) and
+corrects with the plan's Kalman gains (the goal's outside it): right after a kick or a spin.
 
 **The supervisor.** ``SWING`` follows the plan from its sample ``k``. A run whose pendulum is
 more than ``lost`` rad from it (the goal, past its end) *rejoins* it at the sample nearest
 its state in the tracking weights' norm (each angle by its own whole turns), where one is
 within ``rejoin`` of the weights' deviations 1/√Q_ii on every state; where the model is odd
 under x → −x, u → −u and start and goal are their own mirror images (``mirrored``), the plan
-negated is a plan too (the same gains, costs and Kalman gains), searched as well. Near no
-sample, or after a failed QP, ``RECOVER``: the same controller towards the start equilibrium
+negated is a plan too (the same gains, costs and Kalman gains), searched as well. A run may
+rejoin ``rejoins`` times before it is brought to rest. Near no sample, after a failed QP or
+past ``rejoins``, ``RECOVER``: the same controller towards the start equilibrium
 (the nearest whole turns, its Riccati cost as terminal cost) within the limits, rejoining on
 the way where it can; at rest (angles within ``rest[0]`` rad, rates within ``rest[1]``, a
 cart within ``rest[2]`` m) the plan starts again. No run ends spinning at full input.
@@ -63,9 +63,10 @@ from controllers.rti import condense, rail_rows, riccati, soft_qp
 SWING, RECOVER = 0, 1
 LOST = 1.0  # rad from the plan: the swing is lost
 REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
-# A lost run rejoins a plan sample within this many of the tracking weights' deviations
-# (1/√Q_ii) of it on every state (the pendubot's: 1.2 rad, 12 rad/s; docs/swingups.md).
-REJOIN = 12.0
+# A lost run rejoins a plan sample within REJOIN of the tracking weights' deviations 1/√Q_ii
+# on every state, at most REJOINS times before it is at rest or at the plan's end (a plant
+# the plan cannot be followed on otherwise flails at full input): docs/swingups.md.
+REJOIN, REJOINS = 12.0, 4
 # The rail's slack penalties, per metre beyond it and per metre squared. The terminal cost near
 # the goal weighs a cart rig's angle at up to ~10⁶ per rad²; a millimetre past the rail must
 # cost more than letting the pendulum fall (a fall is recovered, an end stop ends the run).
@@ -81,6 +82,8 @@ class PredictiveState(NamedTuple):
     ``applied_u``/``applied_x``: the solution being applied (inputs per MPC step, ``(H,)``,
     and its predicted states, ``(H+1, n)``); ``next_u``/``next_x``: the solution that takes
     over at the next MPC step; ``still``: MPC steps spent at rest while recovering;
+    ``rejoined``: the times the run has rejoined the plan since it last came to rest or to
+    the plan's end;
     ``nominal``: the applied solution's state at this sample (the model run on from its step's
     start at the control period); ``feedback``: the last solve's pre-stabilising gains
     ``(H, n)`` (NaN: none yet)."""
@@ -96,6 +99,7 @@ class PredictiveState(NamedTuple):
     next_u: np.ndarray
     next_x: np.ndarray
     still: np.ndarray
+    rejoined: np.ndarray
     nominal: np.ndarray
     feedback: np.ndarray
 
@@ -155,6 +159,7 @@ class PredictiveSwingup:
     lost: float = LOST
     rest: tuple[float, float, float] = REST
     rejoin: float = REJOIN
+    rejoins: int = REJOINS
     mirrored: bool = False
 
     def __post_init__(self) -> None:
@@ -223,14 +228,6 @@ class PredictiveSwingup:
         after = self.samples - 1 if self.arrive_after is None else self.arrive_after
         return (np.asarray(state.mode) == SWING) & (np.asarray(state.k) >= after) & inside
 
-    def _limits(self) -> np.ndarray:
-        # the rest tolerances per state: angles, other positions (a cart), rates
-        n = len(self.states[0])
-        limits = np.full(n, self.rest[1])
-        limits[: n // 2] = self.rest[2]
-        limits[list(self.angles)] = self.rest[0]
-        return limits
-
     def prediction(self, state: PredictiveState) -> np.ndarray:
         """The state predicted for the coming sample."""
         return np.asarray(state.estimate, dtype=float)
@@ -277,13 +274,13 @@ class PredictiveSwingup:
         applied_u, applied_x = s.applied_u.copy(), s.applied_x.copy()
         next_u, next_x = s.next_u.copy(), s.next_x.copy()
         mode, kk, offset, still = s.mode.copy(), s.k.copy(), s.offset.copy(), s.still.copy()
-        sign = s.sign.copy()
+        sign, rejoined = s.sign.copy(), s.rejoined.copy()
         feedback = s.feedback.copy()
         for i in np.flatnonzero(s.phase == 0):  # an MPC step begins: solve the one after it
             applied_u[i], applied_x[i] = next_u[i], next_x[i]
-            mode[i], kk[i], offset[i], sign[i], still[i] = self._supervise(
-                int(mode[i]), float(kk[i]), offset[i], float(sign[i]), int(still[i]), x[i]
-            )
+            where = (int(mode[i]), float(kk[i]), offset[i], float(sign[i]))
+            decided = self._supervise(*where, int(still[i]), int(rejoined[i]), x[i])
+            mode[i], kk[i], offset[i], sign[i], still[i], rejoined[i] = decided
             ahead = self.advance(x[i], float(applied_u[i][0]))
             held = (applied_u[i], applied_x[i], feedback[i])
             where = (int(mode[i]), float(kk[i]), offset[i], float(sign[i]))
@@ -323,6 +320,7 @@ class PredictiveSwingup:
             next_u=next_u,
             next_x=next_x,
             still=still,
+            rejoined=rejoined,
             nominal=nominal,
             feedback=feedback,
         )
@@ -330,33 +328,37 @@ class PredictiveSwingup:
 
     # --- the supervisor and the solve -----------------------------------------------------
 
-    def _supervise(self, mode: int, k: float, offset, sign: float, still: int, x) -> tuple:
+    def _supervise(
+        self, mode: int, k: float, offset, sign: float, still: int, rejoined: int, x
+    ) -> tuple:
+        # (mode, k, offset, sign, still, rejoined) for the MPC step beginning at x
         if mode == SWING:
             at = min(int(k), self.samples - 1)
             error = np.abs(x - sign * self.states[at] - offset)[list(self.pendulum)]
             # (a run balanced past the plan's end is held there until it arrives: the cart
             # brought back to the centre before a catch)
             if np.any(error > self.lost):
-                joined = self._rejoin(x)
+                joined = self.rejoin_at(x) if rejoined < self.rejoins else None
                 if joined is not None:
-                    return SWING, *joined, 0
-                return RECOVER, 0.0, whole_turns(x, self.states[0], self.angles), 1.0, 0
-            return mode, k, offset, sign, still
-        joined = self._rejoin(x)
+                    return SWING, *joined, 0, rejoined + 1
+                turns = whole_turns(x, self.states[0], self.angles)
+                return RECOVER, 0.0, turns, 1.0, 0, rejoined
+            return mode, k, offset, sign, still, 0 if at == self.samples - 1 else rejoined
+        joined = self.rejoin_at(x) if rejoined < self.rejoins else None
         if joined is not None:
-            return SWING, *joined, 0
+            return SWING, *joined, 0, rejoined + 1
         offset = whole_turns(x, self.states[0], self.angles)
         error = np.abs(x - self.states[0] - offset)
-        still = still + 1 if np.all(error <= self._limits()) else 0
+        limits = np.full(len(x), self.rest[1])  # rates; positions (a cart); angles
+        limits[: len(x) // 2], limits[list(self.angles)] = self.rest[2], self.rest[0]
+        still = still + 1 if np.all(error <= limits) else 0
         if still >= 2:  # at rest for two MPC steps: swing again
-            return SWING, 0.0, offset, 1.0, 0
-        return RECOVER, 0.0, offset, 1.0, still
+            return SWING, 0.0, offset, 1.0, 0, 0
+        return RECOVER, 0.0, offset, 1.0, still, rejoined
 
-    def _rejoin(self, x: np.ndarray) -> tuple[float, np.ndarray, float] | None:
-        # the sample of the plan (or of its mirror image, where ``mirrored``) nearest x in
-        # the tracking weights' norm (each angle by its own whole turns), if x is within
-        # ``rejoin`` of the weights' deviations of it on every state: (that sample, its
-        # turns, the sign of the plan it is on); else None
+    def rejoin_at(self, x: np.ndarray) -> tuple[float, np.ndarray, float] | None:
+        """Where a lost run at ``x`` takes the plan up (the module docstring): ``(the sample,
+        its whole turns, the sign of the plan it is on)``, or None where no sample is near."""
         if self.rejoin <= 0:
             return None
         signs = (1.0, -1.0) if self.mirrored else (1.0,)
@@ -474,6 +476,7 @@ class PredictiveSwingup:
             next_u=inputs.copy(),
             next_x=reference.copy(),
             still=np.asarray(0),
+            rejoined=np.asarray(0),
             nominal=reference[0].copy(),
             feedback=np.full((self.horizon, len(x)), np.nan),
         )

@@ -104,7 +104,7 @@ def tables() -> str:
         )
     lines += [
         "",
-        "**The global-policy test** (`pendsim sweep RIG --design swingup --study global "
+        "**The global-policy test** (`pendsim sweep RIG --design D --study global "
         "--seed 0`, 10 runs of 60 s) and the ICRA 2025 competition's entries on the pendubot "
         "(theirs: the competition's published results, simulation and the real rig):",
         "",

@@ -3,6 +3,8 @@ its constraints, its warm start, its supervisor, batch = alone, and its bad inpu
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -155,6 +157,19 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
     assert float(out.state.k) == k + 1
     assert float(out.state.sign) == -1.0
     assert np.allclose(out.state.offset, turn, atol=1e-12)
+    # Lost again before coming to rest or to the plan's end, a run that has used up its
+    # rejoins (one, here) may not rejoin: at the next MPC step, at the plan's own sample 100
+    # (the mirror image's sample 255 is more than `lost` away), it is brought to rest instead
+    # of taking that sample up; a law with a rejoin left takes it up.
+    once = dataclasses.replace(law, rejoins=1)
+    elsewhere = law.states[100]
+    assert np.max(np.abs(elsewhere + law.states[k + law.every] - turn)[1]) > law.lost
+    assert law.rejoin_at(elsewhere) is not None  # a sample it would take up
+    for rule, expected in ((once, RECOVER), (law, SWING)):
+        state = rule.step(rule.seeded_state(x), x @ law.C.T).state
+        for _ in range(law.every - 1):
+            state = rule.step(state, x @ law.C.T).state
+        assert int(rule.step(state, elsewhere @ law.C.T).state.mode) == expected
     spinning = law.states[0] + np.array([0.0, 0.0, 30.0, -30.0])
     assert np.all(np.max(np.abs(law.states[:, 2:]), axis=0) < 30.0 - law.rejoin * 1.0)
     out = law.step(law.seeded_state(spinning), spinning @ law.C.T)
@@ -198,8 +213,6 @@ def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
 
 
 def _fields(law) -> dict:
-    import dataclasses
-
     return {f.name: getattr(law, f.name) for f in dataclasses.fields(law) if f.init}
 
 
