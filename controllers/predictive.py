@@ -287,6 +287,7 @@ class PredictiveSwingup:
             solved = self._plan_next(*where, ahead, *held)
             if solved is None:  # the QP failed: recover, holding what is in hand
                 mode[i], offset[i] = RECOVER, whole_turns(x[i], self.states[0], self.angles)
+                sign[i] = 1.0  # recovering goes by the plan's own start, as _supervise sets it
                 solved = self._plan_next(RECOVER, 0.0, offset[i], 1.0, ahead, *held)
             if solved is None:
                 n = len(ahead)
@@ -374,7 +375,7 @@ class PredictiveSwingup:
         row, turns = found
         return float(row % self.samples), turns, signs[row // self.samples]
 
-    def _references(self, mode: int, k: float, offset: np.ndarray, sign: float = 1.0):
+    def _references(self, mode: int, k: float, offset: np.ndarray, sign: float):
         # the reference states (H+1, n) and inputs (H,) from the sample one MPC step ahead,
         # and the terminal cost
         if mode == RECOVER:
