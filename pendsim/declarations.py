@@ -178,11 +178,12 @@ class Luenberger:
 @dataclass(frozen=True)
 class Kalman:
     """The steady-state Kalman filter: process noise of covariance ``process_noise`` entering
-    through the input, measurement noise ``measurement_noise``·I; the law feeds back its
-    current (filtered) estimate."""
+    through the input, measurement noise ``measurement_noise``·I, or of one variance per
+    reading (a tuple, in the readings' order: ``diag(measurement_noise)``); the law feeds back
+    its current (filtered) estimate."""
 
     process_noise: float
-    measurement_noise: float = 1.0
+    measurement_noise: float | tuple[float, ...] = 1.0
 
 
 @dataclass(frozen=True)
@@ -402,11 +403,13 @@ class Tracking:
     on the report's state) and ``r_weight`` on the input, on a time-varying Kalman filter
     whose process noise is an input error of standard deviation ``input_noise`` (the input's
     unit) and whose measurement noise is the encoders' rounding (a variance of one
-    count²/12)."""
+    count²/12) and, on a measured rate, noise of standard deviation ``rate_noise`` (the
+    rate's unit; 0: the rate is read as exactly as the encoders are)."""
 
     q_report: tuple[float, ...]
     r_weight: float
     input_noise: float
+    rate_noise: float = 0.0
 
 
 @dataclass(frozen=True, kw_only=True)

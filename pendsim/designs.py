@@ -218,16 +218,28 @@ def _estimator(
         case Kalman():
             if dt is None:
                 raise InputError("the steady-state Kalman filter is designed in discrete time")
-            p = m.c.shape[0]
             found = ctl.dkalman(
                 m.a,
                 m.b,
                 m.c,
                 [[estimator.process_noise]],
-                estimator.measurement_noise * np.eye(p),
+                _measurement_noise(estimator.measurement_noise, m.lin.output_names),
                 dt=dt,
             )
             return found.L_filter, found.L_predictor, found.L_filter, "current"
+
+
+def _measurement_noise(noise: float | tuple[float, ...], readings: tuple[str, ...]) -> np.ndarray:
+    # a Kalman filter's measurement-noise covariance: noise·I, or one variance per reading
+    if np.ndim(noise) == 0:
+        return float(noise) * np.eye(len(readings))
+    variances = np.asarray(noise, dtype=float)
+    if variances.shape != (len(readings),) or not np.all(np.isfinite(variances) & (variances > 0)):
+        raise InputError(
+            f"measurement_noise must be one positive variance or one per reading "
+            f"({', '.join(readings)}); got {noise}"
+        )
+    return np.diag(variances)
 
 
 def _balance(rig: Rig, spec: Balance, params: RigParams, m: _Model) -> Design:

@@ -102,11 +102,18 @@ def tracking_along(
     lin = linearize(model, route.states[-1], np.zeros(1))
     steps = rig.encoder_resolutions(params)
     n = a.shape[1]
-    # a sensor read exactly (step 0) is trusted to 1e-6 of its unit
-    counts = np.array([max(steps[s] ** 2, 12 * EXACT**2) for s in lin.output_names])
+    # a sensor read exactly (step 0) is trusted to 1e-6 of its unit; a measured rate to no
+    # better than the declared rate noise
+    rates = {j.rate_sensor for j in rig.joints if j.rate_sensor}
+    variances = np.array(
+        [
+            max(steps[s] ** 2 / 12, EXACT**2, tracking.rate_noise**2 if s in rates else 0.0)
+            for s in lin.output_names
+        ]
+    )
     start = START_SPREAD**2 * np.eye(n)
     filters = tv_kalman(
-        a, b, lin.C, tracking.input_noise**2, 1e-10 * np.eye(n), np.diag(counts / 12), start
+        a, b, lin.C, tracking.input_noise**2, 1e-10 * np.eye(n), np.diag(variances), start
     )
     return TrackingAlong(
         A=a,

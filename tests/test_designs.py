@@ -3,13 +3,16 @@ included, and says what it reads."""
 
 from __future__ import annotations
 
+import dataclasses
 from functools import cache
 
 import numpy as np
 import pytest
 
 from pendsim import rigs
+from pendsim.declarations import Kalman
 from pendsim.designs import designs_for
+from pendsim.errors import InputError
 from tests.conftest import assert_same_state, state_row, step_batch_and_each
 
 BATCH = 5
@@ -44,3 +47,17 @@ def test_a_batch_of_runs_steps_like_its_members_one_by_one(system, name):
         batch, _, _ = step_batch_and_each(law, batch, singles, y, r)
     for i in range(BATCH):
         assert_same_state(state_row(batch, i), singles[i])
+
+
+@pytest.mark.parametrize("noise", [(1.0, 1.0), (1.0, 1.0, 0.0, 1.0), (1.0, 1.0, float("nan"), 1.0)])
+def test_a_kalman_filter_takes_one_variance_or_a_positive_one_per_reading(noise):
+    rig = rigs.get("dfki_pendubot")
+    lqg = next(d for d in rig.designs if d.name == "lqg")
+    bad = dataclasses.replace(lqg, estimator=Kalman(process_noise=1.0, measurement_noise=noise))
+    changed = dataclasses.replace(rig, designs=tuple(bad if d is lqg else d for d in rig.designs))
+    expected = (
+        r"^measurement_noise must be one positive variance or one per reading "
+        r"\(shoulder_encoder, elbow_encoder, shoulder_rate, elbow_rate\); got \(.*\)$"
+    )
+    with pytest.raises(InputError, match=expected):
+        designs_for(changed)

@@ -312,7 +312,7 @@ def test_realaigym_refuses_a_count_and_an_unknown_design(capsys):
     assert "n is for" in message
     message = cli_error(capsys, [*base, "--design", "nope"])
     assert "unknown design 'nope'" in message
-    assert "lqr, swingup" in message
+    assert "expected one of: lqr, lqg, swingup, nmpc" in message
 
 
 def test_the_docs_tables_are_the_shipped_summaries():

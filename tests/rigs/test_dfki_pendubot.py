@@ -5,6 +5,7 @@ runner applies, and the exact or 12-bit sensing."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -195,3 +196,74 @@ def test_sensing_is_exact_by_default_and_12_bit_on_request():
             step = 2 * math.pi / 4096
             np.testing.assert_allclose(read / step, np.rint(read / step), atol=1e-9)
             assert np.max(np.abs(read - run["shoulder"])) <= step / 2 + 1e-15
+
+
+def test_the_filters_rate_noise_is_a_one_period_difference_of_12_bit_readings():
+    # the designs read a rate as no better than the difference of two 12-bit readings one
+    # period apart: measured here by rounding an arm turning at random rates (up to 10
+    # rad/s, so each reading's rounding error is uniform on ±step/2 and independent of the
+    # last) and differencing it. Over 40 000 differences σ is estimated to ~0.4 %
+    # (1/√(2N)); 3 % leaves room.
+    from pendsim.rigs.dfki_pendubot import designs
+
+    dt = RIG.control_period
+    step = RIG.encoder_resolutions(P.replace(encoder_bits=12))["shoulder_encoder"]
+    assert designs.ENCODER_STEP == step
+    angle = np.cumsum(np.random.default_rng(0).uniform(0.0, 10.0 * dt, 40_001))
+    read = np.rint(angle / step) * step
+    error = np.diff(read) / dt - np.diff(angle) / dt
+    assert np.std(error) == pytest.approx(designs.RATE_NOISE, rel=0.03)
+
+
+def test_lqg_filters_out_rate_noise_that_lqr_feeds_back():
+    # the leaderboard's worst velocity noise, σ 0.5 rad/s on both rates, 8 runs from near
+    # upright: lqr feeds the noise back at ~27 N·m per rad/s and shakes the arm beyond the
+    # leaderboard's 1 rad/s rate tolerance; lqg's filter passes ~3 % of a rate reading
+    # (its rate gains, 0.017–0.045) and holds the arm within a tenth of it (measured ~0.03)
+    x0 = RIG.from_report((math.pi - 0.1, 0.1, 0.0, 0.0))
+    noise = np.array([[0.0, 0.0, 0.5, 0.5]] * 8)
+    rms = {}
+    for name in ("lqr", "lqg"):
+        runs = Runs.of(
+            RIG.physics_model(), np.repeat(x0[None], 8, 0), noise_std=noise, seeds=range(8)
+        )
+        result = simulate_batch(runs, runnable_law(RIG, name), duration=4.0, record=1)
+        assert set(result.status) == {"ran"}
+        rates = []
+        for i in range(8):
+            run = result.trajectory(i)
+            late = run["time"] > 2.0
+            rates.append(
+                np.sqrt(np.mean(run["shoulder_dot"][late] ** 2 + run["elbow_dot"][late] ** 2))
+            )
+        rms[name] = np.array(rates)
+    assert np.all(rms["lqr"] > 1.0)
+    assert np.all(rms["lqg"] < 0.1)
+
+
+def test_the_tracking_filter_leans_on_the_angles_where_the_rates_are_noisy():
+    # along the fast plan, the Kalman gain from a rate reading to the rate estimate. A rate
+    # read exactly (rate_noise 0) all but replaces the prediction: above 0.99 (the exact
+    # angles carry a share of the rate too). Read as the declared σ 0.31 rad/s: at the
+    # start the prior spread s = START_SPREAD gives s²/(s² + σ²) (to 10 %: the angles share
+    # it); after, a prediction that 0.5 N·m of input noise spreads by ~0.01 rad/s per
+    # period, a gain of (0.01/0.31)² ~ 1e-3: below 1 %
+    from pendsim.planning import read_plan
+    from pendsim.rigs.dfki_pendubot.designs import RATE_NOISE
+    from pendsim.tracking import START_SPREAD, tracking_along
+
+    route = read_plan(RIG, "hanging-upright-fast")
+    signals = runnable_law(RIG, "lqr").signals
+    rates = [signals.estimates.index(n) for n in ("shoulder_dot", "elbow_dot")]
+    readings = [signals.outputs.index(s) for s in ("shoulder_rate", "elbow_rate")]
+
+    def rate_gains(tracking):
+        filters = tracking_along(RIG, route, tracking=tracking).filters
+        return np.abs(np.diagonal(filters[:, rates][:, :, readings], axis1=1, axis2=2))
+
+    exact = rate_gains(dataclasses.replace(RIG.tracking, rate_noise=0.0))
+    assert np.all((exact > 0.99) & (exact <= 1 + 1e-9))
+    noisy = rate_gains(RIG.tracking)
+    prior = START_SPREAD**2
+    np.testing.assert_allclose(noisy[0], prior / (prior + RATE_NOISE**2), rtol=0.1)
+    assert np.all(noisy[1:] < 0.01)

@@ -11,6 +11,7 @@ import math
 from pendsim.declarations import (
     LQR,
     Balance,
+    Kalman,
     LinearModel,
     Measured,
     MPCSwingup,
@@ -33,11 +34,22 @@ PLANS = (
     PlanSpec(start="hanging", goal="upright", horizon=3.0, interval=0.01),
     PlanSpec(start="hanging", goal="upright", horizon=1.0, interval=0.01, label="fast"),
 )
-# Tracking it: time-varying LQR with the balance weights' angles and rates, the filter's
-# input noise 0.5 N·m (what the twin's torque may be off by); caught by the LQR inside 0.2
-# rad of upright on both joints, handed back beyond 0.6 rad.
+# The filters' readings. The real rig's motors read each joint by a 12-bit absolute encoder
+# (a step of 2π/4096 rad, rounding variance step²/12) and report its rate too; a rate is
+# taken as no better than the difference of two such readings one 2 ms period apart,
+# σ = step/(√6·dt) ≈ 0.31 rad/s. Read so, the filters lean on the angles and the model for
+# the rates, and noise on the rates (the leaderboard's velocity-noise criterion) is filtered
+# out instead of fed back.
+ENCODER_STEP = 2 * math.pi / 4096  # rad
+RATE_NOISE = ENCODER_STEP / (math.sqrt(6) * 2e-3)  # rad/s
+INPUT_NOISE = 0.5  # N·m: what the twin's torque may be off by (the filters' process noise)
+# Tracking it: time-varying LQR with the balance weights' angles and rates, on the filter
+# above; caught inside 0.2 rad of upright on both joints, handed back beyond 0.6 rad.
 TRACKING = Tracking(
-    q_report=(1 / 0.1**2, 1 / 0.1**2, 1 / 1.0**2, 1 / 1.0**2), r_weight=1 / 3.0**2, input_noise=0.5
+    q_report=(1 / 0.1**2, 1 / 0.1**2, 1 / 1.0**2, 1 / 1.0**2),
+    r_weight=1 / 3.0**2,
+    input_noise=INPUT_NOISE,
+    rate_noise=RATE_NOISE,
 )
 CATCH_ANGLE, RELEASE_ANGLE = 0.2, 0.6
 
@@ -51,11 +63,25 @@ DESIGNS = (
         estimator=Measured(),
         start=NEAR_UPRIGHT,
     ),
+    Balance(
+        name="lqg",
+        kind="output_feedback",
+        summary="lqr's gain on a steady-state Kalman filter that reads the rates as "
+        f"σ {RATE_NOISE:.2f} rad/s readings",
+        model=UPRIGHT,
+        gain=BALANCE_WEIGHTS,
+        estimator=Kalman(
+            process_noise=INPUT_NOISE**2,
+            measurement_noise=(ENCODER_STEP**2 / 12,) * 2 + (RATE_NOISE**2,) * 2,
+        ),
+        shows="both",
+        start=NEAR_UPRIGHT,
+    ),
     PlannedSwingup(
         name="swingup",
-        summary="along the shipped 3 s plan from hanging (time-varying LQR), caught by lqr",
+        summary="along the shipped 3 s plan from hanging (time-varying LQR), caught by lqg",
         plan="hanging-upright",
-        balance="lqr",
+        balance="lqg",
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
         duration=10.0,
@@ -63,9 +89,9 @@ DESIGNS = (
     MPCSwingup(
         name="nmpc",
         summary="re-planning: nonlinear MPC on the twin along the shipped 1 s plan (0.4 s "
-        "ahead, 10 ms steps), rejoining it where lost; caught by lqr",
+        "ahead, 10 ms steps), rejoining it where lost; caught by lqg",
         plan="hanging-upright-fast",
-        balance="lqr",
+        balance="lqg",
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
         duration=12.0,
