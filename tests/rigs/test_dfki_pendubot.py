@@ -208,7 +208,7 @@ def test_the_filters_rate_noise_is_a_one_period_difference_of_12_bit_readings():
 
     dt = RIG.control_period
     step = RIG.encoder_resolutions(P.replace(encoder_bits=12))["shoulder_encoder"]
-    assert designs.ENCODER_STEP == step
+    assert step == designs.ENCODER_STEP
     angle = np.cumsum(np.random.default_rng(0).uniform(0.0, 10.0 * dt, 40_001))
     read = np.rint(angle / step) * step
     error = np.diff(read) / dt - np.diff(angle) / dt
