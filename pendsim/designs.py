@@ -231,7 +231,7 @@ def _estimator(
 
 def _measurement_noise(noise: float | tuple[float, ...], readings: tuple[str, ...]) -> np.ndarray:
     # a Kalman filter's measurement-noise covariance: noise·I, or one variance per reading
-    if np.ndim(noise) == 0:
+    if not isinstance(noise, tuple):
         return float(noise) * np.eye(len(readings))
     variances = np.asarray(noise, dtype=float)
     if variances.shape != (len(readings),) or not np.all(np.isfinite(variances) & (variances > 0)):
