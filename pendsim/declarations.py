@@ -404,12 +404,16 @@ class Tracking:
     whose process noise is an input error of standard deviation ``input_noise`` (the input's
     unit) and whose measurement noise is the encoders' rounding (a variance of one
     count²/12) and, on a measured rate, noise of standard deviation ``rate_noise`` (the
-    rate's unit; 0: the rate is read as exactly as the encoders are)."""
+    rate's unit; 0: the rate is read as exactly as the encoders are). ``model_noise``: the
+    twin's acceleration error on every rate, white, of standard deviation ``model_noise``
+    (rad/s² or m/s²; a variance of (model_noise·dt)² per period on each rate): what a filter
+    that leans on the model for its rates must allow the model to be off by."""
 
     q_report: tuple[float, ...]
     r_weight: float
     input_noise: float
     rate_noise: float = 0.0
+    model_noise: float = 0.0
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -112,9 +112,11 @@ def tracking_along(
         ]
     )
     start = START_SPREAD**2 * np.eye(n)
-    filters = tv_kalman(
-        a, b, lin.C, tracking.input_noise**2, 1e-10 * np.eye(n), np.diag(variances), start
+    # the model's error on each rate (MuJoCo's state: the rates are its second half)
+    drift = 1e-10 * np.eye(n) + np.diag(
+        [0.0] * (n // 2) + [(tracking.model_noise * dt) ** 2] * (n // 2)
     )
+    filters = tv_kalman(a, b, lin.C, tracking.input_noise**2, drift, np.diag(variances), start)
     return TrackingAlong(
         A=a,
         B=b,

@@ -267,3 +267,18 @@ def test_the_tracking_filter_leans_on_the_angles_where_the_rates_are_noisy():
     prior = START_SPREAD**2
     np.testing.assert_allclose(noisy[0], prior / (prior + RATE_NOISE**2), rtol=0.1)
     assert np.all(noisy[1:] < 0.01)
+
+
+def test_the_filters_model_noise_is_a_tenth_of_the_fast_plans_peak_accelerations():
+    # what a model 10 % off gives on each joint (designs.py): within a factor 1.5 of a
+    # tenth of each joint's peak acceleration along the fast plan, differenced per period
+    from pendsim.planning import read_plan
+    from pendsim.rigs.dfki_pendubot.designs import MODEL_NOISE
+
+    route = read_plan(RIG, "hanging-upright-fast")
+    signals = runnable_law(RIG, "lqr").signals
+    rates = [signals.estimates.index(n) for n in ("shoulder_dot", "elbow_dot")]
+    peaks = np.max(np.abs(np.diff(route.states[:, rates], axis=0)), axis=0) / route.dt
+    ratio = MODEL_NOISE / (0.1 * peaks)
+    assert np.all((ratio > 1 / 1.5) & (ratio < 1.5)), peaks
+    assert RIG.tracking.model_noise == MODEL_NOISE

@@ -43,6 +43,12 @@ PLANS = (
 ENCODER_STEP = 2 * math.pi / 4096  # rad
 RATE_NOISE = ENCODER_STEP / (math.sqrt(6) * 2e-3)  # rad/s
 INPUT_NOISE = 0.5  # N·m: what the twin's torque may be off by (the filters' process noise)
+# Leaning on the model along a swing, the filter must allow for the model's error on both
+# joints, the passive elbow's too (the torque's noise reaches it only through the coupling):
+# 10 rad/s² on each rate, about a tenth of the fast plan's peak accelerations (72 and 117
+# rad/s²), what a model 10 % off gives. Without it, the model error of a perturbed plant
+# biases the rates' estimate and a swing the unfiltered rates would have made is lost.
+MODEL_NOISE = 10.0  # rad/s²
 # Tracking it: time-varying LQR with the balance weights' angles and rates, on the filter
 # above; caught inside 0.2 rad of upright on both joints, handed back beyond 0.6 rad.
 TRACKING = Tracking(
@@ -50,6 +56,7 @@ TRACKING = Tracking(
     r_weight=1 / 3.0**2,
     input_noise=INPUT_NOISE,
     rate_noise=RATE_NOISE,
+    model_noise=MODEL_NOISE,
 )
 CATCH_ANGLE, RELEASE_ANGLE = 0.2, 0.6
 
