@@ -35,11 +35,12 @@ its state in the tracking weights' norm (each angle by its own whole turns), whe
 within ``rejoin`` of the weights' deviations 1/√Q_ii on every state; where the model is odd
 under x → −x, u → −u and start and goal are their own mirror images (``mirrored``), the plan
 negated is a plan too (the same gains, costs and Kalman gains), searched as well. A run may
-rejoin ``rejoins`` times before it is brought to rest. Near no sample, after a failed QP or
-past ``rejoins``, ``RECOVER``: the same controller towards the start equilibrium
-(the nearest whole turns, its Riccati cost as terminal cost) within the limits, rejoining on
-the way where it can; at rest (angles within ``rest[0]`` rad, rates within ``rest[1]``, a
-cart within ``rest[2]`` m) the plan starts again. No run ends spinning at full input.
+rejoin ``rejoins`` times before it is brought to rest, and regains ``regain`` of a rejoin per
+MPC step spent recovering. Near no sample, after a failed QP or past ``rejoins``,
+``RECOVER``: the same controller towards the start equilibrium (the nearest whole turns, its
+Riccati cost as terminal cost) within the limits, rejoining on the way where it can; at rest
+(angles within ``rest[0]`` rad, rates within ``rest[1]``, a cart within ``rest[2]`` m) the
+plan starts again. No run ends spinning at full input.
 
 No MuJoCo here: the model's functions are given (:mod:`pendsim.predictive` builds them from
 the analytic twin with casadi).
@@ -65,8 +66,9 @@ LOST = 1.0  # rad from the plan: the swing is lost
 REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
 # A lost run rejoins a plan sample within REJOIN of the tracking weights' deviations 1/√Q_ii
 # on every state, at most REJOINS times before it is at rest or at the plan's end (a plant
-# the plan cannot be followed on otherwise flails at full input): docs/swingups.md.
-REJOIN, REJOINS = 12.0, 4
+# the plan cannot be followed on otherwise flails at full input), and one more per 1/REGAIN
+# MPC steps spent recovering: docs/swingups.md.
+REJOIN, REJOINS, REGAIN = 12.0, 4, 0.1
 # The rail's slack penalties, per metre beyond it and per metre squared. The terminal cost near
 # the goal weighs a cart rig's angle at up to ~10⁶ per rad²; a millimetre past the rail must
 # cost more than letting the pendulum fall (a fall is recovered, an end stop ends the run).
@@ -83,7 +85,7 @@ class PredictiveState(NamedTuple):
     and its predicted states, ``(H+1, n)``); ``next_u``/``next_x``: the solution that takes
     over at the next MPC step; ``still``: MPC steps spent at rest while recovering;
     ``rejoined``: the times the run has rejoined the plan since it last came to rest or to
-    the plan's end;
+    the plan's end, less ``regain`` per MPC step spent recovering;
     ``nominal``: the applied solution's state at this sample (the model run on from its step's
     start at the control period); ``feedback``: the last solve's pre-stabilising gains
     ``(H, n)`` (NaN: none yet)."""
@@ -160,6 +162,7 @@ class PredictiveSwingup:
     rest: tuple[float, float, float] = REST
     rejoin: float = REJOIN
     rejoins: int = REJOINS
+    regain: float = REGAIN
     mirrored: bool = False
 
     def __post_init__(self) -> None:
@@ -179,6 +182,8 @@ class PredictiveSwingup:
         _validate.whole(self.every, "every", " of samples")
         _validate.whole(self.horizon, "horizon", f" of MPC steps ({self.every} periods each)")
         _validate.whole(self.iterations, "iterations")
+        if not (np.isfinite(self.regain) and self.regain >= 0):
+            raise InputError(f"regain must be a finite share of a rejoin >= 0; got {self.regain}")
         if not (np.isfinite(self.u_max) and self.u_max > 0):
             raise InputError(f"u_max must be a finite positive limit; got {self.u_max}")
         if self.bound is not None and not (np.isfinite(self.bound[1]) and self.bound[1] > 0):
@@ -274,12 +279,11 @@ class PredictiveSwingup:
         applied_u, applied_x = s.applied_u.copy(), s.applied_x.copy()
         next_u, next_x = s.next_u.copy(), s.next_x.copy()
         mode, kk, offset, still = s.mode.copy(), s.k.copy(), s.offset.copy(), s.still.copy()
-        sign, rejoined = s.sign.copy(), s.rejoined.copy()
-        feedback = s.feedback.copy()
+        sign, rejoined, feedback = s.sign.copy(), s.rejoined.copy(), s.feedback.copy()
         for i in np.flatnonzero(s.phase == 0):  # an MPC step begins: solve the one after it
             applied_u[i], applied_x[i] = next_u[i], next_x[i]
             where = (int(mode[i]), float(kk[i]), offset[i], float(sign[i]))
-            decided = self._supervise(*where, int(still[i]), int(rejoined[i]), x[i])
+            decided = self._supervise(*where, int(still[i]), float(rejoined[i]), x[i])
             mode[i], kk[i], offset[i], sign[i], still[i], rejoined[i] = decided
             ahead = self.advance(x[i], float(applied_u[i][0]))
             held = (applied_u[i], applied_x[i], feedback[i])
@@ -330,7 +334,7 @@ class PredictiveSwingup:
     # --- the supervisor and the solve -----------------------------------------------------
 
     def _supervise(
-        self, mode: int, k: float, offset, sign: float, still: int, rejoined: int, x
+        self, mode: int, k: float, offset, sign: float, still: int, rejoined: float, x
     ) -> tuple:
         # (mode, k, offset, sign, still, rejoined) for the MPC step beginning at x
         if mode == SWING:
@@ -339,13 +343,13 @@ class PredictiveSwingup:
             # (a run balanced past the plan's end is held there until it arrives: the cart
             # brought back to the centre before a catch)
             if np.any(error > self.lost):
-                joined = self.rejoin_at(x) if rejoined < self.rejoins else None
+                joined = self.rejoin_at(x) if round(rejoined, 9) <= self.rejoins - 1 else None
                 if joined is not None:
                     return SWING, *joined, 0, rejoined + 1
                 turns = whole_turns(x, self.states[0], self.angles)
                 return RECOVER, 0.0, turns, 1.0, 0, rejoined
             return mode, k, offset, sign, still, 0 if at == self.samples - 1 else rejoined
-        joined = self.rejoin_at(x) if rejoined < self.rejoins else None
+        joined = self.rejoin_at(x) if round(rejoined, 9) <= self.rejoins - 1 else None
         if joined is not None:
             return SWING, *joined, 0, rejoined + 1
         offset = whole_turns(x, self.states[0], self.angles)
@@ -355,7 +359,7 @@ class PredictiveSwingup:
         still = still + 1 if np.all(error <= limits) else 0
         if still >= 2:  # at rest for two MPC steps: swing again
             return SWING, 0.0, offset, 1.0, 0, 0
-        return RECOVER, 0.0, offset, 1.0, still, rejoined
+        return RECOVER, 0.0, offset, 1.0, still, max(0.0, rejoined - self.regain)
 
     def rejoin_at(self, x: np.ndarray) -> tuple[float, np.ndarray, float] | None:
         """Where a lost run at ``x`` takes the plan up (the module docstring): ``(the sample,
@@ -477,7 +481,7 @@ class PredictiveSwingup:
             next_u=inputs.copy(),
             next_x=reference.copy(),
             still=np.asarray(0),
-            rejoined=np.asarray(0),
+            rejoined=np.asarray(0.0),
             nominal=reference[0].copy(),
             feedback=np.full((self.horizon, len(x)), np.nan),
         )

@@ -147,7 +147,10 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
     # sample is as near), and one sample later it is at the next. A run spinning at 30 rad/s
     # on each joint, more than the rejoin box (REJOIN × the tracking's 1 rad/s) beyond every
     # sample's rates (the plan's fastest is 11 rad/s), is brought to rest instead.
+    # (the readings here jump from state to state: the law takes them as they are, so the
+    # supervisor's decisions are tested, not its filter's)
     law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    law = dataclasses.replace(law, filters=np.broadcast_to(np.linalg.inv(law.C), law.filters.shape))
     assert law.mirrored
     k, turn = 250, np.array([2 * np.pi, 0.0, 0.0, 0.0])
     x = -law.states[k] + turn
@@ -165,11 +168,21 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
     elsewhere = law.states[100]
     assert np.max(np.abs(elsewhere + law.states[k + law.every] - turn)[1]) > law.lost
     assert law.rejoin_at(elsewhere) is not None  # a sample it would take up
-    for rule, expected in ((once, RECOVER), (law, SWING)):
+    recovering = None
+    for rule, expected in ((law, SWING), (once, RECOVER)):
         state = rule.step(rule.seeded_state(x), x @ law.C.T).state
         for _ in range(law.every - 1):
             state = rule.step(state, x @ law.C.T).state
-        assert int(rule.step(state, elsewhere @ law.C.T).state.mode) == expected
+        state = recovering = rule.step(state, elsewhere @ law.C.T).state
+        assert int(state.mode) == expected
+    # Recovering, it regains a rejoin per 1/regain MPC steps (ten) spent so and, still lost
+    # there, takes that sample up at the MPC step after the tenth: not before.
+    modes, state = [], recovering
+    for _ in range((round(1 / once.regain) + 1) * law.every):
+        state = once.step(state, elsewhere @ law.C.T).state
+        modes.append(int(state.mode))
+    steps = modes[law.every - 1 :: law.every]  # the decision of each MPC step
+    assert steps == [RECOVER] * (len(steps) - 1) + [SWING]
     spinning = law.states[0] + np.array([0.0, 0.0, 30.0, -30.0])
     assert np.all(np.max(np.abs(law.states[:, 2:]), axis=0) < 30.0 - law.rejoin * 1.0)
     out = law.step(law.seeded_state(spinning), spinning @ law.C.T)
@@ -210,6 +223,9 @@ def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
         type(law)(**{**_fields(law), "inputs": law.inputs * 0 + 48.0})
     with pytest.raises(LawInputError, match="horizon must be a whole number ≥ 1"):
         type(law)(**{**_fields(law), "horizon": 0})
+    for regain in (-0.1, float("nan")):
+        with pytest.raises(LawInputError, match=r"^regain must be a finite share of a rejoin >= 0"):
+            type(law)(**{**_fields(law), "regain": regain})
 
 
 def _fields(law) -> dict:
