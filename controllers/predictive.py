@@ -66,9 +66,9 @@ LOST = 1.0  # rad from the plan: the swing is lost
 REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
 # A lost run rejoins a plan sample within REJOIN of the tracking weights' deviations 1/√Q_ii
 # on every state, at most REJOINS times before it is at rest or at the plan's end (a plant
-# the plan cannot be followed on otherwise flails at full input), and one more per 1/REGAIN
-# MPC steps spent recovering: docs/swingups.md.
-REJOIN, REJOINS, REGAIN = 12.0, 4, 0.1
+# the plan cannot be followed on otherwise flails at full input); REGAIN (off) gives one more
+# per 1/REGAIN MPC steps spent recovering, and flails so: docs/swingups.md.
+REJOIN, REJOINS, REGAIN = 12.0, 4, 0.0
 # The rail's slack penalties, per metre beyond it and per metre squared. The terminal cost near
 # the goal weighs a cart rig's angle at up to ~10⁶ per rad²; a millimetre past the rail must
 # cost more than letting the pendulum fall (a fall is recovered, an end stop ends the run).

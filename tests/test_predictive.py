@@ -164,7 +164,7 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
     # rejoins (one, here) may not rejoin: at the next MPC step, at the plan's own sample 100
     # (the mirror image's sample 255 is more than `lost` away), it is brought to rest instead
     # of taking that sample up; a law with a rejoin left takes it up.
-    once = dataclasses.replace(law, rejoins=1)
+    once = dataclasses.replace(law, rejoins=1, regain=0.1)
     elsewhere = law.states[100]
     assert np.max(np.abs(elsewhere + law.states[k + law.every] - turn)[1]) > law.lost
     assert law.rejoin_at(elsewhere) is not None  # a sample it would take up
@@ -183,6 +183,11 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
         modes.append(int(state.mode))
     steps = modes[law.every - 1 :: law.every]  # the decision of each MPC step
     assert steps == [RECOVER] * (len(steps) - 1) + [SWING]
+    # with no regain (the default) it goes on recovering there
+    never, state = dataclasses.replace(once, regain=0.0), recovering
+    for _ in range((round(1 / once.regain) + 1) * law.every):
+        state = never.step(state, elsewhere @ law.C.T).state
+        assert int(state.mode) == RECOVER
     spinning = law.states[0] + np.array([0.0, 0.0, 30.0, -30.0])
     assert np.all(np.max(np.abs(law.states[:, 2:]), axis=0) < 30.0 - law.rejoin * 1.0)
     out = law.step(law.seeded_state(spinning), spinning @ law.C.T)
