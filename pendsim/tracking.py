@@ -112,10 +112,10 @@ def tracking_along(
         ]
     )
     start = START_SPREAD**2 * np.eye(n)
-    # the model's error on each rate (MuJoCo's state: the rates are its second half)
-    drift = 1e-10 * np.eye(n) + np.diag(
-        [0.0] * (n // 2) + [(tracking.model_noise * dt) ** 2] * (n // 2)
-    )
+    # the model's error on each rate (the states named <joint>_dot)
+    rated = {f"{j.name}_dot" for j in rig.joints}
+    error = [(tracking.model_noise * dt) ** 2 if s in rated else 0.0 for s in lin.state_names]
+    drift = 1e-10 * np.eye(n) + np.diag(error)
     filters = tv_kalman(a, b, lin.C, tracking.input_noise**2, drift, np.diag(variances), start)
     return TrackingAlong(
         A=a,
