@@ -161,7 +161,7 @@ class PredictiveSwingup:
     lost: float = LOST
     rest: tuple[float, float, float] = REST
     rejoin: float = REJOIN
-    rejoins: int = REJOINS
+    rejoins: float = REJOINS  # math.inf: no limit
     regain: float = REGAIN
     mirrored: bool = False
 

@@ -178,9 +178,8 @@ class Luenberger:
 @dataclass(frozen=True)
 class Kalman:
     """The steady-state Kalman filter: process noise of covariance ``process_noise`` entering
-    through the input, measurement noise ``measurement_noise``·I, or of one variance per
-    reading (a tuple, in the readings' order: ``diag(measurement_noise)``); the law feeds back
-    its current (filtered) estimate."""
+    through the input, measurement noise ``measurement_noise``·I or, a tuple, one variance per
+    reading in order; the law feeds back its current (filtered) estimate."""
 
     process_noise: float
     measurement_noise: float | tuple[float, ...] = 1.0
@@ -225,11 +224,7 @@ class Balance:
     @property
     def runs(self) -> bool:
         """Whether it has a discrete law: a sampled model, a gain and an estimator."""
-        return (
-            self.model.discretization is not None
-            and self.gain is not None
-            and self.estimator is not None
-        )
+        return self.model.discretization is not None and None not in (self.gain, self.estimator)
 
     @property
     def purpose(self) -> str:
@@ -293,11 +288,13 @@ class PlannedSwingup:
 @dataclass(frozen=True, kw_only=True)
 class MPCSwingup(PlannedSwingup):
     """A swing-up re-planning along ``plan`` (:mod:`controllers.predictive`): nonlinear MPC on
-    the twin, ``iterations`` SQP steps each ``step`` s (its latency), ``horizon`` s ahead."""
+    the twin, ``iterations`` SQP steps each ``step`` s (its latency), ``horizon`` s ahead;
+    ``rejoins``: the times a lost run may take the plan up before it is brought to rest."""
 
     horizon: float
     step: float
     iterations: int = 1
+    rejoins: float = 4  # math.inf: no limit
     kind: str = "mpc_swingup"
 
 
@@ -399,15 +396,11 @@ class PlanSpec:
 
 @dataclass(frozen=True, kw_only=True)
 class Tracking:
-    """How a rig follows its plans: time-varying LQR with weights ``q_report`` (the diagonal,
-    on the report's state) and ``r_weight`` on the input, on a time-varying Kalman filter
-    whose process noise is an input error of standard deviation ``input_noise`` (the input's
-    unit) and whose measurement noise is the encoders' rounding (a variance of one
-    count²/12) and, on a measured rate, noise of standard deviation ``rate_noise`` (the
-    rate's unit; 0: the rate is read as exactly as the encoders are). ``model_noise``: the
-    twin's acceleration error on every rate, white, of standard deviation ``model_noise``
-    (rad/s² or m/s²; a variance of (model_noise·dt)² per period on each rate): what a filter
-    that leans on the model for its rates must allow the model to be off by."""
+    """How a rig follows its plans: time-varying LQR, weights ``q_report`` (the diagonal, on
+    the report's state) and ``r_weight``, on a time-varying Kalman filter. Its process noise:
+    an input error of σ ``input_noise`` (the input's unit) and the model's acceleration error
+    on every rate, σ ``model_noise`` (rad/s² or m/s², white: (model_noise·dt)² a period). Its
+    measurement noise: the encoders' rounding (count²/12), a measured rate's σ ``rate_noise``."""
 
     q_report: tuple[float, ...]
     r_weight: float

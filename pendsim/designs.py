@@ -362,6 +362,7 @@ def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design)
         iterations=spec.iterations,
         along=along,
         arrive_after=round(armed / rig.control_period),
+        rejoins=spec.rejoins,
     )
     switch = HysteresisSwitch(
         first=law, second=_law_of(balance), region=region, catch_after=armed, arrived=law.arrived

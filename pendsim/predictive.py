@@ -16,7 +16,7 @@ import math
 import numpy as np
 import scipy.linalg
 
-from controllers.predictive import PredictiveSwingup
+from controllers.predictive import REJOINS, PredictiveSwingup
 from pendsim.collocation import casadi_dynamics
 from pendsim.errors import InputError
 from pendsim.params import RigParams
@@ -92,13 +92,15 @@ def predictive_swingup(
     iterations: int = 1,
     along: TrackingAlong | None = None,
     arrive_after: int | None = None,
+    rejoins: float = REJOINS,
 ) -> PredictiveSwingup:
     """The re-planning swing-up along plan ``route`` on ``rig``: MPC steps of ``step`` s (a
     whole number of control periods), ``horizon`` s ahead (a whole number of steps), the
     model the twin of ``params`` (default documented), the tracking the rig's declared one
     (``along``: its arrays, where they are in hand); ``arrive_after``: the plan's sample a
-    catch may come from (default its end). The twin's casadi functions are built at the first
-    solve.
+    catch may come from (default its end); ``rejoins``: the times a lost run may take the plan
+    up before it is brought to rest (``math.inf``: no limit). The twin's casadi functions are
+    built at the first solve.
 
     Raises:
         InputError: a step that is not a whole number of control periods, or a horizon that
@@ -182,6 +184,7 @@ def predictive_swingup(
         iterations=iterations,
         arrive_after=arrive_after,
         mirrored=mirrored,
+        rejoins=rejoins,
     )
 
 

@@ -111,8 +111,8 @@ DESIGNS = (
     MPCSwingup(
         name="nmpc",
         summary="re-planning: nonlinear MPC on the twin along the shipped plan to up-up "
-        "(0.3 s ahead, 10 ms steps of two SQP iterations), starting again when lost; caught "
-        "by pole_placement_digital",
+        "(0.3 s ahead, 10 ms steps of two SQP iterations), rejoining it whenever lost; "
+        "caught by pole_placement_digital",
         plan="down_down-up_up",
         balance="pole_placement_digital",
         catch=CATCH_ANGLE,
@@ -123,6 +123,10 @@ DESIGNS = (
         # one iteration's solves take a third of the step, so a second fits (5.1 ms median,
         # 7.4 ms worst): 86 % of the 100 perturbed plants (seed 0) caught, one iteration 83 %
         iterations=2,
+        # no limit on rejoining: 90 % of those plants caught, against 86 % with at most 4
+        # rejoins and 85 % with 1, and the failed runs no more at full voltage (9 % of the
+        # run, against 10 % with 4); the pendubot, limited to 4, flailed without a limit
+        rejoins=math.inf,
     ),
     _swingup("swingup_down_up", "down_up", "lqr_down_up"),
     _swingup("swingup_up_down", "up_down", "lqr_up_down"),
