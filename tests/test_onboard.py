@@ -22,7 +22,12 @@ from pendsim.simulate import simulate
 from tests.conftest import cli_error, quantisation_bound, require_tool
 from tests.test_export import CASES, _equilibrium_name, _operating_state, _worst
 
-FIXED = [(s, d) for s, d in CASES if d != "pid"]  # observer feedback: the PID stays float32
+# observer feedback: the PID stays float32. The pendubot's lqg does not fit the 16-bit form
+# (its rig runs its laws on a PC, over CAN): its filter's slowest poles, 0.9906, carry a
+# state's rounding for a hundred samples, and the form's bound passes 2 % of the torque range
+# (test_the_pendubots_lqg_is_too_slow_a_filter_for_the_fixed_form)
+UNFIT = {("dfki_pendubot", "lqg")}
+FIXED = [(s, d) for s, d in CASES if d != "pid" and (s, d) not in UNFIT]
 IDS = [f"{s}-{d}" for s, d in FIXED]
 QUARTER = 0.25  # the budget for the fitting form: a quarter of the period
 
@@ -293,3 +298,13 @@ def test_a_target_without_its_toolchain_names_the_packages(capsys, tmp_path, mon
                        "--out", str(out)])  # fmt: skip
     assert f"apt-get install {avr.PACKAGES}" in error
     assert not out.exists()
+
+
+def test_the_pendubots_lqg_is_too_slow_a_filter_for_the_fixed_form():
+    # what keeps it out of FIXED: the fixed form's own bound at the recorded run's start
+    # passes 2 % of the input range (every other design's is below it)
+    system, design = next(iter(UNFIT))
+    fixed = export.fixed_form(rigs.get(system), design)
+    record = export.recording(rigs.get(system), design)
+    bound = fixed.bound(record.states[0], record.readings[0], 0.0)[0]
+    assert bound > 0.02 * fixed.step.u_max
