@@ -231,7 +231,12 @@ class Rig:
     def sensors(self) -> tuple[str, ...]:
         """Every sensor in MuJoCo order: the encoders (one per joint), then the velocity
         sensors of the joints that have one."""
-        return self.encoders + tuple(j.rate_sensor for j in self.joints if j.rate_sensor)
+        return self.encoders + self.rate_sensors
+
+    @property
+    def rate_sensors(self) -> tuple[str, ...]:
+        """The velocity sensors, in joint order (none where the rig measures positions only)."""
+        return tuple(j.rate_sensor for j in self.joints if j.rate_sensor)
 
     def readings(self, x: ArrayLike) -> np.ndarray:
         """What the sensors read at MuJoCo state ``x = [qpos; qvel]``, unrounded, in
@@ -407,7 +412,7 @@ class Rig:
         """Each sensor's quantisation step (m or rad per count; 0: read exactly, as every
         velocity sensor is)."""
         steps = dict(self.parts.encoder_resolutions(self._params(params)))
-        steps.update({j.rate_sensor: 0.0 for j in self.joints if j.rate_sensor})
+        steps.update(dict.fromkeys(self.rate_sensors, 0.0))
         return steps
 
     def analytic_model(self, params: RigParams | None = None) -> AnalyticModel:

@@ -104,10 +104,13 @@ def tracking_along(
     n = a.shape[1]
     # a sensor read exactly (step 0) is trusted to 1e-6 of its unit; a measured rate to no
     # better than the declared rate noise
-    rates = {j.rate_sensor for j in rig.joints if j.rate_sensor}
     variances = np.array(
         [
-            max(steps[s] ** 2 / 12, EXACT**2, tracking.rate_noise**2 if s in rates else 0.0)
+            max(
+                steps[s] ** 2 / 12,
+                EXACT**2,
+                tracking.rate_noise**2 if s in rig.rate_sensors else 0.0,
+            )
             for s in lin.output_names
         ]
     )

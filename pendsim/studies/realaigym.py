@@ -199,7 +199,7 @@ def noisy_sensors(rig: Rig) -> tuple[tuple[str, float], ...]:
     velocity noise: a measured velocity by 1; where the rig measures positions only, each
     hinge encoder by ``dt/√2`` (the reading noise that gives a one-sample difference
     estimate of the velocity that σ)."""
-    rates = tuple((j.rate_sensor, 1.0) for j in rig.joints if j.rate_sensor)
+    rates = tuple((s, 1.0) for s in rig.rate_sensors)
     if rates:
         return rates
     return tuple((j.sensor, rig.control_period / math.sqrt(2)) for j in rig.pendulum_joints)
