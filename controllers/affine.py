@@ -37,7 +37,8 @@ class AffineSample:
 
     ``matrix (m + nz + e, nz + p + 1)`` and ``offset (m + nz + e,)`` over ``v = [z; y; r]``;
     ``correction (nz, m)`` carries the clipping into the next state; ``name`` names the
-    generated functions (and their traceback lines).
+    generated functions (and their traceback lines); ``state_names`` what each entry of ``z``
+    holds (what an export describes; empty: not given).
     """
 
     matrix: np.ndarray
@@ -47,6 +48,7 @@ class AffineSample:
     n_states: int
     u_max: float
     name: str = "affine_sample"
+    state_names: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         rows, columns = np.shape(self.matrix)
@@ -62,6 +64,8 @@ class AffineSample:
             )
         if not self.u_max > 0:
             raise DimensionError(f"u_max must be > 0; got {self.u_max}")
+        if self.state_names and len(self.state_names) != nz:
+            raise DimensionError(f"{len(self.state_names)} state names for {nz} states")
 
     @property
     def n_outputs(self) -> int:

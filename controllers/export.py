@@ -98,13 +98,10 @@ def state_lines(linear: LinearLaw) -> list[str]:
     match linear.sample():
         case AffineSample() as sample:
             plant = linear.design_model()
-            n_plant = 0 if plant is None else plant.A.shape[0]
-            n_int = sample.n_states - n_plant
             x_op = np.zeros(0) if plant is None else np.asarray(plant.x_op, dtype=float)
+            n_int = sum(name.startswith("integral_") for name in _state_names(sample, linear))
             return [
-                f"State z: the estimate minus the operating point ({', '.join(signals.estimates)})"
-                + (f", then {n_int} integrator(s)" if n_int else "")
-                + ".",
+                f"State z: {', '.join(_state_names(sample, linear))}.",
                 "Operating point x_op = "
                 + ", ".join(f"{v:.9g}" for v in x_op)
                 + f"; u_op = {float(linear.linear_controller().u_op[0]):.9g}.",
@@ -322,14 +319,11 @@ def json_description(law: Law) -> dict:
     plant, feedback = linear.design_model(), linear.state_feedback()
     controller = linear.linear_controller()
     step = affine_step(sample, controller.y_op)
-    n_plant = 0 if plant is None else plant.A.shape[0]
-    n_int = sample.n_states - n_plant
     description = {
         "kind": "affine_sample",
         **common,
         "estimates": list(law.signals.estimates),
-        "state": [f"{e} − x_op" for e in law.signals.estimates]
-        + [f"integral_{i}" for i in range(n_int)],
+        "state": list(_state_names(sample, linear)),
         "u_max": _finite(linear.u_max),
         "y_op": _list(controller.y_op),
         "u_op": _list(controller.u_op),
@@ -357,6 +351,16 @@ def json_description(law: Law) -> dict:
         "z⁺ = offset_z + matrix_z·v + correction·(u − u_raw)",
     }
     return description
+
+
+def _state_names(sample: AffineSample, linear: LinearLaw) -> tuple[str, ...]:
+    # what each entry of the state holds: the sample's names, else the estimate's deviations
+    # and the integrators after them
+    if sample.state_names:
+        return sample.state_names
+    estimates = tuple(f"{e} − x_op" for e in linear.signals.estimates)
+    integrals = (f"integral_{i}" for i in range(sample.n_states - len(estimates)))
+    return estimates + tuple(integrals)
 
 
 def _list(values) -> list:

@@ -38,6 +38,12 @@ class ObserverFeedback:
     ``u = u_op − K·[x̂; ξ]``; otherwise ``u = u_op − K·x̂`` (the reference is not used).
     The applied input is clipped to ``±u_max`` and the estimator is fed the clipped value.
     State: ``[x̂ − x_op; ξ]``, shape ``(n + n_int,)`` or ``(N, n + n_int)``.
+
+    ``delay`` (whole samples, default 0): the readings are that old, ``y[k] = C·x[k − d]``.
+    The estimator above then runs ``d`` samples behind, on ``x[k − d]``, and the law keeps
+    the ``d`` inputs it applied since; the estimate fed back (and integrated) is the present
+    one predicted across them, ``x̂[k] = A^d·x̂[k − d] + Σ A^(d−1−i)·B·u[k − d + i]``. State:
+    ``[x̂[k − d] − x_op; u[k − d] − u_op, …, u[k − 1] − u_op; ξ]``.
     """
 
     A: np.ndarray
@@ -53,6 +59,7 @@ class ObserverFeedback:
     u_max: float = np.inf
     form: str = "predictor"
     Ci: np.ndarray | None = None
+    delay: int = 0
     _sample: AffineSample = dataclasses.field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -68,6 +75,8 @@ class ObserverFeedback:
             raise InputError(f"form must be one of {', '.join(ESTIMATOR_FORMS)}; got {self.form!r}")
         if not self.u_max > 0:
             raise InputError(f"u_max must be > 0; got {self.u_max}")
+        if isinstance(self.delay, bool) or not isinstance(self.delay, int) or self.delay < 0:
+            raise InputError(f"delay must be a whole number of samples >= 0; got {self.delay!r}")
         sizes = (len(self.signals.outputs), len(self.signals.inputs), len(self.signals.estimates))
         if sizes != (p, m, n):
             raise DimensionError(
@@ -82,17 +91,23 @@ class ObserverFeedback:
         return int(np.shape(self.A)[0])
 
     @property
+    def n_estimator(self) -> int:
+        """Length of the estimator's state: ``x̂`` and the ``delay`` inputs kept."""
+        return self.n_plant + self.delay * int(np.shape(self.B)[1])
+
+    @property
     def n_states(self) -> int:
-        """Length of the law's state ``[x̂; ξ]``."""
-        return self.n_plant + (0 if self.Ci is None else np.atleast_2d(self.Ci).shape[0])
+        """Length of the law's state ``[x̂; kept inputs; ξ]``."""
+        return self.n_estimator + (0 if self.Ci is None else np.atleast_2d(self.Ci).shape[0])
 
     def initial_state(self, batch: int | None = None) -> np.ndarray:
         """Estimate at the operating point, integrator empty."""
         return np.zeros(self.n_states if batch is None else (batch, self.n_states))
 
     def prediction(self, state: np.ndarray) -> np.ndarray:
-        """The estimate held for the next sample (absolute)."""
-        return np.asarray(state, dtype=float)[..., : self.n_plant] + self.x_op
+        """The estimate held for the next sample (absolute; the present one, with a delay)."""
+        estimator = np.asarray(state, dtype=float)[..., : self.n_estimator]
+        return estimator @ self._delayed()[3].T + self.x_op
 
     def seeded_state(self, estimate: np.ndarray) -> np.ndarray:
         """A state predicting ``estimate`` (absolute), integrator empty; NaN rows start fresh."""
@@ -101,7 +116,10 @@ class ObserverFeedback:
         state = self.initial_state(batch)
         deviation = estimate - self.x_op
         known = np.all(np.isfinite(deviation), axis=-1, keepdims=True)
-        state[..., : self.n_plant] = np.where(known, deviation, 0.0)
+        # with a delay, the estimate d samples back that predicts it with no input since
+        back = np.linalg.matrix_power(np.asarray(self.A, dtype=float), self.delay)
+        deviation = np.linalg.solve(back, np.where(known, deviation, 0.0).T).T
+        state[..., : self.n_plant] = deviation
         return state
 
     def step(self, state: np.ndarray, y: np.ndarray, r: np.ndarray | float = 0.0) -> Step:
@@ -166,20 +184,41 @@ class ObserverFeedback:
         the estimate runs (an estimator test on a free plant)."""
         return replace(self, K=np.zeros_like(np.asarray(self.K, dtype=float)))
 
-    def _affine(self) -> AffineSample:
-        # One sample as an affine map of v = [z; y; r] (z = [x̂ − x_op; ξ], y and r absolute)
-        # onto [u unclipped; z⁺ if u were not clipped; the estimate fed back (absolute)], and
-        # the column G that corrects z⁺ for the clipping: z⁺ += G·(u − u_unclipped).
+    def _delayed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        # The estimator's model on its state [x̂[k − d]; kept inputs] (A, B, C), and the map
+        # T onto the present estimate; with no delay, the plant model and T = I.
         a, b, c = (np.asarray(v, dtype=float) for v in (self.A, self.B, self.C))
-        l_gain = np.asarray(self.L, dtype=float)
+        n, m, d = self.n_plant, b.shape[1], self.delay
+        if d == 0:
+            return a, b, c, np.eye(n)
+        na = n + m * d
+        a_e, b_e = np.zeros((na, na)), np.zeros((na, m))
+        a_e[:n, :n], a_e[:n, n : n + m] = a, b  # x̂ advances on the oldest kept input
+        a_e[n : na - m, n + m :] = np.eye(m * (d - 1))  # the kept inputs shift down
+        b_e[na - m :] = np.eye(m)  # the input applied now is kept last
+        powers = [np.linalg.matrix_power(a, i) for i in range(d + 1)]
+        t = np.hstack([powers[d], *(powers[d - 1 - i] @ b for i in range(d))])
+        return a_e, b_e, np.hstack([c, np.zeros((c.shape[0], m * d))]), t
+
+    def _affine(self) -> AffineSample:
+        # One sample as an affine map of v = [z; y; r] (z = [x̂ − x_op; kept inputs; ξ], y and
+        # r absolute) onto [u unclipped; z⁺ if u were not clipped; the estimate fed back
+        # (absolute)], and the column G that corrects z⁺ for the clipping: z⁺ += G·(u −
+        # u_unclipped). The estimator runs on its own state (_delayed); feedback and integral
+        # act on the present estimate T·x̂.
+        a, b, c, t = self._delayed()
+        n = a.shape[0]
+        kept = np.zeros((n - self.n_plant, c.shape[0]))  # the kept inputs are known exactly
+        l_gain = np.vstack([np.asarray(self.L, dtype=float), kept])
         k = np.atleast_2d(np.asarray(self.K, dtype=float))
-        n, m, p = self.n_plant, b.shape[1], c.shape[0]
-        ci = np.zeros((0, n)) if self.Ci is None else np.atleast_2d(np.asarray(self.Ci, float))
-        q = ci.shape[0]
+        m, p = b.shape[1], c.shape[0]
+        ci_x = np.zeros((0, self.n_plant)) if self.Ci is None else np.atleast_2d(self.Ci)
+        ci_x = np.asarray(ci_x, dtype=float)
+        q = ci_x.shape[0]
         y_op, x_op = np.asarray(self.y_op, float), np.asarray(self.x_op, float)
         u_op = np.asarray(self.u_op, float)
-        k_x, k_i = k[:, :n], k[:, n:]
-        # the estimate fed back, x_u = P·x̂ + Q·y + q0
+        k_x, k_i, ci = k[:, : self.n_plant] @ t, k[:, self.n_plant :], ci_x @ t
+        # the estimate fed back, T·x_u with x_u = P·x̂ + Q·y + q0
         if self.form == "current":
             p_used, q_used, q0 = np.eye(n) - l_gain @ c, l_gain, -l_gain @ y_op
         else:
@@ -193,17 +232,17 @@ class ObserverFeedback:
             x_z = np.hstack([a - l_gain @ c, np.zeros((n, q))]) + b @ u_z
             x_y, x_0 = b @ u_y + l_gain, b @ (u_0 - u_op) - l_gain @ y_op
         i_z = np.hstack([-self.dt * ci @ p_used, np.eye(q)])
-        i_y, i_0 = -self.dt * ci @ q_used, -self.dt * ci @ (x_op + q0)
-        e_z = np.hstack([p_used, np.zeros((n, q))])
+        i_y, i_0 = -self.dt * ci @ q_used, -self.dt * (ci_x @ x_op + ci @ q0)
+        e_z = np.hstack([t @ p_used, np.zeros((self.n_plant, q))])
         matrix = np.block(
             [
                 [u_z, u_y, np.zeros((m, 1))],
                 [x_z, x_y, np.zeros((n, 1))],
                 [i_z, i_y, np.full((q, 1), self.dt)],
-                [e_z, q_used, np.zeros((n, 1))],
+                [e_z, t @ q_used, np.zeros((self.n_plant, 1))],
             ]
         )
-        offset = np.concatenate([u_0, x_0, i_0, q0 + x_op])
+        offset = np.concatenate([u_0, x_0, i_0, t @ q0 + x_op])
         return AffineSample(
             matrix=matrix,
             offset=offset,
@@ -212,7 +251,16 @@ class ObserverFeedback:
             n_states=n + q,
             u_max=float(self.u_max),
             name="observer_feedback",
+            state_names=self._state_names(),
         )
+
+    def _state_names(self) -> tuple[str, ...]:
+        # what each entry of the law's state holds, in order
+        d, back = self.delay, f" {self.delay} samples back" if self.delay else ""
+        estimates = tuple(f"{e}{back} − x_op" for e in self.signals.estimates)
+        kept = tuple(f"{u}[k − {d - i}] − u_op" for i in range(d) for u in self.signals.inputs)
+        q = self.n_states - self.n_estimator
+        return estimates + kept + tuple(f"integral_{i}" for i in range(q))
 
 
 __all__ = ["ESTIMATOR_FORMS", "ObserverFeedback"]

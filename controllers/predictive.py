@@ -28,19 +28,12 @@ the solution's predicted states, every control sample.
 
 **The estimator** predicts with the nonlinear model at the control period (``predict``) and
 corrects with the plan's Kalman gains (the goal's outside it): right after a kick or a spin.
+Readings ``delay`` samples old are corrected so, ``delay`` samples behind, and the estimate
+the law acts on is predicted from there across the inputs it has applied since.
 
-**The supervisor.** ``SWING`` follows the plan from its sample ``k``. A run whose pendulum is
-more than ``lost`` rad from it (the goal, past its end) *rejoins* it at the sample nearest
-its state in the tracking weights' norm (each angle by its own whole turns), where one is
-within ``rejoin`` of the weights' deviations 1/√Q_ii on every state; where the model is odd
-under x → −x, u → −u and start and goal are their own mirror images (``mirrored``), the plan
-negated is a plan too (the same gains, costs and Kalman gains), searched as well. A run may
-rejoin ``rejoins`` times before it is brought to rest, and regains ``regain`` of a rejoin per
-MPC step spent recovering. Near no sample, after a failed QP or past ``rejoins``,
-``RECOVER``: the same controller towards the start equilibrium (the nearest whole turns, its
-Riccati cost as terminal cost) within the limits, rejoining on the way where it can; at rest
-(angles within ``rest[0]`` rad, rates within ``rest[1]``, a cart within ``rest[2]`` m) the
-plan starts again. No run ends spinning at full input.
+**The supervisor** (:mod:`controllers.supervisor`) decides, at every MPC step, whether the
+run follows the plan, rejoins it elsewhere or is brought to rest to start again: no run ends
+spinning at full input.
 
 No MuJoCo here: the model's functions are given (:mod:`pendsim.predictive` builds them from
 the analytic twin with casadi).
@@ -55,20 +48,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from controllers import _validate
-from controllers.angles import nearest_sample, whole_turns
+from controllers import _validate, supervisor
+from controllers.angles import whole_turns
 from controllers.exceptions import InputError
 from controllers.laws import Signals, Step, batch_size, matvec
 from controllers.rti import condense, rail_rows, riccati, soft_qp
+from controllers.supervisor import LOST, RECOVER, REGAIN, REJOIN, REJOINS, REST, SWING
 
-SWING, RECOVER = 0, 1
-LOST = 1.0  # rad from the plan: the swing is lost
-REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
-# A lost run rejoins a plan sample within REJOIN of the tracking weights' deviations 1/√Q_ii
-# on every state, at most REJOINS times before it is at rest or at the plan's end (a plant
-# the plan cannot be followed on otherwise flails at full input); REGAIN (off) gives one more
-# per 1/REGAIN MPC steps spent recovering, and flails so: docs/swingups.md.
-REJOIN, REJOINS, REGAIN = 12.0, 4, 0.0
 # The rail's slack penalties, per metre beyond it and per metre squared. The terminal cost near
 # the goal weighs a cart rig's angle at up to ~10⁶ per rad²; a millimetre past the rail must
 # cost more than letting the pendulum fall (a fall is recovered, an end stop ends the run).
@@ -88,7 +74,8 @@ class PredictiveState(NamedTuple):
     the plan's end, less ``regain`` per MPC step spent recovering;
     ``nominal``: the applied solution's state at this sample (the model run on from its step's
     start at the control period); ``feedback``: the last solve's pre-stabilising gains
-    ``(H, n)`` (NaN: none yet)."""
+    ``(H, n)`` (NaN: none yet); ``kept``: the ``delay`` inputs applied since the sample the
+    readings are of, oldest first (``estimate`` is then the state predicted for that one)."""
 
     k: np.ndarray
     phase: np.ndarray
@@ -104,6 +91,7 @@ class PredictiveState(NamedTuple):
     rejoined: np.ndarray
     nominal: np.ndarray
     feedback: np.ndarray
+    kept: np.ndarray
 
 
 Linearise = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
@@ -125,7 +113,8 @@ class PredictiveSwingup:
     inputs ``(H,)``; ``predict(x (N, n), u (N,))`` the model's state one control period on.
     ``angles``: the indices of the angle states (whole turns), ``pendulum``: those the
     supervisor watches, ``bound``: ``(index, limit)`` of a cart, or None; ``rejoin`` and
-    ``mirrored``: where a lost run takes the plan up again (the module docstring). The QPs are
+    ``mirrored``: where a lost run takes the plan up again (:mod:`controllers.supervisor`);
+    ``delay``: the readings' age in samples (the estimator predicts across it). The QPs are
     solved by DAQP through casadi.
     """
 
@@ -164,6 +153,7 @@ class PredictiveSwingup:
     rejoins: float = REJOINS  # math.inf: no limit
     regain: float = REGAIN
     mirrored: bool = False
+    delay: int = 0
 
     def __post_init__(self) -> None:
         _validate.sample_period(self.dt)
@@ -182,6 +172,8 @@ class PredictiveSwingup:
         _validate.whole(self.every, "every", " of samples")
         _validate.whole(self.horizon, "horizon", f" of MPC steps ({self.every} periods each)")
         _validate.whole(self.iterations, "iterations")
+        if isinstance(self.delay, bool) or not isinstance(self.delay, int) or self.delay < 0:
+            raise InputError(f"delay must be a whole number of samples >= 0; got {self.delay!r}")
         if not (np.isfinite(self.regain) and self.regain >= 0):
             raise InputError(f"regain must be a finite share of a rejoin >= 0; got {self.regain}")
         if not (np.isfinite(self.u_max) and self.u_max > 0):
@@ -235,7 +227,16 @@ class PredictiveSwingup:
 
     def prediction(self, state: PredictiveState) -> np.ndarray:
         """The state predicted for the coming sample."""
-        return np.asarray(state.estimate, dtype=float)
+        estimate = np.asarray(state.estimate, dtype=float)
+        if estimate.ndim == 1:
+            return self._ahead(estimate[None], np.asarray(state.kept)[None])[0]
+        return self._ahead(estimate, np.asarray(state.kept))
+
+    def _ahead(self, x: np.ndarray, kept: np.ndarray) -> np.ndarray:
+        # (N, n) states predicted across the (N, delay) inputs kept
+        for j in range(self.delay):
+            x = self.predict(x, kept[:, j])
+        return x
 
     def seeded_state(self, estimate: np.ndarray) -> PredictiveState:
         """Taking a run over at ``estimate`` (handed back by a balance law): holding the goal
@@ -272,10 +273,13 @@ class PredictiveSwingup:
         s = state
         k = np.minimum(s.k, self.samples - 1).astype(int)
         swing = s.mode == SWING
-        # correct the prediction: the plan's Kalman gain while swinging, the goal's otherwise
-        gain = np.where(swing[:, None, None], self.filters[k], self.filters[-1])
+        # correct the prediction: the plan's Kalman gain while swinging (at the sample the
+        # readings are of), the goal's otherwise; then predict it to this sample
+        behind = np.maximum(k - self.delay, 0)
+        gain = np.where(swing[:, None, None], self.filters[behind], self.filters[-1])
         innovation = y - matvec(self.C, s.estimate)
-        x = s.estimate + matvec(gain, innovation)
+        corrected = s.estimate + matvec(gain, innovation)
+        x = self._ahead(corrected, s.kept)
         applied_u, applied_x = s.applied_u.copy(), s.applied_x.copy()
         next_u, next_x = s.next_u.copy(), s.next_x.copy()
         mode, kk, offset, still = s.mode.copy(), s.k.copy(), s.offset.copy(), s.still.copy()
@@ -283,7 +287,7 @@ class PredictiveSwingup:
         for i in np.flatnonzero(s.phase == 0):  # an MPC step begins: solve the one after it
             applied_u[i], applied_x[i] = next_u[i], next_x[i]
             where = (int(mode[i]), float(kk[i]), offset[i], float(sign[i]))
-            decided = self._supervise(*where, int(still[i]), float(rejoined[i]), x[i])
+            decided = supervisor.decide(self, *where, int(still[i]), float(rejoined[i]), x[i])
             mode[i], kk[i], offset[i], sign[i], still[i], rejoined[i] = decided
             ahead = self.advance(x[i], float(applied_u[i][0]))
             held = (applied_u[i], applied_x[i], feedback[i])
@@ -310,7 +314,11 @@ class PredictiveSwingup:
             0.0,
         )
         u = np.clip(applied_u[:, :1] - matvec(k_gain, x - target), -self.u_max, self.u_max)
-        both = self.predict(np.concatenate([x, target]), np.concatenate([u[:, 0], applied_u[:, 0]]))
+        # the estimate for the next readings: one sample on from the sample these are of
+        kept = np.concatenate([s.kept, u], axis=1)
+        both = self.predict(
+            np.concatenate([corrected, target]), np.concatenate([kept[:, 0], applied_u[:, 0]])
+        )
         predicted, nominal = both[: len(x)], both[len(x) :]
         advance = np.where(mode == SWING, kk + 1, kk)
         new = PredictiveState(
@@ -328,56 +336,16 @@ class PredictiveSwingup:
             rejoined=rejoined,
             nominal=nominal,
             feedback=feedback,
+            kept=kept[:, 1:],
         )
         return Step(new, u, x)
 
-    # --- the supervisor and the solve -----------------------------------------------------
-
-    def _supervise(
-        self, mode: int, k: float, offset, sign: float, still: int, rejoined: float, x
-    ) -> tuple:
-        # (mode, k, offset, sign, still, rejoined) for the MPC step beginning at x
-        if mode == SWING:
-            at = min(int(k), self.samples - 1)
-            error = np.abs(x - sign * self.states[at] - offset)[list(self.pendulum)]
-            # (a run balanced past the plan's end is held there until it arrives: the cart
-            # brought back to the centre before a catch)
-            if np.any(error > self.lost):
-                joined = self.rejoin_at(x) if round(rejoined, 9) <= self.rejoins - 1 else None
-                if joined is not None:
-                    return SWING, *joined, 0, rejoined + 1
-                turns = whole_turns(x, self.states[0], self.angles)
-                return RECOVER, 0.0, turns, 1.0, 0, rejoined
-            return mode, k, offset, sign, still, 0 if at == self.samples - 1 else rejoined
-        joined = self.rejoin_at(x) if round(rejoined, 9) <= self.rejoins - 1 else None
-        if joined is not None:
-            return SWING, *joined, 0, rejoined + 1
-        offset = whole_turns(x, self.states[0], self.angles)
-        error = np.abs(x - self.states[0] - offset)
-        limits = np.full(len(x), self.rest[1])  # rates; positions (a cart); angles
-        limits[: len(x) // 2], limits[list(self.angles)] = self.rest[2], self.rest[0]
-        still = still + 1 if np.all(error <= limits) else 0
-        if still >= 2:  # at rest for two MPC steps: swing again
-            return SWING, 0.0, offset, 1.0, 0, 0
-        return RECOVER, 0.0, offset, 1.0, still, max(0.0, rejoined - self.regain)
+    # --- the solve -------------------------------------------------------------------------
 
     def rejoin_at(self, x: np.ndarray) -> tuple[float, np.ndarray, float] | None:
-        """Where a lost run at ``x`` takes the plan up (the module docstring): ``(the sample,
-        its whole turns, the sign of the plan it is on)``, or None where no sample is near."""
-        if self.rejoin <= 0:
-            return None
-        signs = (1.0, -1.0) if self.mirrored else (1.0,)
-        route = np.concatenate([sign * self.states for sign in signs])
-        # each state's deviation weighing one unit of tracking cost per sample, 1/√Q_ii
-        diagonal = np.diag(np.asarray(self.Q, dtype=float))
-        scales = np.divide(
-            1, np.sqrt(np.abs(diagonal)), out=np.full(len(diagonal), np.inf), where=diagonal > 0
-        )
-        found = nearest_sample(x, route, self.angles, scales, self.rejoin)
-        if found is None:
-            return None
-        row, turns = found
-        return float(row % self.samples), turns, signs[row // self.samples]
+        """Where a lost run at ``x`` takes the plan up (:func:`controllers.supervisor.
+        rejoin_at`)."""
+        return supervisor.rejoin_at(self, x)
 
     def _references(self, mode: int, k: float, offset: np.ndarray, sign: float):
         # the reference states (H+1, n) and inputs (H,) from the sample one MPC step ahead,
@@ -484,6 +452,7 @@ class PredictiveSwingup:
             rejoined=np.asarray(0.0),
             nominal=reference[0].copy(),
             feedback=np.full((self.horizon, len(x)), np.nan),
+            kept=np.zeros(self.delay),
         )
 
 

@@ -1,10 +1,9 @@
 """What a rig declares about itself beyond its mechanics, as plain data: its tasks, designs,
 experiments, studies, plans, tracking and free response.
 
-Each rig folder writes these values (``designs.py``, ``scenarios.py``) and its ``RIG``
-carries them; the machinery that runs them (scenarios, studies, planning, tracking, the suite,
-validation) reads them from the rig it is given. Nothing here imports MuJoCo or the
-machinery: a rig folder's declarations import this module and nothing that runs them.
+Each rig folder writes these values (``designs.py``, ``scenarios.py``) and its ``RIG`` carries
+them; the machinery that runs them (scenarios, studies, planning, tracking, the suite,
+validation) reads them from the rig. Nothing here imports MuJoCo or the machinery.
 """
 
 from __future__ import annotations
@@ -58,9 +57,8 @@ class Disturbance:
 
 @dataclass(frozen=True, kw_only=True)
 class Sensing:
-    """How the controller sees the rig: readings rounded to encoder counts (``quantize``),
-    Gaussian noise of standard deviation ``noise_std`` (per sensor, in the sensor's unit) added
-    after rounding, and a delay of ``delay_samples`` whole samples."""
+    """How the controller sees the rig: readings rounded to encoder counts (``quantize``), then
+    Gaussian noise of σ ``noise_std`` (per sensor, its unit), delayed ``delay_samples``."""
 
     quantize: bool = True
     noise_std: float | Sequence[float] = 0.0
@@ -91,7 +89,7 @@ class Scenario:
     stays within ``band`` (m or rad) of its target (the ``equilibrium``, with the cart at
     ``reference`` when there is one). ``feedback=False`` runs the design's estimator with its
     input held at the operating point; ``linear_twin`` also runs the law on its own linear
-    model, recorded as ``<state>_linear`` columns.
+    model (``<state>_linear`` columns).
     """
 
     name: str
@@ -177,12 +175,13 @@ class Luenberger:
 
 @dataclass(frozen=True)
 class Kalman:
-    """The steady-state Kalman filter: process noise of covariance ``process_noise`` entering
-    through the input, measurement noise ``measurement_noise``·I or, a tuple, one variance per
-    reading in order; the law feeds back its current (filtered) estimate."""
+    """The steady-state Kalman filter: process noise ``process_noise`` (a covariance) through
+    the input, measurement noise ``measurement_noise``·I or one variance per reading; the law
+    feeds back its current estimate, predicted across readings ``delay`` s old (whole periods)."""
 
     process_noise: float
     measurement_noise: float | tuple[float, ...] = 1.0
+    delay: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -289,12 +288,13 @@ class PlannedSwingup:
 class MPCSwingup(PlannedSwingup):
     """A swing-up re-planning along ``plan`` (:mod:`controllers.predictive`): nonlinear MPC on
     the twin, ``iterations`` SQP steps each ``step`` s (its latency), ``horizon`` s ahead;
-    ``rejoins``: the times a lost run may take the plan up before it is brought to rest."""
+    ``rejoins``: the times a lost run may rejoin the plan before rest; ``delay``: Kalman's."""
 
     horizon: float
     step: float
     iterations: int = 1
     rejoins: float = 4  # math.inf: no limit
+    delay: float = 0.0
     kind: str = "mpc_swingup"
 
 

@@ -12,6 +12,7 @@ law.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
@@ -242,6 +243,15 @@ def _measurement_noise(noise: float | tuple[float, ...], readings: tuple[str, ..
     return np.diag(variances)
 
 
+def _delay_samples(estimator: Luenberger | Kalman | Measured | None, dt: float | None) -> int:
+    # the readings' declared age in whole periods (a Kalman filter's delay)
+    delay = estimator.delay if isinstance(estimator, Kalman) else 0.0
+    samples = round(delay / dt) if dt else 0
+    if delay < 0 or not math.isclose(samples * (dt or 0.0), delay, abs_tol=1e-9):
+        raise InputError(f"a Kalman filter's delay must be whole periods of {dt} s; got {delay}")
+    return samples
+
+
 def _balance(rig: Rig, spec: Balance, params: RigParams, m: _Model) -> Design:
     names = m.lin.state_names
     gain = ci = None
@@ -259,6 +269,7 @@ def _balance(rig: Rig, spec: Balance, params: RigParams, m: _Model) -> Design:
             dt=m.dt,
             form=estimate[3],
             Ci=ci,
+            delay=_delay_samples(spec.estimator, m.dt),
         )
     poles = []
     shows_gain = spec.shows in ("gain", "both") and gain is not None
@@ -363,6 +374,7 @@ def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design)
         along=along,
         arrive_after=round(armed / rig.control_period),
         rejoins=spec.rejoins,
+        delay=spec.delay,
     )
     switch = HysteresisSwitch(
         first=law, second=_law_of(balance), region=region, catch_after=armed, arrived=law.arrived
@@ -431,6 +443,7 @@ def observer_feedback(
     dt: float | None = None,
     form: str = "predictor",
     Ci: np.ndarray | None = None,
+    delay: int = 0,
 ) -> ObserverFeedback:
     """State feedback on an observer about ``lin``'s operating point.
 
@@ -456,6 +469,7 @@ def observer_feedback(
         u_max=u_max,
         form=form,
         Ci=Ci,
+        delay=delay,
     )
 
 

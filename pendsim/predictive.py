@@ -93,24 +93,29 @@ def predictive_swingup(
     along: TrackingAlong | None = None,
     arrive_after: int | None = None,
     rejoins: float = REJOINS,
+    delay: float = 0.0,
 ) -> PredictiveSwingup:
     """The re-planning swing-up along plan ``route`` on ``rig``: MPC steps of ``step`` s (a
     whole number of control periods), ``horizon`` s ahead (a whole number of steps), the
     model the twin of ``params`` (default documented), the tracking the rig's declared one
     (``along``: its arrays, where they are in hand); ``arrive_after``: the plan's sample a
     catch may come from (default its end); ``rejoins``: the times a lost run may take the plan
-    up before it is brought to rest (``math.inf``: no limit). The twin's casadi functions are
-    built at the first solve.
+    up before it is brought to rest (``math.inf``: no limit); ``delay``: the readings' age
+    the estimator predicts across (s, whole control periods). The twin's casadi functions
+    are built at the first solve.
 
     Raises:
-        InputError: a step that is not a whole number of control periods, or a horizon that
-            is not a positive whole number of steps.
+        InputError: a step or a delay that is not a whole number of control periods, or a
+            horizon that is not a positive whole number of steps.
     """
     params = rig.Params() if params is None else params
     dt = rig.control_period
     every = round(step / dt) if np.isfinite(step) else 0
     if every < 1 or abs(every * dt - step) > 1e-9:
         raise InputError(f"step must be a whole number of {dt:g} s control periods; got {step}")
+    late = round(delay / dt) if np.isfinite(delay) else -1
+    if late < 0 or abs(late * dt - delay) > 1e-9:
+        raise InputError(f"delay must be a whole number of {dt:g} s control periods; got {delay}")
     count = round(horizon / step) if np.isfinite(horizon) else 0
     if count < 1 or abs(count * step - horizon) > 1e-9:
         raise InputError(
@@ -185,6 +190,7 @@ def predictive_swingup(
         arrive_after=arrive_after,
         mirrored=mirrored,
         rejoins=rejoins,
+        delay=late,
     )
 
 

@@ -61,3 +61,15 @@ def test_a_kalman_filter_takes_one_variance_or_a_positive_one_per_reading(noise)
     )
     with pytest.raises(InputError, match=expected):
         designs_for(changed)
+
+
+@pytest.mark.parametrize("delay", [0.003, -0.002])
+def test_a_kalman_filters_delay_is_whole_periods(delay):
+    # the pendubot's period is 2 ms: 3 ms is no whole number of samples, nor is a negative age
+    rig = rigs.get("dfki_pendubot")
+    lqg = next(d for d in rig.designs if d.name == "lqg")
+    bad = dataclasses.replace(lqg, estimator=Kalman(process_noise=1.0, delay=delay))
+    changed = dataclasses.replace(rig, designs=tuple(bad if d is lqg else d for d in rig.designs))
+    expected = rf"^a Kalman filter's delay must be whole periods of 0\.002 s; got {delay}$"
+    with pytest.raises(InputError, match=expected):
+        designs_for(changed)

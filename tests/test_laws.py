@@ -13,6 +13,7 @@ from controllers import PID, InputError, dkalman, dlqr, luenberger
 from controllers.angles import wrap_angle
 from controllers.exceptions import DimensionError
 from controllers.laws import (
+    LinearPlant,
     Signals,
     closed_loop_matrix,
     simulate_linear,
@@ -95,6 +96,9 @@ LAWS = {
     "observer_current": lambda: observer_law("current"),
     "servo_current": lambda: observer_law("current", integral=True),
     "servo_predictor": lambda: observer_law("predictor", integral=True),
+    # readings three samples old: the estimate predicted across the three inputs since
+    "delayed_predictor": lambda: replace(observer_law("predictor"), delay=3),
+    "delayed_servo": lambda: replace(observer_law("current", integral=True), delay=3),
     "pid": lambda: OutputPID(
         pid=PID(kp=-50.0, ki=-200.0, kd=-3.0, tf=0.002, dt=0.001, u_max=12.0),
         output="y1",
@@ -129,7 +133,15 @@ def test_a_batch_step_is_its_members_single_steps_bit_for_bit(name):
         assert_same_state(state_row(batch_state, i), singles[i])
 
 
-LINEAR = ("observer_predictor", "observer_current", "servo_current", "servo_predictor", "pid")
+LINEAR = (
+    "observer_predictor",
+    "observer_current",
+    "servo_current",
+    "servo_predictor",
+    "delayed_predictor",
+    "delayed_servo",
+    "pid",
+)
 
 
 @pytest.mark.parametrize("name", list(LAWS))
@@ -151,7 +163,7 @@ def test_a_law_declares_whether_it_is_linear(name):
         assert (plant, feedback, estimator) == (None, None, None)
     else:
         np.testing.assert_array_equal(feedback.K, np.atleast_2d(law.K))
-        assert (feedback.Ci is None) == name.startswith("observer")
+        assert (feedback.Ci is None) == ("servo" not in name)
         # the estimator alone holds the input at u_op whatever it reads
         state = estimator.initial_state()
         for y in ([0.3, -0.1], [-0.2, 0.4]):
@@ -221,7 +233,9 @@ def test_the_switch_batch_really_mixed_its_modes():
     assert any(0 < sum(m) < BATCH for m in seen), "some step had both modes at once"
 
 
-@pytest.mark.parametrize("name", ["observer_predictor", "observer_current", "servo_current", "pid"])
+@pytest.mark.parametrize(
+    "name", ["observer_predictor", "observer_current", "servo_current", "delayed_servo", "pid"]
+)
 def test_the_laws_linear_controller_is_its_step_without_saturation(name):
     # Small signals never reach u_max, so step and the linear system must agree to rounding.
     law = LAWS[name]()
@@ -251,6 +265,61 @@ def test_loop_poles_are_the_controllers_and_the_observers(form):
     assert_poles_match(np.linalg.eigvals(loop), expected, EIG_TOL)
 
 
+@pytest.mark.parametrize("form", ["predictor", "current"])
+def test_a_delayed_laws_estimate_is_the_present_state_of_a_plant_read_that_late(form):
+    # The law's model is the plant's, its readings d samples old: started on the plant's
+    # true (delayed) state, its estimate fed back must be the plant's state now at every
+    # sample, through the clipped inputs too (the start saturates the first ones). Errors
+    # are rounding, carried through d-fold products of A (‖A‖ ≈ 1): 1e-12.
+    d = 3
+    law = replace(observer_law(form), delay=d)
+    plant = law.design_model()
+    x = plant.x_op + np.array([0.3, -0.4, 0.5, 0.2])
+    past = [x]  # the plant at rest on no input before the start, d samples back
+    for _ in range(d):
+        past.insert(0, plant.x_op + np.linalg.solve(plant.A, past[0] - plant.x_op))
+    state = law.seeded_state(x)
+    clipped = 0
+    for k in range(60):
+        y = plant.C @ (past[k] - plant.x_op) + plant.y_op  # the readings d samples old
+        state, u, estimate = law.step(state, y)
+        np.testing.assert_allclose(estimate, past[k + d], rtol=0, atol=1e-12)
+        clipped += int(abs(u[0] - plant.u_op[0]) >= law.u_max - plant.u_op[0] - 1e-12)
+        past.append(plant.x_op + plant.A @ (past[-1] - plant.x_op) + plant.B @ (u - plant.u_op))
+    assert clipped > 0, "the start saturates the input"
+
+
+@pytest.mark.parametrize("form", ["predictor", "current"])
+def test_a_delayed_law_on_a_plant_read_that_late_keeps_its_poles(form):
+    # Separation with the delay matched: the loop of the law and a plant whose readings
+    # lag d samples has the controller's and the observer's poles; the rest are the delay
+    # line's and the kept inputs', at 0 (a defective eigenvalue, found within
+    # (ε·‖M‖)^(1/(d+1)) ≈ 1e-3 of it, so checked apart).
+    d = 3
+    law = replace(observer_law(form), delay=d)
+    plant = law.design_model()
+    a, b, c = plant.A, plant.B, plant.C
+    n, p = a.shape[0], c.shape[0]
+    late_a = np.zeros((n + p * d, n + p * d))
+    late_a[:n, :n], late_a[n : n + p, :n] = a, c
+    late_a[n + p :, n : n + p * (d - 1)] = np.eye(p * (d - 1))
+    late = LinearPlant(
+        A=late_a,
+        B=np.vstack([b, np.zeros((p * d, 1))]),
+        C=np.hstack([np.zeros((p, n + p * (d - 1))), np.eye(p)]),
+        dt=plant.dt,
+        x_op=np.concatenate([plant.x_op, np.zeros(p * d)]),
+        y_op=plant.y_op,
+        u_op=plant.u_op,
+    )
+    poles = np.linalg.eigvals(closed_loop_matrix(late, law.linear_controller()))
+    observer = a - (a @ law.L if form == "current" else law.L) @ c
+    expected = np.concatenate([np.linalg.eigvals(a - b @ law.K), np.linalg.eigvals(observer)])
+    nonzero = np.sort_complex(poles[np.abs(poles) > 1e-2])
+    assert_poles_match(nonzero, expected, EIG_TOL)
+    assert np.all(np.abs(np.sort(np.abs(poles))[: len(poles) - len(expected)]) < 1e-2)
+
+
 def test_simulate_linear_returns_to_the_operating_point():
     law = observer_law("predictor")
     plant = law.design_model()
@@ -262,7 +331,9 @@ def test_simulate_linear_returns_to_the_operating_point():
     assert np.max(np.abs(states[-1] - plant.x_op)) < 1e-3
 
 
-@pytest.mark.parametrize("name", ["observer_predictor", "servo_current", "pump"])
+@pytest.mark.parametrize(
+    "name", ["observer_predictor", "servo_current", "delayed_predictor", "delayed_servo", "pump"]
+)
 def test_seeded_state_predicts_what_it_was_seeded_with(name):
     law = LAWS[name]()
     estimate = np.array([0.01, 0.3, -0.2, 1.5])
@@ -469,6 +540,11 @@ def test_wrap_angle_keeps_shapes_and_lands_in_the_half_open_interval():
             ),
             InputError,
             r"both laws need one period",
+        ),
+        (
+            lambda: replace(observer_law(), delay=1.5),
+            InputError,
+            r"delay must be a whole number of samples >= 0; got 1.5",
         ),
         (
             lambda: observer_law().step(observer_law().initial_state(), np.zeros((2, 2, 2))),

@@ -147,10 +147,11 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
     # sample is as near), and one sample later it is at the next. A run spinning at 30 rad/s
     # on each joint, more than the rejoin box (REJOIN × the tracking's 1 rad/s) beyond every
     # sample's rates (the plan's fastest is 11 rad/s), is brought to rest instead.
-    # (the readings here jump from state to state: the law takes them as they are, so the
-    # supervisor's decisions are tested, not its filter's)
+    # (the readings here jump from state to state: the law takes them as they are and as
+    # fresh, so the supervisor's decisions are tested, not its filter's)
     law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
-    law = dataclasses.replace(law, filters=np.broadcast_to(np.linalg.inv(law.C), law.filters.shape))
+    identity = np.broadcast_to(np.linalg.inv(law.C), law.filters.shape)
+    law = dataclasses.replace(law, filters=identity, delay=0)
     assert law.mirrored
     k, turn = 250, np.array([2 * np.pi, 0.0, 0.0, 0.0])
     x = -law.states[k] + turn
@@ -215,6 +216,28 @@ def test_a_batch_steps_each_run_as_it_would_alone():
     assert set(np.asarray(batch.mode).tolist()) <= {SWING, RECOVER}
 
 
+def test_the_estimator_predicts_across_the_readings_delay():
+    # Readings d samples old of the twin's own run, no noise, the estimate started true: the
+    # innovations are zero, so the estimate the law acts on must be the twin's state now at
+    # every sample, which holds only if the inputs kept are the ones applied since, in order.
+    # The law predicts with the same function on the same numbers: equal to rounding.
+    d = 5
+    law = dataclasses.replace(runnable_law(rigs.get("dfki_pendubot"), "nmpc").first, delay=d)
+    start = law.states[0]  # hanging at rest: the twin stays there with no input
+    true = [start] * (d + 1)  # the twin's states from d samples before the start
+    state = law.seeded_state(start)
+    inputs = []
+    for k in range(80):
+        out = law.step(state, law.C @ true[k])  # the readings of d samples back
+        np.testing.assert_allclose(out.estimate, true[k + d], rtol=0, atol=1e-12)
+        state = out.state
+        inputs.append(float(out.u[0]))
+        true.append(law.predict(true[-1][None], out.u)[0])
+    assert max(map(abs, inputs)) > 0.1 * law.u_max  # the swing has begun: inputs to keep
+    with pytest.raises(LawInputError, match=r"^delay must be a whole number of samples >= 0"):
+        dataclasses.replace(law, delay=-1)
+
+
 def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
     rig = rigs.get("unam_double_pendulum")
     route = read_plan(rig, PLANS["unam_double_pendulum"])
@@ -222,6 +245,8 @@ def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
         predictive_swingup(rig, route, horizon=0.002, step=0.005)  # shorter than one period
     with pytest.raises(InputError, match=r"step must be a whole number of 0\.005 s"):
         predictive_swingup(rig, route, horizon=0.2, step=0.0075)
+    with pytest.raises(InputError, match=r"delay must be a whole number of 0\.005 s control"):
+        predictive_swingup(rig, route, horizon=0.2, step=0.005, delay=0.0125)
     law = runnable_law(rig, "nmpc").first
     with pytest.raises(LawInputError, match=r"the plan asks for up to 48, beyond ±24"):
         # a goal the plan cannot reach within the input limit
