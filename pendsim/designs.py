@@ -448,7 +448,8 @@ def observer_feedback(
     """State feedback on an observer about ``lin``'s operating point.
 
     The law runs on ``lin``'s own sampled model, or on ``model = (A, B, C)`` at ``dt`` (a
-    Tustin model of a continuous ``lin``, say).
+    Tustin model of a continuous ``lin``, say); ``delay``: the readings' age in samples, the
+    estimate predicted across it (:class:`~controllers.observer.ObserverFeedback`).
     """
     a, b, c = (lin.A, lin.B, lin.C) if model is None else model
     dt = lin.dt if dt is None else dt
