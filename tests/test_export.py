@@ -5,6 +5,7 @@ the JSON's arithmetic; the designs that do not export, refused in one line."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -296,3 +297,32 @@ def test_export_time_without_a_compiler_is_one_line_and_writes_nothing(
     line = cli_error(capsys, argv)
     assert line == "pendsim export: error: no C compiler: cc is not on PATH"
     assert not out.exists()
+
+
+def test_a_delayed_law_exports_its_kept_inputs_by_name():
+    # A law predicting across readings two samples old keeps the two inputs since in its
+    # state: the description names every entry in the law's own order, and its affine step
+    # runs the law (float64 both ways, summed in another order: a few ulps).
+    from controllers.export import json_description, state_lines
+
+    base = designs_for("unam_double_pendulum")["lqr_down_up"].law
+    law = dataclasses.replace(base, delay=2)
+    data = json_description(law)
+    (u,) = law.signals.inputs
+    estimates = [f"{e} 2 samples back − x_op" for e in law.signals.estimates]
+    assert data["state"] == [*estimates, f"{u}[k − 2] − u_op", f"{u}[k − 1] − u_op"]
+    assert state_lines(law)[0] == f"State z: {', '.join(data['state'])}."
+    step, y_op = data["affine_step"], np.array(data["y_op"])
+    z, state = np.zeros(len(step["offset_z"])), law.initial_state()
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        y = y_op + 0.02 * rng.standard_normal(len(y_op))
+        v = np.concatenate([z, y - y_op, [0.0]])
+        raw = step["offset_u"] + np.dot(step["matrix_u"], v)
+        u_c = np.clip(raw, -data["u_max"], data["u_max"])
+        z = np.array(step["offset_z"]) + np.array(step["matrix_z"]) @ v
+        z += np.array(step["correction"]) * (u_c - raw)
+        state, u_law, _ = law.step(state, y)
+        assert u_c == pytest.approx(u_law[0], rel=1e-12, abs=1e-12)
+        np.testing.assert_allclose(z, state, rtol=1e-12, atol=1e-12)
+    assert np.any(state[-2:] != 0)  # the inputs kept are in the state the step ran
