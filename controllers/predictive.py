@@ -28,8 +28,8 @@ the solution's predicted states, every control sample.
 
 **The estimator** predicts with the nonlinear model at the control period (``predict``) and
 corrects with the plan's Kalman gains (the goal's outside it): right after a kick or a spin.
-Readings ``delay`` samples old are corrected so, ``delay`` samples behind, and the estimate
-the law acts on is predicted from there across the inputs it has applied since.
+With readings ``delay`` samples old, the estimate is corrected at the sample they are of and
+predicted from there to the present across the inputs applied since (kept in the state).
 
 **The supervisor** (:mod:`controllers.supervisor`) decides, at every MPC step, whether the
 run follows the plan, rejoins it elsewhere or is brought to rest to start again: no run ends
@@ -241,7 +241,8 @@ class PredictiveSwingup:
     def seeded_state(self, estimate: np.ndarray) -> PredictiveState:
         """Taking a run over at ``estimate`` (handed back by a balance law): holding the goal
         by the nearest whole turns where every watched angle is within ``lost`` of it, else
-        recovering; NaN rows start afresh."""
+        recovering; NaN rows start afresh. With a delay, ``estimate`` is taken as the state
+        of the readings' sample, no input kept since (a prediction ``delay`` samples short)."""
         estimate = np.asarray(estimate, dtype=float)
         rows = [estimate] if estimate.ndim == 1 else list(estimate)
         states = []
@@ -340,12 +341,12 @@ class PredictiveSwingup:
         )
         return Step(new, u, x)
 
-    # --- the solve -------------------------------------------------------------------------
-
     def rejoin_at(self, x: np.ndarray) -> tuple[float, np.ndarray, float] | None:
         """Where a lost run at ``x`` takes the plan up (:func:`controllers.supervisor.
         rejoin_at`)."""
         return supervisor.rejoin_at(self, x)
+
+    # --- the solve -------------------------------------------------------------------------
 
     def _references(self, mode: int, k: float, offset: np.ndarray, sign: float):
         # the reference states (H+1, n) and inputs (H,) from the sample one MPC step ahead,

@@ -246,8 +246,10 @@ def _measurement_noise(noise: float | tuple[float, ...], readings: tuple[str, ..
 def _delay_samples(estimator: Luenberger | Kalman | Measured | None, dt: float | None) -> int:
     # the readings' declared age in whole periods (a Kalman filter's delay)
     delay = estimator.delay if isinstance(estimator, Kalman) else 0.0
-    samples = round(delay / dt) if dt else 0
-    if delay < 0 or not math.isclose(samples * (dt or 0.0), delay, abs_tol=1e-9):
+    if dt is None:  # a continuous design: no samples to count (its Kalman is refused anyway)
+        return 0
+    samples = round(delay / dt)
+    if delay < 0 or not math.isclose(samples * dt, delay, abs_tol=1e-9):
         raise InputError(f"a Kalman filter's delay must be whole periods of {dt} s; got {delay}")
     return samples
 
