@@ -212,7 +212,8 @@ class PredictiveSwingup:
         (:attr:`controllers.switch.HysteresisSwitch.arrived`): swinging, at or past the plan's
         sample ``arrive_after``, and a cart (where there is one) within ``rest[2]`` m of the
         goal and ``rest[1]`` m/s of rest — a run caught with the cart running at the rail's
-        end is lost. The angles are the switch's catch region's to judge."""
+        end is lost. The angles are the switch's catch region's to judge. (The cart is judged
+        on ``estimate``: with a delay, the state of the readings' sample.)"""
         estimate = np.asarray(state.estimate, dtype=float)
         goal = np.asarray(state.sign)[..., None] * self.states[-1]
         gap = np.abs(estimate - goal - np.asarray(state.offset))
