@@ -126,3 +126,9 @@ def whole(value: object, name: str, what: str = "") -> None:
     """``value`` is a whole number ≥ 1 (``what``: of which, as the message says it)."""
     if not isinstance(value, int) or value < 1:
         raise InputError(f"{name} must be a whole number ≥ 1{what}; got {value!r}")
+
+
+def samples(value: object, name: str) -> None:
+    """``value`` is a whole number of samples ≥ 0 (a bool is not one)."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise InputError(f"{name} must be a whole number of samples >= 0; got {value!r}")

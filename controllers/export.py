@@ -99,9 +99,9 @@ def state_lines(linear: LinearLaw) -> list[str]:
         case AffineSample() as sample:
             plant = linear.design_model()
             x_op = np.zeros(0) if plant is None else np.asarray(plant.x_op, dtype=float)
-            n_int = sum(name.startswith("integral_") for name in _state_names(sample, linear))
+            n_int = sum(name.startswith("integral_") for name in sample.state_names)
             return [
-                f"State z: {', '.join(_state_names(sample, linear))}.",
+                f"State z: {', '.join(sample.state_names)}.",
                 "Operating point x_op = "
                 + ", ".join(f"{v:.9g}" for v in x_op)
                 + f"; u_op = {float(linear.linear_controller().u_op[0]):.9g}.",
@@ -323,7 +323,7 @@ def json_description(law: Law) -> dict:
         "kind": "affine_sample",
         **common,
         "estimates": list(law.signals.estimates),
-        "state": list(_state_names(sample, linear)),
+        "state": list(sample.state_names),
         "u_max": _finite(linear.u_max),
         "y_op": _list(controller.y_op),
         "u_op": _list(controller.u_op),
@@ -351,16 +351,6 @@ def json_description(law: Law) -> dict:
         "z⁺ = offset_z + matrix_z·v + correction·(u − u_raw)",
     }
     return description
-
-
-def _state_names(sample: AffineSample, linear: LinearLaw) -> tuple[str, ...]:
-    # what each entry of the state holds: the sample's names, else the estimate's deviations
-    # and the integrators after them
-    if sample.state_names:
-        return sample.state_names
-    estimates = tuple(f"{e} − x_op" for e in linear.signals.estimates)
-    integrals = (f"integral_{i}" for i in range(sample.n_states - len(estimates)))
-    return estimates + tuple(integrals)
 
 
 def _list(values) -> list:

@@ -75,8 +75,7 @@ class ObserverFeedback:
             raise InputError(f"form must be one of {', '.join(ESTIMATOR_FORMS)}; got {self.form!r}")
         if not self.u_max > 0:
             raise InputError(f"u_max must be > 0; got {self.u_max}")
-        if isinstance(self.delay, bool) or not isinstance(self.delay, int) or self.delay < 0:
-            raise InputError(f"delay must be a whole number of samples >= 0; got {self.delay!r}")
+        _validate.samples(self.delay, "delay")
         sizes = (len(self.signals.outputs), len(self.signals.inputs), len(self.signals.estimates))
         if sizes != (p, m, n):
             raise DimensionError(

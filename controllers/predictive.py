@@ -172,8 +172,7 @@ class PredictiveSwingup:
         _validate.whole(self.every, "every", " of samples")
         _validate.whole(self.horizon, "horizon", f" of MPC steps ({self.every} periods each)")
         _validate.whole(self.iterations, "iterations")
-        if isinstance(self.delay, bool) or not isinstance(self.delay, int) or self.delay < 0:
-            raise InputError(f"delay must be a whole number of samples >= 0; got {self.delay!r}")
+        _validate.samples(self.delay, "delay")
         if not (np.isfinite(self.regain) and self.regain >= 0):
             raise InputError(f"regain must be a finite share of a rejoin >= 0; got {self.regain}")
         if not (np.isfinite(self.u_max) and self.u_max > 0):

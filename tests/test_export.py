@@ -225,14 +225,13 @@ def test_the_compiled_c_closes_the_loop_on_mujoco_where_python_does(compiled, sy
         assert np.max(np.abs(c_run["hinge"][c_run["time"] >= 0.5])) < 4 * step
 
 
-def test_json_describes_the_arithmetic_the_law_runs(tmp_path):
-    (path,) = export.export("unam_double_pendulum", "lqr_down_up", "json", tmp_path)
-    data = json.loads(path.read_text())
-    law = designs_for("unam_double_pendulum")["lqr_down_up"].law
-    step = data["affine_step"]
-    y_op = np.array(data["y_op"])
+def _replay_described_step(data: dict, law, *, seed: int) -> np.ndarray:
+    # Run a JSON description's affine step beside the law on 20 noisy readings near y_op and
+    # hold them equal; returns the law's last state. Float64 both ways, summed in another
+    # order: a few ulps of the largest term.
+    step, y_op = data["affine_step"], np.array(data["y_op"])
     z, state = np.zeros(len(step["offset_z"])), law.initial_state()
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(seed)
     for _ in range(20):
         y = y_op + 0.02 * rng.standard_normal(len(y_op))
         v = np.concatenate([z, y - y_op, [0.0]])
@@ -241,9 +240,16 @@ def test_json_describes_the_arithmetic_the_law_runs(tmp_path):
         z = np.array(step["offset_z"]) + np.array(step["matrix_z"]) @ v
         z += np.array(step["correction"]) * (u - raw)
         state, u_law, _ = law.step(state, y)
-        # float64 both ways, summed in another order: a few ulps of the largest term
         assert u == pytest.approx(u_law[0], rel=1e-12, abs=1e-12)
         np.testing.assert_allclose(z, state, rtol=1e-12, atol=1e-12)
+    return state
+
+
+def test_json_describes_the_arithmetic_the_law_runs(tmp_path):
+    (path,) = export.export("unam_double_pendulum", "lqr_down_up", "json", tmp_path)
+    data = json.loads(path.read_text())
+    law = designs_for("unam_double_pendulum")["lqr_down_up"].law
+    _replay_described_step(data, law, seed=0)
     assert data["outputs"] == ["shoulder_encoder", "elbow_encoder"]
     np.testing.assert_array_equal(data["K"], np.atleast_2d(law.K))
     (pid_path,) = export.export("cartpole", "pid", "json", tmp_path)
@@ -302,7 +308,7 @@ def test_export_time_without_a_compiler_is_one_line_and_writes_nothing(
 def test_a_delayed_law_exports_its_kept_inputs_by_name():
     # A law predicting across readings two samples old keeps the two inputs since in its
     # state: the description names every entry in the law's own order, and its affine step
-    # runs the law (float64 both ways, summed in another order: a few ulps).
+    # runs the law.
     from controllers.export import json_description, state_lines
 
     base = designs_for("unam_double_pendulum")["lqr_down_up"].law
@@ -312,17 +318,5 @@ def test_a_delayed_law_exports_its_kept_inputs_by_name():
     estimates = [f"{e} 2 samples back − x_op" for e in law.signals.estimates]
     assert data["state"] == [*estimates, f"{u}[k − 2] − u_op", f"{u}[k − 1] − u_op"]
     assert state_lines(law)[0] == f"State z: {', '.join(data['state'])}."
-    step, y_op = data["affine_step"], np.array(data["y_op"])
-    z, state = np.zeros(len(step["offset_z"])), law.initial_state()
-    rng = np.random.default_rng(1)
-    for _ in range(20):
-        y = y_op + 0.02 * rng.standard_normal(len(y_op))
-        v = np.concatenate([z, y - y_op, [0.0]])
-        raw = step["offset_u"] + np.dot(step["matrix_u"], v)
-        u_c = np.clip(raw, -data["u_max"], data["u_max"])
-        z = np.array(step["offset_z"]) + np.array(step["matrix_z"]) @ v
-        z += np.array(step["correction"]) * (u_c - raw)
-        state, u_law, _ = law.step(state, y)
-        assert u_c == pytest.approx(u_law[0], rel=1e-12, abs=1e-12)
-        np.testing.assert_allclose(z, state, rtol=1e-12, atol=1e-12)
+    state = _replay_described_step(data, law, seed=1)
     assert np.any(state[-2:] != 0)  # the inputs kept are in the state the step ran
