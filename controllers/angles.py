@@ -22,14 +22,25 @@ def whole_turns(x: np.ndarray, reference: np.ndarray, angles) -> np.ndarray:
 
 
 def nearest_sample(
-    x: np.ndarray, states: np.ndarray, angles, scales: np.ndarray, box: float
+    x: np.ndarray,
+    states: np.ndarray,
+    angles,
+    scales: np.ndarray,
+    box: float,
+    *,
+    bounds: np.ndarray | None = None,
 ) -> tuple[int, np.ndarray] | None:
     """The row of ``states (K, n)`` nearest ``x`` in the norm Σ((x − s − turns)/scales)²,
     each angle by its own whole turns, among the rows within ``box`` scales of ``x`` on every
-    state: ``(row, its turns)``, or None where no row is."""
+    state and, where given, within ``bounds (n,)`` of it (each state's own, inf: none):
+    ``(row, its turns)``, or None where no row is."""
     turns = whole_turns(x[None, :], states, angles)
-    scaled = (x[None, :] - states - turns) / scales
-    inside = np.flatnonzero(np.all(np.abs(scaled) <= box, axis=1))
+    gap = x[None, :] - states - turns
+    scaled = gap / scales
+    near = np.abs(scaled) <= box
+    if bounds is not None:
+        near &= np.abs(gap) <= np.asarray(bounds, dtype=float)[None, :]
+    inside = np.flatnonzero(np.all(near, axis=1))
     if inside.size == 0:
         return None
     best = int(inside[np.argmin(np.sum(scaled[inside] ** 2, axis=1))])

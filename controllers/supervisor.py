@@ -4,15 +4,16 @@ what the run does at each MPC step. No MuJoCo here.
 ``SWING`` follows the plan from its sample ``k``. A run whose pendulum is more than ``lost``
 rad from it (the goal, past its end) *rejoins* it at the sample nearest its state in the
 tracking weights' norm (each angle by its own whole turns), where one is within ``rejoin`` of
-the weights' deviations 1/√Q_ii on every state; where the model is odd under x → −x, u → −u
-and start and goal are their own mirror images (``mirrored``), the plan negated is a plan too
-(the same gains, costs and Kalman gains), searched as well. A run may rejoin ``rejoins``
-times before it is brought to rest, and regains ``regain`` of a rejoin per MPC step spent
-recovering. Near no sample, after a failed QP or past ``rejoins``, ``RECOVER``: the same
-controller towards the start equilibrium (the nearest whole turns, its Riccati cost as
-terminal cost) within the limits, rejoining on the way where it can; at rest (angles within
-``rest[0]`` rad, rates within ``rest[1]``, a cart within ``rest[2]`` m) the plan starts
-again. No run ends spinning at full input.
+the weights' deviations 1/√Q_ii on every state and within ``lost`` on the watched angles (a
+sample farther would be lost again at the next MPC step); where the model is odd under
+x → −x, u → −u and start and goal are their own mirror images (``mirrored``), the plan
+negated is a plan too (the same gains, costs and Kalman gains), searched as well. A run may
+rejoin ``rejoins`` times before it is brought to rest, and regains ``regain`` of a rejoin per
+MPC step spent recovering. Near no sample, after a failed QP or past ``rejoins``,
+``RECOVER``: the same controller towards the start equilibrium (the nearest whole turns, its
+Riccati cost as terminal cost) within the limits, rejoining on the way where it can; at rest
+(angles within ``rest[0]`` rad, rates within ``rest[1]``, a cart within ``rest[2]`` m) the
+plan starts again. No run ends spinning at full input.
 """
 
 from __future__ import annotations
@@ -143,7 +144,10 @@ def rejoin_at(law: Supervised, x: np.ndarray) -> tuple[float, np.ndarray, float]
     scales = np.divide(
         1, np.sqrt(np.abs(diagonal)), out=np.full(len(diagonal), np.inf), where=diagonal > 0
     )
-    found = nearest_sample(x, route, law.angles, scales, law.rejoin)
+    # on the watched angles within ``lost`` too: a sample farther is lost again at once
+    bounds = np.full(len(diagonal), np.inf)
+    bounds[list(law.pendulum)] = law.lost
+    found = nearest_sample(x, route, law.angles, scales, law.rejoin, bounds=bounds)
     if found is None:
         return None
     row, turns = found

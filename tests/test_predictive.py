@@ -4,12 +4,15 @@ its constraints, its warm start, its supervisor, batch = alone, and its bad inpu
 from __future__ import annotations
 
 import dataclasses
+import types
 
 import numpy as np
 import pytest
 
+from controllers.angles import nearest_sample
 from controllers.exceptions import InputError as LawInputError
 from controllers.predictive import RECOVER, SWING, PredictiveSwingup
+from controllers.supervisor import rejoin_at
 from pendsim import rigs
 from pendsim.declarations import Disturbance
 from pendsim.designs import runnable_law
@@ -193,6 +196,32 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
     assert np.all(np.max(np.abs(law.states[:, 2:]), axis=0) < 30.0 - law.rejoin * 1.0)
     out = law.step(law.seeded_state(spinning), spinning @ law.C.T)
     assert int(out.state.mode) == RECOVER
+
+
+def test_a_rejoin_lands_within_lost_of_the_plan_on_the_watched_angles():
+    # A sample more than `lost` from the run on a watched angle would be lost again at the
+    # next MPC step, so the rejoin box is capped there at `lost`, whatever the weights'
+    # deviations allow (on the pendubot REJOIN / √Q = 1.2 rad on each angle). On a route of
+    # one sample (the fast plan's sample 250, mid-swing), a run 1.1 rad ahead of it on the
+    # shoulder, its other states on it, is inside the weights' box but is not taken up; 0.9
+    # rad ahead, it is.
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    k = 250
+    route = types.SimpleNamespace(
+        **{f: getattr(law, f) for f in ("Q", "angles", "pendulum", "lost", "rejoin")},
+        states=law.states[k : k + 1],
+        samples=1,
+        mirrored=False,
+    )
+    scales = 1 / np.sqrt(np.diag(law.Q))
+    ahead = np.array([1.1, 0.0, 0.0, 0.0])
+    assert law.lost < 1.1 < law.rejoin * scales[0]
+    assert nearest_sample(law.states[k] + ahead, route.states, law.angles, scales, law.rejoin)
+    assert rejoin_at(route, law.states[k] + ahead) is None
+    joined = rejoin_at(route, law.states[k] + 0.9 / 1.1 * ahead)
+    assert joined is not None
+    assert joined[0] == 0.0
+    assert joined[2] == 1.0
 
 
 def test_a_batch_steps_each_run_as_it_would_alone():
