@@ -104,5 +104,9 @@ DESIGNS = (
         duration=12.0,
         horizon=0.4,
         step=0.01,
+        # rejoining without a limit (docs/swingups.md): 89 % of the perturbed study against
+        # 85 % with 4 rejoins, global uptime 0.65 against 0.48; the failed runs keep swinging
+        # at full torque for about half of their last second
+        rejoins=math.inf,
     ),
 )

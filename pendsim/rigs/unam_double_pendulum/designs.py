@@ -125,7 +125,7 @@ DESIGNS = (
         iterations=2,
         # no limit on rejoining: 91 % of those plants caught, against 86 % with at most 4
         # rejoins and 85 % with 1, the failed runs at full voltage about as long (11 % of
-        # the run, against 10 % with 4); the pendubot, limited to 4, flailed without a limit
+        # the run, against 10 % with 4)
         rejoins=math.inf,
     ),
     _swingup("swingup_down_up", "down_up", "lqr_down_up"),
