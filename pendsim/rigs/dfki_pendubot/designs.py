@@ -104,9 +104,8 @@ DESIGNS = (
         duration=12.0,
         horizon=0.4,
         step=0.01,
-        # rejoining without a limit (docs/swingups.md): 89 % of the perturbed study against
-        # 85 % with 4 rejoins, global uptime 0.65 against 0.48; the failed runs keep swinging
-        # at full torque for about half of their last second
-        rejoins=math.inf,
+        # at most 4 rejoins (the default; docs/swingups.md): without a limit 89 % of the
+        # perturbed study against 82 % and global uptime 0.651 against 0.457, but the
+        # elbow spun up to the divergence stop in 5 of the 722 RealAIGym runs (6: in 1)
     ),
 )
