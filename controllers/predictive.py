@@ -53,7 +53,16 @@ from controllers.angles import whole_turns
 from controllers.exceptions import InputError
 from controllers.laws import Signals, Step, batch_size, matvec
 from controllers.rti import condense, rail_rows, riccati, soft_qp
-from controllers.supervisor import LOST, RECOVER, REGAIN, REJOIN, REJOINS, REST, SWING
+from controllers.supervisor import (
+    ENVELOPE,
+    LOST,
+    RECOVER,
+    REGAIN,
+    REJOIN,
+    REJOINS,
+    REST,
+    SWING,
+)
 
 # The rail's slack penalties, per metre beyond it and per metre squared. The terminal cost near
 # the goal weighs a cart rig's angle at up to ~10⁶ per rad²; a millimetre past the rail must
@@ -112,8 +121,9 @@ class PredictiveSwingup:
     with ``u_j = clip(feed_j − gains_j·(x_j − about_j))``, its states ``(H+1, n)`` and
     inputs ``(H,)``; ``predict(x (N, n), u (N,))`` the model's state one control period on.
     ``angles``: the indices of the angle states (whole turns), ``pendulum``: those the
-    supervisor watches, ``bound``: ``(index, limit)`` of a cart, or None; ``rejoin`` and
-    ``mirrored``: where a lost run takes the plan up again (:mod:`controllers.supervisor`);
+    supervisor watches, ``bound``: ``(index, limit)`` of a cart, or None; ``rejoin``,
+    ``envelope`` and ``mirrored``: where a lost run takes the plan up again
+    (:mod:`controllers.supervisor`);
     ``delay``: the readings' age in samples (the estimator predicts across it). The QPs are
     solved by DAQP through casadi.
     """
@@ -152,6 +162,7 @@ class PredictiveSwingup:
     rejoin: float = REJOIN
     rejoins: float = REJOINS  # math.inf: no limit
     regain: float = REGAIN
+    envelope: float = ENVELOPE  # math.inf: none
     mirrored: bool = False
     delay: int = 0
 
@@ -175,6 +186,11 @@ class PredictiveSwingup:
         _validate.samples(self.delay, "delay")
         if not (np.isfinite(self.regain) and self.regain >= 0):
             raise InputError(f"regain must be a finite share of a rejoin >= 0; got {self.regain}")
+        if not self.envelope >= 1:  # (NaN too)
+            raise InputError(
+                f"envelope must be a multiple >= 1 of the plan's peak rates (inf: none); "
+                f"got {self.envelope}"
+            )
         if not (np.isfinite(self.u_max) and self.u_max > 0):
             raise InputError(f"u_max must be a finite positive limit; got {self.u_max}")
         if self.bound is not None and not (np.isfinite(self.bound[1]) and self.bound[1] > 0):

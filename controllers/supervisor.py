@@ -9,11 +9,14 @@ sample farther would be lost again at the next MPC step); where the model is odd
 x → −x, u → −u and start and goal are their own mirror images (``mirrored``), the plan
 negated is a plan too (the same gains, costs and Kalman gains), searched as well. A run may
 rejoin ``rejoins`` times before it is brought to rest, and regains ``regain`` of a rejoin per
-MPC step spent recovering. Near no sample, after a failed QP or past ``rejoins``,
-``RECOVER``: the same controller towards the start equilibrium (the nearest whole turns, its
-Riccati cost as terminal cost) within the limits, rejoining on the way where it can; at rest
-(angles within ``rest[0]`` rad, rates within ``rest[1]``, a cart within ``rest[2]`` m) the
-plan starts again. No run ends spinning at full input.
+MPC step spent recovering. A run faster on a watched angle's rate than ``envelope`` times
+the plan's own peak of it is off the plan as well: lost, and taken up by no sample until it
+has slowed (a run rejoined while faster pumps a passive joint up, to a speed the limits
+cannot brake). Near no sample, after a failed QP or past ``rejoins``, ``RECOVER``: the
+same controller towards the start equilibrium (the nearest whole turns, its Riccati cost as
+terminal cost) within the limits, rejoining on the way where it can; at rest (angles within
+``rest[0]`` rad, rates within ``rest[1]``, a cart within ``rest[2]`` m) the plan starts
+again. No run ends spinning at full input.
 """
 
 from __future__ import annotations
@@ -32,6 +35,9 @@ REST = (0.1, 0.5, 0.05)  # at rest: angles (rad), rates (rad/s or m/s), cart (m)
 # the plan cannot be followed on otherwise flails at full input); REGAIN (off) gives one more
 # per 1/REGAIN MPC steps spent recovering, and flails so: docs/swingups.md.
 REJOIN, REJOINS, REGAIN = 12.0, 4, 0.0
+# A run faster than ENVELOPE times the plan's peak rate on a watched angle is not following
+# it (a cart's speed is not watched: on the double cart-pole that cost 8 of 100 plants).
+ENVELOPE = 1.25
 
 
 class Supervised(Protocol):
@@ -84,6 +90,11 @@ class Supervised(Protocol):
         ...
 
     @property
+    def envelope(self) -> float:
+        """The speeds followed, in the plan's peak rates."""
+        ...
+
+    @property
     def mirrored(self) -> bool:
         """Whether the plan negated is a plan."""
         ...
@@ -112,7 +123,7 @@ def decide(
         error = np.abs(x - sign * law.states[at] - offset)[list(law.pendulum)]
         # (a run balanced past the plan's end is held there until it arrives: the cart
         # brought back to the centre before a catch)
-        if np.any(error > law.lost):
+        if np.any(error > law.lost) or too_fast(law, x):
             joined = rejoin_at(law, x) if may_rejoin else None
             if joined is not None:
                 return SWING, *joined, 0, rejoined + 1
@@ -135,7 +146,7 @@ def decide(
 def rejoin_at(law: Supervised, x: np.ndarray) -> tuple[float, np.ndarray, float] | None:
     """Where a lost run at ``x`` takes the plan up (the module docstring): ``(the sample, its
     whole turns, the sign of the plan it is on)``, or None where no sample is near."""
-    if law.rejoin <= 0:
+    if law.rejoin <= 0 or too_fast(law, x):
         return None
     signs = (1.0, -1.0) if law.mirrored else (1.0,)
     route = np.concatenate([sign * law.states for sign in signs])
@@ -154,7 +165,16 @@ def rejoin_at(law: Supervised, x: np.ndarray) -> tuple[float, np.ndarray, float]
     return float(row % law.samples), turns, signs[row // law.samples]
 
 
+def too_fast(law: Supervised, x: np.ndarray) -> bool:
+    """Whether the run at ``x`` is faster on a watched angle's rate than ``envelope`` times
+    the plan's peak of that rate (either sign)."""
+    rates = [len(x) // 2 + i for i in law.pendulum]
+    peaks = np.max(np.abs(np.asarray(law.states)[:, rates]), axis=0)
+    return bool(np.any(np.abs(x[rates]) > law.envelope * peaks))
+
+
 __all__ = [
+    "ENVELOPE",
     "LOST",
     "RECOVER",
     "REGAIN",
@@ -165,4 +185,5 @@ __all__ = [
     "Supervised",
     "decide",
     "rejoin_at",
+    "too_fast",
 ]

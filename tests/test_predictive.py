@@ -12,7 +12,7 @@ import pytest
 from controllers.angles import nearest_sample
 from controllers.exceptions import InputError as LawInputError
 from controllers.predictive import RECOVER, SWING, PredictiveSwingup
-from controllers.supervisor import rejoin_at
+from controllers.supervisor import decide, rejoin_at
 from pendsim import rigs
 from pendsim.declarations import Disturbance
 from pendsim.designs import runnable_law
@@ -208,7 +208,7 @@ def test_a_rejoin_lands_within_lost_of_the_plan_on_the_watched_angles():
     law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
     k = 250
     route = types.SimpleNamespace(
-        **{f: getattr(law, f) for f in ("Q", "angles", "pendulum", "lost", "rejoin")},
+        **{f: getattr(law, f) for f in ("Q", "angles", "pendulum", "lost", "rejoin", "envelope")},
         states=law.states[k : k + 1],
         samples=1,
         mirrored=False,
@@ -222,6 +222,27 @@ def test_a_rejoin_lands_within_lost_of_the_plan_on_the_watched_angles():
     assert joined is not None
     assert joined[0] == 0.0
     assert joined[2] == 1.0
+
+
+def test_a_run_faster_than_the_plans_envelope_is_lost_and_rejoins_nowhere():
+    # A run faster on a rate than `envelope` times the plan's own peak of it is not following
+    # the plan (on the pendubot such a run, rejoined, pumped the passive elbow up to 100
+    # rad/s). At the fast plan's sample where the elbow is at its fastest, a run on that
+    # sample but for its elbow rate follows it at 0.99 of the envelope (the angles on it:
+    # nowhere near `lost`) and rejoins it there; at 1.01 it is lost and taken up nowhere.
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    assert 1 < law.envelope < np.inf
+    k = int(np.argmax(np.abs(law.states[:, 3])))
+    peak = law.states[k, 3]
+    for share, followed in ((0.99, True), (1.01, False)):
+        x = law.states[k].copy()
+        x[3] = share * law.envelope * peak
+        mode, *_ = decide(law, SWING, float(k), np.zeros(4), 1.0, 0, 0.0, x)
+        assert (mode == SWING) is followed
+        assert (rejoin_at(law, x) is not None) is followed
+    # with no envelope the faster run follows the plan
+    free = dataclasses.replace(law, envelope=np.inf)
+    assert decide(free, SWING, float(k), np.zeros(4), 1.0, 0, 0.0, x)[0] == SWING
 
 
 def test_a_batch_steps_each_run_as_it_would_alone():
@@ -285,6 +306,9 @@ def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
     for regain in (-0.1, float("nan")):
         with pytest.raises(LawInputError, match=r"^regain must be a finite share of a rejoin >= 0"):
             type(law)(**{**_fields(law), "regain": regain})
+    for envelope in (0.9, float("nan")):
+        with pytest.raises(LawInputError, match=r"^envelope must be a multiple >= 1 of the plan"):
+            type(law)(**{**_fields(law), "envelope": envelope})
 
 
 def _fields(law) -> dict:
