@@ -104,8 +104,10 @@ DESIGNS = (
         duration=12.0,
         horizon=0.4,
         step=0.01,
-        # at most 4 rejoins (the default; docs/swingups.md): without a limit 89 % of the
-        # perturbed study against 82 % and global uptime 0.651 against 0.457, but the
-        # elbow spun up to the divergence stop in 5 of the 722 RealAIGym runs (6: in 1)
+        # no limit on rejoining (docs/swingups.md): 90 % of the perturbed study against 82 %
+        # with at most 4, global uptime 0.637 against 0.457. Without the supervisor's speed
+        # envelope it spun the elbow up to the divergence stop in 5 of the 722 RealAIGym
+        # runs; with it, only at the torque response doubled (spinning with 4 rejoins too)
+        rejoins=math.inf,
     ),
 )

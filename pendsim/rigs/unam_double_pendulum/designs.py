@@ -123,9 +123,9 @@ DESIGNS = (
         # one iteration's solves take a third of the step, so a second fits (5.1 ms median,
         # 7.4 ms worst): 86 % of the 100 perturbed plants (seed 0) caught, one iteration 83 %
         iterations=2,
-        # no limit on rejoining: 91 % of those plants caught, against 86 % with at most 4
-        # rejoins and 85 % with 1, the failed runs at full voltage about as long (11 % of
-        # the run, against 10 % with 4)
+        # no limit on rejoining: 91 % of those plants caught (93 % with the supervisor's
+        # speed envelope), against 86 % with at most 4 rejoins and 85 % with 1, the failed
+        # runs at full voltage about as long (11 % of the run, against 10 % with 4)
         rejoins=math.inf,
     ),
     _swingup("swingup_down_up", "down_up", "lqr_down_up"),
