@@ -35,10 +35,11 @@ BETWEEN_POINTS = 1e-5  # m
 # the next, the input held, lands on the next sample within this share of each state's range
 # over the plan. Between its points a degree-5 collocation polynomial is good to its stage
 # order: ~1e-5 of motions of up to 25 rad/s over 5–25 ms intervals. The cart-pole's belt
-# drive is the exception: after each 10 ms input step its −536 /s transient (λ·h ≈ −5.4
-# across the interval) is followed to ~2e-3 of the cart's speed range.
-# the cart-pole's stiff belt drive; every other rig (no pole beyond the plan's resolution)
-RESIMULATION_RTOL = {"cartpole": 3e-3}
+# drive is the exception: after each input step its −536 /s transient is followed to ~2e-3
+# of the cart's speed range across a 10 ms interval (λ·h ≈ −5.4), and to ~1e-2 across the
+# gentle plan's 20 ms (λ·h ≈ −10.7).
+# Keyed by (rig, the input's hold in s); every other rig: no pole beyond the plan's resolution.
+RESIMULATION_RTOL = {("cartpole", 0.01): 3e-3, ("cartpole", 0.02): 1e-2}
 NONSTIFF_RTOL = 1e-4
 
 
@@ -111,9 +112,8 @@ def test_shipped_plans_meet_their_constraints(system, spec):
 def test_shipped_plans_hold_under_an_independent_stiff_integration(system, spec):
     gaps = _resimulation_gaps(system, read_plan(rigs.get(system), spec.name))
     names = rigs.get(system).report_map.state_names
-    assert np.all(gaps <= RESIMULATION_RTOL.get(system, NONSTIFF_RTOL)), dict(
-        zip(names, gaps, strict=True)
-    )
+    tolerance = RESIMULATION_RTOL.get((system, spec.interval), NONSTIFF_RTOL)
+    assert np.all(gaps <= tolerance), dict(zip(names, gaps, strict=True))
 
 
 # Each swing-up: the scenario (real sensing: quantised encoders), its catch deadline (the
@@ -255,6 +255,7 @@ FRESH = {  # the swing-up plans: (rig, start, goal, label)
     "dfki_pendubot": ("dfki_pendubot", "hanging", "upright", ""),
     "dfki_pendubot-fast": ("dfki_pendubot", "hanging", "upright", "fast"),  # the nmpc's
     "double_cartpole-gentle": ("double_cartpole", "down", "up", "gentle"),  # the nmpc's
+    "cartpole-gentle": ("cartpole", "down", "up", "gentle"),  # the nmpc's
 }
 
 
@@ -304,13 +305,10 @@ def test_each_rig_plans_its_swingup_from_scratch_to_the_shipped_numbers(which, t
     assert np.max(np.abs(solved.states - shipped.states)) <= PLAN_TOLERANCE
     assert np.max(np.abs(solved.inputs - shipped.inputs)) <= PLAN_TOLERANCE
     _meets_its_constraints(system, solved)
-    assert np.all(
-        _resimulation_gaps(system, solved) <= RESIMULATION_RTOL.get(system, NONSTIFF_RTOL)
-    )
+    tolerance = RESIMULATION_RTOL.get((system, solved.spec.interval), NONSTIFF_RTOL)
+    assert np.all(_resimulation_gaps(system, solved) <= tolerance)
     # the planner's own check (CVODES on its casadi graph) agrees with scipy's to its scale
-    assert stats["solve"]["defect"] <= RESIMULATION_RTOL.get(system, NONSTIFF_RTOL) * np.max(
-        np.abs(solved.states)
-    )
+    assert stats["solve"]["defect"] <= tolerance * np.max(np.abs(solved.states))
     assert stats["solve"]["iterations"] > 0
     assert stats["mujoco"]["reached"] is True
     assert stats["mujoco"]["final_error"] <= 0.05
@@ -331,7 +329,7 @@ def test_plan_param_plans_for_the_changed_rig(tmp_path, capsys):
     _meets_its_constraints(rig.name, solved, stronger)
     assert np.max(np.abs(solved.inputs)) < np.max(np.abs(shipped.inputs))
     assert stats["solve"]["objective"] < shipped.stats["objective"]
-    tolerance = RESIMULATION_RTOL.get(rig.name, NONSTIFF_RTOL)
+    tolerance = RESIMULATION_RTOL.get((rig.name, solved.spec.interval), NONSTIFF_RTOL)
     assert np.all(_resimulation_gaps(rig.name, solved, stronger) <= tolerance)
     assert np.max(_resimulation_gaps(rig.name, solved)) > 10 * tolerance
     assert stats["mujoco"]["reached"] is True

@@ -53,6 +53,19 @@ PLANS = (
         x_max=0.14,
         stages=((5.0, None), (5.0, 0.14), (4.0, 0.14), (3.5, 0.14)),
     ),
+    # the re-planning swing-up's: 5 s, the voltage held over 20 ms, the first two stages'
+    # continuation alone. With 2 s more the least-effort swing leaves the MPC voltage in hand
+    # for a plant off the model: 92 % of the 100 perturbed plants caught (seed 0), against
+    # 86 % along the 3 s plan. Held over 10 ms it solves cold in 9–12 s, over 20 ms in 5–7.
+    PlanSpec(
+        start="down",
+        goal="up",
+        horizon=5.0,
+        interval=0.02,
+        x_max=0.14,
+        stages=((5.0, None), (5.0, 0.14)),
+        label="gentle",
+    ),
 )
 # Tracking it: time-varying LQR on (x, ẋ, θ, θ̇), the filter's input noise 1 V; caught by the
 # LQG servo inside the energy swing-up's catch zone.
@@ -131,9 +144,9 @@ DESIGNS = (
     ),
     MPCSwingup(
         name="nmpc",
-        summary="re-planning: nonlinear MPC on the twin along the shipped plan (0.6 s "
-        "ahead, 10 ms steps), starting again when lost; caught by the LQG servo",
-        plan="down-up",
+        summary="re-planning: nonlinear MPC on the twin along the shipped 5 s plan (0.6 s "
+        "ahead, 10 ms steps), rejoining it where lost; caught by the LQG servo",
+        plan="down-up-gentle",
         balance="lqg",
         catch=CATCH_ANGLE,
         release=RELEASE_ANGLE,
