@@ -56,7 +56,7 @@ PLANS = (
     # the re-planning swing-up's: 5 s, the voltage held over 20 ms, the first two stages'
     # continuation alone. With 2 s more the least-effort swing leaves the MPC voltage in hand
     # for a plant off the model: 92 % of the 100 perturbed plants caught (seed 0), against
-    # 86 % along the 3 s plan. Held over 10 ms it solves cold in 9–12 s, over 20 ms in 5–7.
+    # 86 % along the 3 s plan. Held over 10 ms it solves cold in 9–12 s, over 20 ms in 4–7.
     PlanSpec(
         start="down",
         goal="up",

@@ -105,7 +105,7 @@ DESIGNS = (
         horizon=0.4,
         step=0.01,
         # no limit on rejoining (docs/swingups.md): 90 % of the perturbed study against 82 %
-        # with at most 4, global uptime 0.637 against 0.457. Without the supervisor's speed
+        # with at most 4 (and no envelope), global uptime 0.637 against 0.457. Without the speed
         # envelope it spun the elbow up to the divergence stop in 5 of the 722 RealAIGym
         # runs; with it, only at the torque response doubled (spinning with 4 rejoins too)
         rejoins=math.inf,
