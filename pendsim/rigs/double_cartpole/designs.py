@@ -4,8 +4,6 @@ weights; these are pendsim's. Plain data: :mod:`pendsim.designs` computes them."
 
 from __future__ import annotations
 
-import math
-
 from pendsim.declarations import (
     LQR,
     Balance,
@@ -88,8 +86,8 @@ DESIGNS = (
         duration=10.0,
         horizon=0.4,
         step=0.01,
-        # no limit on rejoining: 90 % of the 100 perturbed plants (seed 0) caught, against
-        # 83 % with at most 4 rejoins, but 7 of them ran into an end stop against 4
-        rejoins=math.inf,
+        # at most 4 rejoins (the default; docs/swingups.md): with no limit 90 % and 85 % of
+        # the 100 perturbed plants (seeds 0 and 1) were caught against 83 % and 81 %, but 7
+        # and 9 of them ran into an end stop against 4 and 3
     ),
 )
