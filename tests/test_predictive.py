@@ -232,13 +232,16 @@ def test_a_run_faster_than_the_plans_envelope_is_lost_and_rejoins_nowhere():
     # nowhere near `lost`) and rejoins it there; at 1.01 it is lost and taken up nowhere.
     law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
     assert 1 < law.envelope < np.inf
-    k = int(np.argmax(np.abs(law.states[:, 3])))
-    peak = law.states[k, 3]
+    elbow = len(law.states[0]) // 2 + law.pendulum[-1]  # the elbow's rate in the state
+    k = int(np.argmax(np.abs(law.states[:, elbow])))
+    peak = law.states[k, elbow]
     for share, followed in ((0.99, True), (1.01, False)):
         x = law.states[k].copy()
-        x[3] = share * law.envelope * peak
-        mode, *_ = decide(law, SWING, float(k), np.zeros(4), 1.0, 0, 0.0, x)
+        x[elbow] = share * law.envelope * peak
+        mode, at, *_, rejoined = decide(law, SWING, float(k), np.zeros(4), 1.0, 0, 0.0, x)
         assert (mode == SWING) is followed
+        if followed:  # followed from where it was, not lost and rejoined
+            assert (at, rejoined) == (float(k), 0.0)
         assert (rejoin_at(law, x) is not None) is followed
     # with no envelope the faster run follows the plan
     free = dataclasses.replace(law, envelope=np.inf)
