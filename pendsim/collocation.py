@@ -6,7 +6,6 @@ IPOPT, the solution sampled at the control period, and the stiff re-integration 
 from __future__ import annotations
 
 import atexit
-import contextlib
 import functools
 import os
 import shutil
@@ -22,8 +21,9 @@ from pendsim.rig import Rig
 DEGREE = 5  # Radau collocation points per interval
 TOLERANCE = 1e-9  # IPOPT's tolerance
 # A twin this small (ẋ in casadi instructions) solves sooner in casadi's virtual machine than
-# its problem compiles: the cart-pole's 44 (its plan: 0.9 s in the machine, 2.4 s compiled);
-# the others' 238–342 solve two to four times faster compiled, the compile included.
+# its problem compiles: the cart-pole's 44 (its plan's last solve: 1.0 s in the machine, 2.1 s
+# compiled); the others' 238–342 solve two to three times faster compiled, the compile
+# included (the pendubot's plan: 5.0 s against 16.5 s).
 COMPILE_ABOVE = 100
 
 
@@ -108,10 +108,10 @@ def casadi_dynamics(rig: Rig, params: RigParams) -> tuple[Twin, Any]:
 
 @functools.cache
 def compiled_options() -> dict:
-    """casadi's options that compile a solver's functions to machine code (C, by the system's
-    compiler, in a directory of this process's own that is removed at exit), or none where
-    there is no compiler: the same arithmetic, about ten times faster than casadi's virtual
-    machine on the twins' Hessians."""
+    """casadi's options that compile a function (and each derivative asked of it) to machine
+    code (C, by the system's compiler, in a directory of this process's own that is removed
+    at exit), or none where there is no compiler: the same arithmetic, about ten times faster
+    than casadi's virtual machine on the twins' Hessians."""
     compiler = shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         return {}
@@ -191,7 +191,7 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, ne
         spread(derivative[0, 1:].reshape(degree, 1)), knots[:, :count]
     )
     held = ca.reshape(ca.repmat(u, degree, 1), 1, count * degree)  # u_k at each of its points
-    mapped = source.function.map(count * degree)
+    mapped = _point(source, compiled).map(count * degree)
     rates = mapped(inner, held, p) if shared else mapped(inner, held)  # p to every point
     ends = end[0] * knots[:, :count] + ca.mtimes(spread(end[1:].reshape(1, degree)), stacked)
     rows = [
@@ -208,7 +208,7 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, ne
         "f": interval * ca.sumsqr(u),
         "g": ca.vertcat(*rows),
     }
-    ipopt = {
+    ipopt: dict[str, Any] = {
         "print_level": 0,
         "sb": "yes",
         "max_iter": 3000,
@@ -220,14 +220,25 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, ne
     }
     if near:  # from a nearby solution: the barrier started small, the guess barely pushed in
         ipopt |= {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
+    options: dict[str, Any] = {"print_time": False, "ipopt": ipopt}
+    return ca.nlpsol("collocation", "ipopt", nlp, options)
+
+
+@functools.lru_cache(maxsize=8)
+def _point(source: Twin | Family, compiled: bool):
+    # ẋ at one collocation point, as the NLP maps it over them all: compiled to machine code
+    # (where there is a compiler), and with it each derivative IPOPT asks of it, while the NLP
+    # around it (matrix products, the map) stays in casadi's virtual machine. Compiling the
+    # point and not the whole NLP is the same arithmetic in a file a thirtieth the size: the
+    # double cart-pole's 1.5 s plan problem, 0.2 MB of C per function against 7.5 MB for the
+    # NLP (its sparsity patterns inlined), built in 2.3 s against 5.5 s, solved as fast.
+    import casadi as ca
+
     jit = compiled_options() if compiled else {}
-    options = {"print_time": False, "ipopt": ipopt, **jit}
     if not jit:
-        return ca.nlpsol("collocation", "ipopt", nlp, options)
-    # casadi writes a copy of the generated source into the working directory: build there
-    # (the working directory is the process's: plans are built before any run's threads start)
-    with contextlib.chdir(jit["jit_options"]["directory"]):
-        return ca.nlpsol("collocation", "ipopt", nlp, options)
+        return source.function
+    inputs = source.function.sx_in()
+    return ca.Function(f"{source.name}_rate", inputs, source.function.call(inputs), jit)
 
 
 def solve(

@@ -3,12 +3,14 @@
 A rig writes its kinetic and potential energy (through ``sympy.physics.mechanics`` particles
 and rigid bodies placed where the report's centre-of-mass formulas put them), its Rayleigh
 dissipation function and its generalised input forces; :func:`derive` forms
-``M(q)·q̈ = F(q, q̇, u)`` and lambdifies ``M``, ``F`` and the exact Jacobians, so the analytic
-``f(x, u)``, ``A`` and ``B`` never touch MuJoCo and never finite-difference.
+``M(q)·q̈ = F(q, q̇, u)`` and lambdifies ``M``, ``F`` and (when first asked for) the exact
+Jacobians, so the analytic ``f(x, u)``, ``A`` and ``B`` never touch MuJoCo and never
+finite-difference.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -30,10 +32,24 @@ class LagrangianModel:
     parameters: tuple[str, ...]
     _mass: Callable
     _forcing: Callable
-    _residual_jacobian: Callable  # d(F − M·q̈)/d[q; q̇] at fixed q̈, shape (n, 2n)
-    _input_jacobian: Callable  # dF/du, shape (n, 1)
-    # (q, q̇, u, parameters, M, F) as sympy symbols and matrices, for other back ends
+    # (q, q̇, u, parameters, M, F) as sympy symbols and matrices, for other back ends and for
+    # the Jacobians below
     symbolic: tuple = field(default=(), repr=False, compare=False)
+
+    # The exact Jacobians are differentiated and lambdified when first asked for: two thirds
+    # of a derivation's time (the double cart-pole's 1.4 s of 2.1 s), which a plan, whose
+    # derivatives are casadi's, never needs.
+    @functools.cached_property
+    def _residual_jacobian(self) -> Callable:  # d(F − M·q̈)/d[q; q̇] at fixed q̈, (n, 2n)
+        q_s, qd_s, u, p_s, mass, forcing = self.symbolic
+        qdd_s = sp.symbols(f"qdd0:{len(q_s)}")
+        residual = forcing - mass * sp.Matrix(qdd_s)
+        return _lambdify((q_s, qd_s, qdd_s, u, p_s), residual.jacobian([*q_s, *qd_s]))
+
+    @functools.cached_property
+    def _input_jacobian(self) -> Callable:  # dF/du, shape (n, 1)
+        q_s, qd_s, u, p_s, _, forcing = self.symbolic
+        return _lambdify((q_s, qd_s, u, p_s), forcing.jacobian([u]))
 
     def qacc(
         self,
@@ -96,27 +112,22 @@ def derive(
 
     q_s = sp.symbols(f"q0:{n}")
     qd_s = sp.symbols(f"qd0:{n}")
-    qdd_s = sp.symbols(f"qdd0:{n}")
     # Velocities first, or replacing q(t) would also rewrite d q(t)/dt.
     plain = dict(zip(qd, qd_s, strict=True)) | dict(zip(q, q_s, strict=True))
     mass = me.msubs(method.mass_matrix, plain)
     forcing = me.msubs(forcing, plain)
-    residual = forcing - mass * sp.Matrix(qdd_s)
-    x_s = [*q_s, *qd_s]
     p_s = tuple(parameters)
-
-    def fn(args: tuple, expr: sp.Matrix) -> Callable:
-        return sp.lambdify(args, expr, modules="numpy", cse=True)
-
     return LagrangianModel(
         coordinates=tuple(str(qi.func) for qi in q),
         parameters=tuple(str(s) for s in p_s),
-        _mass=fn((q_s, p_s), mass),
-        _forcing=fn((q_s, qd_s, u, p_s), forcing),
-        _residual_jacobian=fn((q_s, qd_s, qdd_s, u, p_s), residual.jacobian(x_s)),
-        _input_jacobian=fn((q_s, qd_s, u, p_s), forcing.jacobian([u])),
+        _mass=_lambdify((q_s, p_s), mass),
+        _forcing=_lambdify((q_s, qd_s, u, p_s), forcing),
         symbolic=(q_s, qd_s, u, p_s, mass, forcing),
     )
+
+
+def _lambdify(args: tuple, expr: sp.Matrix) -> Callable:
+    return sp.lambdify(args, expr, modules="numpy", cse=True)
 
 
 @dataclass(frozen=True)

@@ -293,7 +293,7 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
     began = time.perf_counter()
     guess = _guess_from(rig, warm, per_interval, count)
     # a process's first warm plan of a rig solves sooner in casadi's virtual machine than its
-    # problem compiles (`pendsim plan --param`: the double cart-pole's 1.6 s against 4.9 s);
+    # problem compiles (`pendsim plan --param`: the double cart-pole's 1.4 s against 4.1 s);
     # from the second on (the plants of a study), one compiled problem serves them all
     again = _WARM_PLANS[rig.name] > 0
     solved = solve(
