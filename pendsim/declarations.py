@@ -288,13 +288,15 @@ class PlannedSwingup:
 class MPCSwingup(PlannedSwingup):
     """A swing-up re-planning along ``plan`` (:mod:`controllers.predictive`): nonlinear MPC on
     the twin, ``iterations`` SQP steps each ``step`` s (its latency), ``horizon`` s ahead;
-    ``rejoins``: the times a lost run may rejoin the plan before rest; ``delay``: Kalman's."""
+    ``rejoins``: the times a lost run may rejoin the plan before rest; ``delay``: Kalman's;
+    ``rail_margin``: m the MPC keeps a cart inside the rail's ends."""
 
     horizon: float
     step: float
     iterations: int = 1
     rejoins: float = 4  # math.inf: no limit
     delay: float = 0.0
+    rail_margin: float = 0.01
     kind: str = "mpc_swingup"
 
 
@@ -411,12 +413,9 @@ class Tracking:
 
 @dataclass(frozen=True, kw_only=True)
 class TaskSpec:
-    """One dm_control task of a rig.
-
-    ``goal`` and ``start`` are the pendulum's absolute angles (the report's, from the rig's
-    ``angle_zero``) that the reward asks for and that an episode starts near; ``policy`` is
-    the documented design its default policy runs (None: there is none).
-    """
+    """One dm_control task of a rig: ``goal`` and ``start`` are the pendulum's absolute angles
+    (the report's, from the rig's ``angle_zero``) that the reward asks for and that an episode
+    starts near; ``policy`` is the documented design its default policy runs (None: none)."""
 
     name: str
     goal: tuple[float, ...]

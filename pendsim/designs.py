@@ -377,6 +377,7 @@ def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design)
         arrive_after=round(armed / rig.control_period),
         rejoins=spec.rejoins,
         delay=spec.delay,
+        rail_margin=spec.rail_margin,
     )
     switch = HysteresisSwitch(
         first=law, second=_law_of(balance), region=region, catch_after=armed, arrived=law.arrived

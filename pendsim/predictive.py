@@ -31,7 +31,7 @@ RK4_REACH = 1.5
 # and no substep longer than this, s: the swings' fastest rates (~15 rad/s) turn 0.07 rad in
 # it, where RK4's local error is ~1e-6 of the state
 SUBSTEP = 0.005
-RAIL_MARGIN = 0.01  # m: the MPC keeps the cart this far inside the rail's ends
+RAIL_MARGIN = 0.01  # m: by default the MPC keeps a cart this far inside the rail's ends
 
 
 def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
@@ -94,6 +94,7 @@ def predictive_swingup(
     arrive_after: int | None = None,
     rejoins: float = REJOINS,
     delay: float = 0.0,
+    rail_margin: float = RAIL_MARGIN,
 ) -> PredictiveSwingup:
     """The re-planning swing-up along plan ``route`` on ``rig``: MPC steps of ``step`` s (a
     whole number of control periods), ``horizon`` s ahead (a whole number of steps), the
@@ -101,12 +102,14 @@ def predictive_swingup(
     (``along``: its arrays, where they are in hand); ``arrive_after``: the plan's sample a
     catch may come from (default its end); ``rejoins``: the times a lost run may take the plan
     up before it is brought to rest (``math.inf``: no limit); ``delay``: the readings' age
-    the estimator predicts across (s, whole control periods). The twin's casadi functions
-    are built at the first solve.
+    the estimator predicts across (s, whole control periods); ``rail_margin``: m the MPC keeps
+    a cart inside the rail's ends (room for the plant's departure from the model). The twin's
+    casadi functions are built at the first solve.
 
     Raises:
-        InputError: a step or a delay that is not a whole number of control periods, or a
-            horizon that is not a positive whole number of steps.
+        InputError: a step or a delay that is not a whole number of control periods, a
+            horizon that is not a positive whole number of steps, or a rail margin that leaves
+            no rail.
     """
     params = rig.Params() if params is None else params
     dt = rig.control_period
@@ -120,6 +123,12 @@ def predictive_swingup(
     if count < 1 or abs(count * step - horizon) > 1e-9:
         raise InputError(
             f"horizon must be a whole number (≥ 1) of {step:g} s MPC steps; got {horizon}"
+        )
+    half = rig.rail_half_length(params) if rig.cart is not None else math.inf
+    if not 0 <= rail_margin < half:  # (NaN too)
+        raise InputError(
+            f"rail_margin must be >= 0 m and less than the rail's half-length {half:g} m; "
+            f"got {rail_margin}"
         )
     if along is None:
         along = tracking_along(rig, route, params=params)
@@ -163,7 +172,7 @@ def predictive_swingup(
     pendulum = tuple(rig.joint_names.index(j.name) for j in rig.pendulum_joints)
     bound = None
     if rig.cart is not None:
-        bound = (rig.joint_names.index(rig.cart.name), rig.rail_half_length(params) - RAIL_MARGIN)
+        bound = (rig.joint_names.index(rig.cart.name), rig.rail_half_length(params) - rail_margin)
     return PredictiveSwingup(
         dt=dt,
         signals=along.signals,

@@ -312,6 +312,24 @@ def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
     for envelope in (0.9, float("nan")):
         with pytest.raises(LawInputError, match=r"^envelope must be a multiple >= 1 of the plan"):
             type(law)(**{**_fields(law), "envelope": envelope})
+    cart = rigs.get("double_cartpole")  # its rail ±1 m
+    route = read_plan(cart, PLANS["double_cartpole"])
+    for margin in (-0.01, 1.0, float("nan")):
+        with pytest.raises(InputError, match=r"^rail_margin must be >= 0 m and less than the rail"):
+            predictive_swingup(cart, route, horizon=0.1, step=0.01, rail_margin=margin)
+
+
+def test_the_mpc_declarations_defaults_are_the_laws_own():
+    # A declared nmpc that leaves an option out runs as predictive_swingup would on its own:
+    # the declaration (plain data, importing no machinery) repeats the law's defaults.
+    import inspect
+
+    from pendsim.declarations import MPCSwingup
+
+    law = inspect.signature(predictive_swingup).parameters
+    declared = {f.name: f.default for f in dataclasses.fields(MPCSwingup)}
+    for name in ("iterations", "rejoins", "delay", "rail_margin"):
+        assert declared[name] == law[name].default, name
 
 
 def _fields(law) -> dict:

@@ -4,6 +4,8 @@ weights; these are pendsim's. Plain data: :mod:`pendsim.designs` computes them."
 
 from __future__ import annotations
 
+import math
+
 from pendsim.declarations import (
     LQR,
     Balance,
@@ -86,8 +88,11 @@ DESIGNS = (
         duration=10.0,
         horizon=0.4,
         step=0.01,
-        # at most 4 rejoins (the default; docs/swingups.md): with no limit 90 % and 85 % of
-        # the 100 perturbed plants (seeds 0 and 1) were caught against 83 % and 81 %, but 7
-        # and 9 of them ran into an end stop against 4 and 3
+        # no limit on rejoining, the cart kept 0.1 m inside the rail's ends (docs/swingups.md):
+        # 95 % and 87 % of the 100 perturbed plants (seeds 0 and 1), 0 and 2 of them run into
+        # an end stop; with 1 cm, 90 % and 85 % with 7 and 9 end stops, and with at most 4
+        # rejoins as well 83 % and 81 % with 4 and 3
+        rejoins=math.inf,
+        rail_margin=0.1,
     ),
 )
