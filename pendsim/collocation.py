@@ -166,7 +166,7 @@ def radau_matrices(degree: int):
 
 
 @functools.lru_cache(maxsize=8)
-def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, near, compiled):
+def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, warm, near, compiled):
     # The collocation NLP of one shape on a twin (its numbers folded in) or on a rig's family
     # (its parameters an input), built (and compiled) once and solved for any start, goal,
     # limits, guess and, on a family, parameters: unknowns [knots (n, K+1); points (n, K·D);
@@ -215,8 +215,10 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, ne
         "tol": TOLERANCE,
         # METIS orders MUMPS's factorisations (pivot order 5): on these banded KKT systems its
         # inertia is found without the repeated regularisation the default ordering falls
-        # into (the double cart-pole's first solve: 33 iterations instead of 432)
-        "mumps_pivot_order": 5,
+        # into (the double cart-pole's first solve: 33 iterations instead of 432). From a
+        # nearby solution, where that does not arise, AMD (0): the same iterations, each
+        # factorised sooner (the perturbed pendubots' warm plans in 0.48 s against 0.79 s)
+        "mumps_pivot_order": 0 if warm else 5,
     }
     if near:  # from a nearby solution: the barrier started small, the guess barely pushed in
         ipopt |= {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
@@ -275,7 +277,7 @@ def solve(
     # on a rail: a guess on the rail's bound, barely pushed in and with no multipliers, stalls
     # (six perturbed cart-poles took 37 to 2 523 iterations so; from IPOPT's own start, 20–28)
     near = warm and not railed
-    solver = _problem(source, n, count, interval, degree, cart, railed, near, compiled)
+    solver = _problem(source, n, count, interval, degree, cart, railed, warm, near, compiled)
     share = np.linspace(0.0, 1.0, count + 1)
     if guess is None:  # a straight line from start to goal
         knots = np.asarray(x0)[:, None] * (1 - share) + np.asarray(xg)[:, None] * share
