@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -277,16 +278,27 @@ def test_a_compiled_problem_solves_as_the_virtual_machine_does_and_leaves_nothin
     assert twin.function.n_instructions() > collocation.COMPILE_ABOVE  # so it compiles
     x0 = rig.to_report(rig.equilibrium_state("down_down"))
     goal = x0 + np.array([0.3, 0.0, 0.0, 0.0])
-    found = [
-        collocation.solve(twin, x0, goal, 20, 0.025, 24.0, None, None, compiled=compiled)
-        for compiled in (True, False)
-    ]
+    directory = collocation.compiled_options()["jit_options"]["directory"]
+    assert directory.startswith(tempfile.gettempdir())
+
+    def libraries() -> int:
+        return sum(1 for p in Path(directory).iterdir() if p.suffix == ".so")
+
+    collocation._point.cache_clear()  # this process may have compiled the twin's point already
+    collocation._problem.cache_clear()
+    found, built = [], []
+    for compiled in (True, False):
+        before = libraries()
+        found.append(
+            collocation.solve(twin, x0, goal, 20, 0.025, 24.0, None, None, compiled=compiled)
+        )
+        built.append(libraries() - before)
+    assert built[0] > 0  # machine code for the point and its derivatives
+    assert built[1] == 0
     assert all(f["ok"] for f in found)
     for key in ("knots", "inner", "u"):
         assert np.max(np.abs(found[0][key] - found[1][key])) <= PLAN_TOLERANCE
     assert list(tmp_path.iterdir()) == []
-    directory = collocation.compiled_options()["jit_options"]["directory"]
-    assert directory.startswith(tempfile.gettempdir())
 
 
 @pytest.mark.slow
