@@ -37,7 +37,8 @@ The laws: :mod:`controllers.observer` (observer feedback, with integral action),
 :mod:`controllers.pid` (a PID on one output), :mod:`controllers.switch` (two laws and a
 hysteresis between them), :mod:`controllers.openloop` (an input schedule),
 :mod:`controllers.swingup` (energy pumping), :mod:`controllers.tracking` (time-varying LQR
-along a plan).
+along a plan), :mod:`controllers.predictive` (re-planning MPC); :mod:`controllers.age` runs a
+law on readings of unknown age.
 """
 
 from __future__ import annotations

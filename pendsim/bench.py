@@ -287,6 +287,7 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
     re-planning ``mpc_swingup``) wall time per sample over its nominal run (the first
     ``seconds`` of it; None: the whole run), median / p99 / worst, µs and share of the
     period."""
+    from controllers.age import AgeState
     from pendsim import rigs
     from pendsim.declarations import MPCSwingup
     from pendsim.designs import runnable_law
@@ -306,8 +307,9 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
         every = round(spec.step / rig.control_period) if isinstance(spec, MPCSwingup) else 0
         for y in readings:
             if every:  # a solve: an MPC step's first sample while the MPC has the run
-                phase = int(np.asarray(state.first.phase))
-                solving.append(int(np.asarray(state.mode)) == 0 and phase == 0)
+                switch = state.law if isinstance(state, AgeState) else state  # (age found)
+                phase = int(np.asarray(switch.first.phase))
+                solving.append(int(np.asarray(switch.mode)) == 0 and phase == 0)
             start = time.perf_counter()
             state, _, _ = law.step(state, y)
             times.append(time.perf_counter() - start)

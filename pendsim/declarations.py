@@ -289,6 +289,7 @@ class MPCSwingup(PlannedSwingup):
     """A swing-up re-planning along ``plan`` (:mod:`controllers.predictive`): nonlinear MPC on
     the twin, ``iterations`` SQP steps each ``step`` s (its latency), ``horizon`` s ahead;
     ``rejoins``: the times a lost run may rejoin the plan before rest; ``delay``: Kalman's;
+    ``reading_age``: s, the readings' age unknown up to it, found on line (0: fresh);
     ``rail_margin``: m the MPC keeps a cart inside the rail's ends."""
 
     horizon: float
@@ -296,6 +297,7 @@ class MPCSwingup(PlannedSwingup):
     iterations: int = 1
     rejoins: float = 4  # math.inf: no limit
     delay: float = 0.0
+    reading_age: float = 0.0
     rail_margin: float = 0.01
     kind: str = "mpc_swingup"
 
@@ -385,8 +387,7 @@ class PlanSpec:
     horizon: float
     interval: float
     x_max: float | None = None
-    # easier problems solved first (on a coarse grid), each solution the next one's guess:
-    # (horizon, x_max) pairs, followed by this spec's own problem
+    # easier (horizon, x_max) problems solved first, on a coarse grid: each the next's guess
     stages: tuple[tuple[float, float | None], ...] = ()
     label: str = ""
 

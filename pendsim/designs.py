@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import lru_cache
 
 import numpy as np
@@ -45,7 +45,7 @@ from pendsim.errors import InputError
 from pendsim.linearization import Linearization, linearize_rig
 from pendsim.params import RigParams
 from pendsim.planning import Plan, read_plan
-from pendsim.predictive import predictive_swingup
+from pendsim.predictive import predictive_swingup, reading_age
 from pendsim.rig import Rig
 from pendsim.tracking import (
     TrackingAlong,
@@ -387,8 +387,12 @@ def _mpc_swingup(rig: Rig, spec: MPCSwingup, params: RigParams, balance: Design)
         "mpc_step": law.every * law.dt,
         "mpc_horizon": law.horizon * law.every * law.dt,
         "latency": law.latency,
+        "reading_age": spec.reading_age,
     }
-    return _following(rig, spec, along, switch, figures)
+    design = _following(rig, spec, along, switch, figures)
+    if not spec.reading_age:  # else the readings' age found on line, around the switch
+        return design
+    return replace(design, law=reading_age(rig, switch, law, along, longest=spec.reading_age))
 
 
 def _energy_swingup(rig: Rig, spec: EnergySwingup, params: RigParams, balance: Design) -> Design:

@@ -16,6 +16,8 @@ import math
 import numpy as np
 import scipy.linalg
 
+from controllers.age import ReadingAge
+from controllers.laws import Law
 from controllers.predictive import REJOINS, PredictiveSwingup
 from pendsim.collocation import casadi_dynamics
 from pendsim.errors import InputError
@@ -32,6 +34,11 @@ RK4_REACH = 1.5
 # it, where RK4's local error is ~1e-6 of the state
 SUBSTEP = 0.005
 RAIL_MARGIN = 0.01  # m: by default the MPC keeps a cart this far inside the rail's ends
+# The readings' age, found on line (controllers.age): the age in use moves to a candidate
+# whose score is under half its own, and the scores keep every sample (an age is the rig's;
+# scores that forget within a torque pulse's width are fooled by the law's answer to it).
+AGE_MARGIN = 0.05
+AGE_MEMORY = math.inf  # s
 
 
 def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
@@ -203,4 +210,56 @@ def predictive_swingup(
     )
 
 
-__all__ = ["RK4_REACH", "predictive_swingup", "twin_functions"]
+def reading_age(
+    rig: Rig, law: Law, swingup: PredictiveSwingup, along: TrackingAlong, *, longest: float
+) -> ReadingAge:
+    """``law`` (a swing-up on ``swingup``, its balance law after it) on readings of unknown
+    age up to ``longest`` s (whole control periods), found on line with ``swingup``'s model
+    (:class:`controllers.age.ReadingAge`). The readings scored are the measured rates, each
+    by the variance its filters take (``along``): an input moves a rate within a period by
+    ``B·dt``, an angle only by ``B·dt²/2``, far below its encoder's rounding.
+
+    Raises:
+        InputError: ``longest`` not a whole number (≥ 1) of control periods, readings that
+            do not read every state (the present is predicted from them alone), or a
+            swing-up that declares a known delay as well.
+    """
+    if swingup.delay:
+        raise InputError(
+            f"a reading age found on line replaces a declared delay; got delay "
+            f"{swingup.delay} periods and reading_age {longest} s"
+        )
+    dt = rig.control_period
+    periods = round(longest / dt) if np.isfinite(longest) else 0
+    if periods < 1 or abs(periods * dt - longest) > 1e-9:
+        raise InputError(
+            f"reading_age must be a whole number (≥ 1) of {dt:g} s control periods; got {longest}"
+        )
+    c = np.asarray(along.C, dtype=float)
+    if c.shape[0] != c.shape[1] or np.linalg.matrix_rank(c) < c.shape[1]:
+        raise InputError(
+            f"{rig.name}: an unknown reading age needs readings of every state (expected "
+            f"{c.shape[1]} readings that determine the state, found {c.shape[0]} of rank "
+            f"{np.linalg.matrix_rank(c)})"
+        )
+    rates = np.isin(along.signals.outputs, rig.rate_sensors)
+    weights = np.where(rates, 1 / np.asarray(along.noise, dtype=float), 0.0)
+    return ReadingAge(
+        law=law,
+        C=c,
+        predict=swingup.predict,
+        weights=weights,
+        longest=periods,
+        memory=AGE_MEMORY,
+        margin=AGE_MARGIN,
+    )
+
+
+__all__ = [
+    "AGE_MARGIN",
+    "AGE_MEMORY",
+    "RK4_REACH",
+    "predictive_swingup",
+    "reading_age",
+    "twin_functions",
+]

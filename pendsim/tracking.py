@@ -64,8 +64,8 @@ class TrackingAlong:
     """A plan's tracking arrays on MuJoCo: the sampled linearisation ``A (K+1, n, n)``,
     ``B (K+1, n, 1)`` at every sample, the time-varying LQR ``gains (K+1, 1, n)`` and its
     cost-to-go ``costs (K+1, n, n)``, the Kalman ``filters (K+1, n, p)``, the readings'
-    ``C (p, n)`` and ``signals``, and the weights per sample ``Q (n, n)`` (MuJoCo's state),
-    ``R``."""
+    ``C (p, n)``, ``signals`` and the variances ``noise (p,)`` the filters take them to have,
+    and the weights per sample ``Q (n, n)`` (MuJoCo's state), ``R``."""
 
     A: np.ndarray
     B: np.ndarray
@@ -76,6 +76,7 @@ class TrackingAlong:
     signals: Signals
     Q: np.ndarray
     R: float
+    noise: np.ndarray
 
 
 def tracking_along(
@@ -130,6 +131,7 @@ def tracking_along(
         signals=lin.signals,
         Q=q,
         R=float(tracking.r_weight),
+        noise=variances,
     )
 
 

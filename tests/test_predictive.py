@@ -152,7 +152,7 @@ def test_a_run_off_the_plan_rejoins_it_or_its_mirror_image_where_it_is_nearest()
     # sample's rates (the plan's fastest is 11 rad/s), is brought to rest instead.
     # (the readings here jump from state to state: the law takes them as they are and as
     # fresh, so the supervisor's decisions are tested, not its filter's)
-    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").law.first
     identity = np.broadcast_to(np.linalg.inv(law.C), law.filters.shape)
     law = dataclasses.replace(law, filters=identity, delay=0)
     assert law.mirrored
@@ -205,7 +205,7 @@ def test_a_rejoin_lands_within_lost_of_the_plan_on_the_watched_angles():
     # one sample (the fast plan's sample 250, mid-swing), a run 1.1 rad ahead of it on the
     # shoulder, its other states on it, is inside the weights' box but is not taken up; 0.9
     # rad ahead, it is.
-    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").law.first
     k = 250
     route = types.SimpleNamespace(
         **{f: getattr(law, f) for f in ("Q", "angles", "pendulum", "lost", "rejoin", "envelope")},
@@ -230,7 +230,7 @@ def test_a_run_faster_than_the_plans_envelope_is_lost_and_rejoins_nowhere():
     # rad/s). At the fast plan's sample where the elbow is at its fastest, a run on that
     # sample but for its elbow rate follows it at 0.99 of the envelope (the angles on it:
     # nowhere near `lost`) and rejoins it there; at 1.01 it is lost and taken up nowhere.
-    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").law.first
     assert 1 < law.envelope < np.inf
     elbow = len(law.states[0]) // 2 + law.pendulum[-1]  # the elbow's rate in the state
     k = int(np.argmax(np.abs(law.states[:, elbow])))
@@ -250,7 +250,7 @@ def test_a_run_faster_than_the_plans_envelope_is_lost_and_rejoins_nowhere():
 
 def test_a_batch_steps_each_run_as_it_would_alone():
     # every run's solve is its own; the per-sample parts are elementwise (bit for bit)
-    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").first
+    law = runnable_law(rigs.get("dfki_pendubot"), "nmpc").law.first
     rng = np.random.default_rng(3)
     starts = law.states[0] + rng.normal(0, 0.05, (3, len(law.states[0])))
     batch = law.seeded_state(starts)
@@ -275,7 +275,7 @@ def test_the_estimator_predicts_across_the_readings_delay():
     # every sample, which holds only if the inputs kept are the ones applied since, in order.
     # The law predicts with the same function on the same numbers: equal to rounding.
     d = 5
-    law = dataclasses.replace(runnable_law(rigs.get("dfki_pendubot"), "nmpc").first, delay=d)
+    law = dataclasses.replace(runnable_law(rigs.get("dfki_pendubot"), "nmpc").law.first, delay=d)
     start = law.states[0]  # hanging at rest: the twin stays there with no input
     true = [start] * (d + 1)  # the twin's states from d samples before the start
     state = law.seeded_state(start)
@@ -317,6 +317,30 @@ def test_bad_horizons_steps_and_plans_are_refused_in_one_line():
     for margin in (-0.01, 1.0, float("nan")):
         with pytest.raises(InputError, match=r"^rail_margin must be >= 0 m and less than the rail"):
             predictive_swingup(cart, route, horizon=0.1, step=0.01, rail_margin=margin)
+
+
+def test_an_unknown_reading_age_is_refused_where_it_cannot_be_found():
+    # The readings are predicted to the present from themselves alone: a rig that reads its
+    # angles only cannot; an age is whole control periods; and a known delay predicted as
+    # well would be predicted twice.
+    from pendsim.predictive import reading_age
+    from pendsim.tracking import tracking_along
+
+    def aged(name: str, longest: float, delay: float = 0.0):
+        rig = rigs.get(name)
+        route = read_plan(rig, PLANS[name])
+        along = tracking_along(rig, route)
+        law = predictive_swingup(rig, route, horizon=0.1, step=0.01, along=along, delay=delay)
+        return reading_age(rig, law, law, along, longest=longest)
+
+    with pytest.raises(InputError, match=r"^cartpole: an unknown reading age needs readings of"):
+        aged("cartpole", 0.04)
+    for longest in (0.0, 0.003, float("nan")):
+        with pytest.raises(InputError, match=r"^reading_age must be a whole number \(≥ 1\) of"):
+            aged("dfki_pendubot", longest)
+    with pytest.raises(InputError, match=r"^a reading age found on line replaces a declared"):
+        aged("dfki_pendubot", 0.04, delay=0.004)
+    assert aged("dfki_pendubot", 0.04).longest == 20
 
 
 def test_the_mpc_declarations_defaults_are_the_laws_own():

@@ -15,6 +15,7 @@ from scipy.integrate import solve_ivp
 
 from controllers.pid import PID, OutputPID
 from pendsim import rigs
+from pendsim.declarations import Sensing
 from pendsim.designs import runnable_law
 from pendsim.mjstate import StateMap
 from pendsim.simulate import Runs, simulate, simulate_batch
@@ -239,6 +240,33 @@ def test_lqg_filters_out_rate_noise_that_lqr_feeds_back():
         rms[name] = np.array(rates)
     assert np.all(rms["lqr"] > 1.0)
     assert np.all(rms["lqg"] < 0.1)
+
+
+def test_the_age_of_late_readings_is_found_and_the_balance_holds_across_it():
+    # Readings 30 ms (15 periods) old, from near upright: lqg alone feeds back a state
+    # that old and falls (its loop with the delay has a pole outside the unit circle from 16
+    # ms); under nmpc's reading age (the MPC's twin, the rates scored) the age is found from
+    # lqg's own inputs and lqg, handed the readings predicted to the present, holds the arm
+    # within the leaderboard's tolerance (0.35 rad, 1 rad/s) to the end.
+    from controllers.age import ReadingAge
+
+    aged = runnable_law(RIG, "nmpc")
+    assert isinstance(aged, ReadingAge)
+    assert aged.longest == 20
+    assert aged.weights[:2].tolist() == [0.0, 0.0]
+    assert np.all(aged.weights[2:] > 0)
+    lqg = runnable_law(RIG, "lqg")
+    x0 = RIG.from_report((math.pi - 0.1, 0.1, 0.0, 0.0))
+    goal = RIG.from_report((math.pi, 0.0, 0.0, 0.0))
+    tolerance = np.array([0.35, 0.35, 1.0, 1.0])
+    held = {}
+    for name, law in (("lqg", lqg), ("aged", dataclasses.replace(aged, law=lqg))):
+        late = Sensing(delay_samples=15)
+        end = simulate(RIG.physics_model(), law, x0, duration=4.0, sensing=late).states[-1]
+        gap = np.abs(end - goal)
+        gap[:2] = np.abs(np.angle(np.exp(1j * gap[:2])))
+        held[name] = bool(np.all(gap <= tolerance))
+    assert held == {"lqg": False, "aged": True}
 
 
 def test_the_tracking_filter_leans_on_the_angles_where_the_rates_are_noisy():

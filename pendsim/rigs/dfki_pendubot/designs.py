@@ -96,7 +96,8 @@ DESIGNS = (
     MPCSwingup(
         name="nmpc",
         summary="re-planning: nonlinear MPC on the twin along the shipped 1 s plan (0.4 s "
-        "ahead, 10 ms steps), rejoining it where lost; caught by lqg",
+        "ahead, 10 ms steps), rejoining it where lost, its readings' age (up to 40 ms) found "
+        "on line; caught by lqg",
         plan="hanging-upright-fast",
         balance="lqg",
         catch=CATCH_ANGLE,
@@ -109,5 +110,8 @@ DESIGNS = (
         # envelope it spun the elbow up to the divergence stop in 5 of the 722 RealAIGym
         # runs; with it, only at the torque response doubled (spinning with 4 rejoins too)
         rejoins=math.inf,
+        # its readings' age unknown up to the leaderboard's longest delay, found on line
+        # (controllers.age; docs/swingups.md): every delay level passes, against 0–14 ms
+        reading_age=0.04,
     ),
 )
