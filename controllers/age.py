@@ -71,8 +71,7 @@ class ReadingAge:
     module docstring). ``C (p, n)``: the readings' matrix, square and invertible (every state
     read); ``predict``: the model one period on; ``weights (p,)``: each reading's weight in the
     residual (≥ 0, one at least positive); ``memory``: the scores' time constant, s (inf:
-    none);
-    ``margin``: the score ratio below which the age in use moves."""
+    none); ``margin``: the score ratio below which the age in use moves."""
 
     law: Law
     C: np.ndarray

@@ -35,8 +35,10 @@ RK4_REACH = 1.5
 SUBSTEP = 0.005
 RAIL_MARGIN = 0.01  # m: by default the MPC keeps a cart this far inside the rail's ends
 # The readings' age, found on line (controllers.age): the age in use moves to a candidate
-# whose score is under half its own, and the scores keep every sample (an age is the rig's;
-# scores that forget within a torque pulse's width are fooled by the law's answer to it).
+# whose score is under a twentieth of its own (on the pendubot's twin a true age fits to
+# round-off, a first-order lag of the input at best to 0.28 of fresh: docs/swingups.md), and
+# the scores keep every sample (an age is the rig's; scores that forget within a torque
+# pulse's width are fooled by the law's answer to it).
 AGE_MARGIN = 0.05
 AGE_MEMORY = math.inf  # s
 

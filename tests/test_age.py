@@ -87,8 +87,8 @@ def test_the_age_is_found_and_the_law_is_handed_the_present(late):
     # margin) within a few samples of the first input's arrival; the age moves once LONGEST + 1
     # samples are scored (the first sample has no previous one), and not before. From then the
     # readings handed on are the true present state, predicted across the late inputs by the
-    # (exact) model: equal to round-off, 1e-12 against states of order 1e-2 grown over 20
-    # periods of an unstable map.
+    # (exact) model: equal to round-off, 1e-12 against states the unstable map grows to 5–19
+    # (measured exactly equal: the plant's products, in the same order).
     inputs = np.random.default_rng(late).uniform(-1, 1, 400)
     ages, handed, states = _run(_aged(inputs), late, 400)
     assert np.all(ages[: LONGEST + 1] == 0), ages
