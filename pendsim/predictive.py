@@ -91,6 +91,14 @@ def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
     return advance, slopes.map(horizon), predict, looped.mapaccum(horizon)
 
 
+def _multiple(value: float, unit: float, least: int, what: str) -> int:
+    # value as a whole number (>= least) of units, or InputError "<what>; got <value>"
+    count = round(value / unit) if np.isfinite(value) else least - 1
+    if count < least or abs(count * unit - value) > 1e-9:
+        raise InputError(f"{what}; got {value}")
+    return count
+
+
 def predictive_swingup(
     rig: Rig,
     route: Plan,
@@ -122,17 +130,11 @@ def predictive_swingup(
     """
     params = rig.Params() if params is None else params
     dt = rig.control_period
-    every = round(step / dt) if np.isfinite(step) else 0
-    if every < 1 or abs(every * dt - step) > 1e-9:
-        raise InputError(f"step must be a whole number of {dt:g} s control periods; got {step}")
-    late = round(delay / dt) if np.isfinite(delay) else -1
-    if late < 0 or abs(late * dt - delay) > 1e-9:
-        raise InputError(f"delay must be a whole number of {dt:g} s control periods; got {delay}")
-    count = round(horizon / step) if np.isfinite(horizon) else 0
-    if count < 1 or abs(count * step - horizon) > 1e-9:
-        raise InputError(
-            f"horizon must be a whole number (≥ 1) of {step:g} s MPC steps; got {horizon}"
-        )
+    every = _multiple(step, dt, 1, f"step must be a whole number of {dt:g} s control periods")
+    late = _multiple(delay, dt, 0, f"delay must be a whole number of {dt:g} s control periods")
+    count = _multiple(
+        horizon, step, 1, f"horizon must be a whole number (≥ 1) of {step:g} s MPC steps"
+    )
     half = rig.rail_half_length(params) if rig.cart is not None else math.inf
     if not 0 <= rail_margin < half:  # (NaN too)
         raise InputError(
@@ -232,11 +234,8 @@ def reading_age(
             f"{swingup.delay} periods and reading_age {longest} s"
         )
     dt = rig.control_period
-    periods = round(longest / dt) if np.isfinite(longest) else 0
-    if periods < 1 or abs(periods * dt - longest) > 1e-9:
-        raise InputError(
-            f"reading_age must be a whole number (≥ 1) of {dt:g} s control periods; got {longest}"
-        )
+    what = f"reading_age must be a whole number (≥ 1) of {dt:g} s control periods"
+    periods = _multiple(longest, dt, 1, what)
     c = np.asarray(along.C, dtype=float)
     if c.shape[0] != c.shape[1] or np.linalg.matrix_rank(c) < c.shape[1]:
         raise InputError(
