@@ -155,9 +155,11 @@ def sweep(*, n: int, workers: int = 2) -> dict:
 
     plan = plan_study("unam_double_pendulum", "pole_placement_digital", "roa", n=n)
     local = run_study(plan, progress=False)
+    # the scheduler's HTTP server (served even with no dashboard) on a free port: on 8787 a
+    # second cluster at once (a parallel test run) collides, and its retry leaks a socket
     with (
         LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
         ) as cluster,
         Client(cluster) as client,
     ):

@@ -373,9 +373,11 @@ def test_sweep_on_a_scheduler_gives_the_local_outcomes_even_when_a_worker_is_los
 
     _finished(_sweep(tmp_path / "local"))
     local = (tmp_path / "local" / "runs.csv").read_text()
+    # the scheduler's HTTP server (served even with no dashboard) on a free port: on 8787 a
+    # second cluster at once (a parallel test run) collides, and its retry leaks a socket
     with (
         LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
         ) as cluster,
         Client(cluster) as watcher,
     ):
