@@ -19,9 +19,9 @@ No test asserts any of them. The figures and their targets:
   process, its problems built (and compiled) afresh, the MuJoCo check and the files included —
   seconds, and its solve alone; target ≤ 10 s (the slowest command).
 - ``plan_warm``: per rig, warm starts from the shipped plan for the plants of a perturbed
-  study, in this process: the first (in casadi's virtual machine, as ``pendsim plan --param``
-  solves it) and the median of the rest (the second compiles the problem they all share);
-  target ≤ 1 s (the slowest rig's median).
+  study, on an empty cache of compiled problems: ``pendsim plan --params-file`` as a lone
+  process building the cache, the median of lone processes loading it, and the median of a
+  study's plants in one process; target ≤ 1 s (the slowest of the medians).
 - ``law_step``, ``mpc_step``: each rig's swing-up law (the planned one; the re-planning
   MPC), the wall time of every sample of its nominal run
   (the run's readings replayed through a fresh law, one run, as the runner steps it): median,
@@ -32,6 +32,7 @@ No test asserts any of them. The figures and their targets:
 
 from __future__ import annotations
 
+import math
 import statistics
 import subprocess
 import sys
@@ -243,11 +244,20 @@ def plan_cold(*, quick: bool = False) -> dict:
     }
 
 
-def plan_warm(*, plants: int = 6, quick: bool = False) -> dict:
+def plan_warm(*, plants: int = 6, lone: int = 3, quick: bool = False) -> dict:
     """Per rig (``quick``: the UNAM rig), its first swing-up's plan solved warm from the
-    shipped one for the first ``plants`` plants of a perturbed study (seed 0): the first
-    solve's seconds and the median of the rest."""
-    from pendsim import planning, rigs
+    shipped one for the first ``plants`` plants of a perturbed study (seed 0), on an empty
+    cache of compiled problems (:mod:`pendsim.problem_cache`) of the bench's own. As lone
+    processes (``pendsim plan --params-file``, its solve's seconds from ``stats.json``): the
+    first plant's (it builds the problem: the cache's first use on a machine), then the median
+    of the next ``lone`` (later processes: they load it). Then in this process (a study's
+    plants) the median over the plants with a plan; those without one (IPOPT finds none near
+    the shipped plan within the limits) are counted."""
+    import json
+    import os
+    import tempfile
+
+    from pendsim import planning, problem_cache, rigs
     from pendsim.declarations import PlannedSwingup
     from pendsim.errors import InputError
     from pendsim.studies import plan_study
@@ -258,27 +268,51 @@ def plan_warm(*, plants: int = 6, quick: bool = False) -> dict:
             continue
         spec = next(d for d in rig.designs if type(d) is PlannedSwingup)
         shipped = planning.read_plan(rig, spec.plan)
-        study = plan_study(rig, spec.name, "perturbed", n=plants, seed=0)
-        seconds, failed = [], 0
-        for run in study.runs:
-            params = rig.Params().replace(**dict(run.params))
-            start = time.perf_counter()
+        study = plan_study(rig, spec.name, "perturbed", n=max(plants, lone + 1), seed=0)
+        sets = [rig.Params().replace(**dict(run.params)) for run in study.runs]
+        with tempfile.TemporaryDirectory() as cache:
+            environment = os.environ | {problem_cache.CACHE_ENV: cache}
+            alone = []
+            for number, params in enumerate(sets[: lone + 1]):
+                out, given = f"{cache}/out-{number}", f"{cache}/plant-{number}.json"
+                params.write(given, rig=name)
+                command = [sys.executable, "-m", "pendsim.cli", "plan", name, "--out", out]
+                command += ["--from", spec.start, "--to", spec.goal, "--params-file", given]
+                command += ["--label", shipped.spec.label] if shipped.spec.label else []
+                ran = subprocess.run(command, capture_output=True, env=environment)
+                if ran.returncode == 0:  # else no plan for this plant near the shipped one
+                    with open(f"{out}/stats.json", encoding="utf-8") as handle:
+                        alone.append(float(json.load(handle)["solve"]["solve_seconds"]))
+                else:
+                    alone.append(math.nan)
+            previous = os.environ.get(problem_cache.CACHE_ENV)
+            os.environ[problem_cache.CACHE_ENV] = cache
+            seconds, failed = [], 0
             try:
-                planning.plan(rig, spec.start, spec.goal, params=params, warm=shipped)
-            except InputError:  # a plant with no plan near the warm start
-                failed += 1
-            seconds.append(time.perf_counter() - start)
+                for params in sets[:plants]:
+                    start = time.perf_counter()
+                    try:
+                        planning.plan(rig, spec.start, spec.goal, params=params, warm=shipped)
+                        seconds.append(time.perf_counter() - start)
+                    except InputError:
+                        failed += 1
+            finally:
+                if previous is None:
+                    del os.environ[problem_cache.CACHE_ENV]
+                else:
+                    os.environ[problem_cache.CACHE_ENV] = previous
         found[name] = {
             "plan": spec.plan,
-            "first_s": seconds[0],
-            "median_rest_s": float(np.median(seconds[1:])),
+            "lone_building_s": alone[0],
+            "lone_s": float(np.nanmedian(alone[1:])),
+            "median_s": float(np.median(seconds)),
             "plants": plants,
             "failed": failed,
         }
-    worst = max(f["median_rest_s"] for f in found.values())
+    worst = max(max(f["lone_s"], f["median_s"]) for f in found.values())
     return {
         "rigs": found,
-        "worst_median_s": worst,
+        "worst_s": worst,
         "target": f"<= {PLAN_WARM_S:g}",
         "meets_target": worst <= PLAN_WARM_S,
     }
@@ -357,7 +391,7 @@ def run(*, quick: bool = False) -> dict:
         "law_step": law_step(seconds=0.2 if quick else None),
         "mpc_step": law_step(seconds=0.2 if quick else None, kind="mpc_swingup"),
         "plan_cold": plan_cold(quick=quick),
-        "plan_warm": plan_warm(plants=3 if quick else 6, quick=quick),
+        "plan_warm": plan_warm(plants=3 if quick else 6, lone=1 if quick else 3, quick=quick),
         "quick": quick,
     }
     for name, (sense, target) in TARGETS.items():
@@ -425,14 +459,15 @@ def report(figures: dict) -> str:
             f"    {name:<38} {plan['command_s']:5.1f} s, its solve {plan['solve_s']:.1f} s"
         )
     lines.append(
-        f"  plan, warm           slowest rig's median {warm['worst_median_s']:.2f} s from the "
-        f"shipped plan (target {warm['target']} s: {'meets' if warm['meets_target'] else 'misses'})"
+        f"  plan, warm           slowest median {warm['worst_s']:.2f} s from the shipped plan, "
+        f"lone processes' or a study's (target {warm['target']} s: "
+        f"{'meets' if warm['meets_target'] else 'misses'})"
     )
     for name, plan in warm["rigs"].items():
         lines.append(
-            f"    {name:<38} first {plan['first_s']:.1f} s, then median "
-            f"{plan['median_rest_s']:.2f} s ({plan['plants']} plants, "
-            f"{plan['failed']} without a plan)"
+            f"    {name:<38} lone {plan['lone_s']:.2f} s (building the cache "
+            f"{plan['lone_building_s']:.1f} s), in a study median {plan['median_s']:.2f} s "
+            f"({plan['plants']} plants, {plan['failed']} without a plan)"
         )
     for name, step in [*figures["law_step"].items(), *figures["mpc_step"].items()]:
         lines.append(

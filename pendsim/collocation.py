@@ -11,10 +11,12 @@ import os
 import shutil
 import tempfile
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from pendsim import problem_cache
 from pendsim.params import RigParams
 from pendsim.rig import Rig
 
@@ -170,7 +172,38 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, wa
     # The collocation NLP of one shape on a twin (its numbers folded in) or on a rig's family
     # (its parameters an input), built (and compiled) once and solved for any start, goal,
     # limits, guess and, on a family, parameters: unknowns [knots (n, K+1); points (n, K·D);
-    # u (K)], parameters [x0; goal] and a family's.
+    # u (K)], parameters [x0; goal] and a family's. A compiled family problem is kept on disk
+    # (:mod:`pendsim.problem_cache`): a later process loads it. Returns it and where it came
+    # from (:data:`ORIGINS`).
+    import casadi as ca
+
+    shape = (n, count, interval, degree, cart, railed, warm, near)
+    jit = compiled_options() if compiled else {}
+    options = jit.get("jit_options", {})
+    if not (jit and isinstance(source, Family)):
+        point = _point(source, compiled)
+        return _build(source, point, *shape), "compiled" if jit else "virtual machine"
+    name = problem_cache.key(
+        ca.CasadiMeta.version(),
+        options["compiler"],
+        options["flags"],
+        _SOURCE,
+        source.function.serialize(),
+        *shape,
+    )
+
+    def build(options: dict):
+        return _build(source, _jitted(source, options), *shape)
+
+    solver, loaded = problem_cache.cached(name, build, jit)
+    return solver, "compiled, from the cache" if loaded else "compiled"
+
+
+ORIGINS = ("virtual machine", "compiled", "compiled, from the cache")  # a problem's, in a plan
+_SOURCE = Path(__file__).read_text(encoding="utf-8")  # this module: a cached problem's recipe
+
+
+def _build(source: Twin | Family, point, n, count, interval, degree, cart, railed, warm, near):
     import casadi as ca
 
     _, derivative, end, _ = radau_matrices(degree)
@@ -191,7 +224,7 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, wa
         spread(derivative[0, 1:].reshape(degree, 1)), knots[:, :count]
     )
     held = ca.reshape(ca.repmat(u, degree, 1), 1, count * degree)  # u_k at each of its points
-    mapped = _point(source, compiled).map(count * degree)
+    mapped = point.map(count * degree)
     rates = mapped(inner, held, p) if shared else mapped(inner, held)  # p to every point
     ends = end[0] * knots[:, :count] + ca.mtimes(spread(end[1:].reshape(1, degree)), stacked)
     rows = [
@@ -234,13 +267,16 @@ def _point(source: Twin | Family, compiled: bool):
     # point and not the whole NLP is the same arithmetic in a file a thirtieth the size: the
     # double cart-pole's 1.5 s plan problem, 0.2 MB of C per function against 7.5 MB for the
     # NLP (its sparsity patterns inlined), built in 2.3 s against 5.5 s, solved as fast.
+    jit = compiled_options() if compiled else {}
+    return _jitted(source, jit) if jit else source.function
+
+
+def _jitted(source: Twin | Family, options: dict):
+    # the point's function compiled with casadi's ``options``
     import casadi as ca
 
-    jit = compiled_options() if compiled else {}
-    if not jit:
-        return source.function
     inputs = source.function.sx_in()
-    return ca.Function(f"{source.name}_rate", inputs, source.function.call(inputs), jit)
+    return ca.Function(f"{source.name}_rate", inputs, source.function.call(inputs), options)
 
 
 def solve(
@@ -267,7 +303,9 @@ def solve(
     A problem is built once per process for its twin and shape, whatever the numbers;
     ``shared``: a compiled problem on the rig's :class:`Family`, for any parameters (a warm
     start for a changed rig: round-off differs from the twin's, and a cold solve may take
-    another path)."""
+    another path), kept in the cache of compiled problems (:mod:`pendsim.problem_cache`) for
+    later processes. The result's ``problem`` says how this process came by the problem, one
+    of :data:`ORIGINS`."""
     n = len(x0)
     railed = cart is not None and x_max is not None
     compiled = compiled and twin.function.n_instructions() > COMPILE_ABOVE
@@ -277,7 +315,9 @@ def solve(
     # on a rail: a guess on the rail's bound, barely pushed in and with no multipliers, stalls
     # (six perturbed cart-poles took 37 to 2 523 iterations so; from IPOPT's own start, 20–28)
     near = warm and not railed
-    solver = _problem(source, n, count, interval, degree, cart, railed, warm, near, compiled)
+    solver, origin = _problem(
+        source, n, count, interval, degree, cart, railed, warm, near, compiled
+    )
     share = np.linspace(0.0, 1.0, count + 1)
     if guess is None:  # a straight line from start to goal
         knots = np.asarray(x0)[:, None] * (1 - share) + np.asarray(xg)[:, None] * share
@@ -320,6 +360,7 @@ def solve(
         "inner": w[sizes[0] : sizes[1]].reshape(n, count * degree, order="F"),
         "u": w[sizes[1] :].copy(),
         "goal": np.asarray(xg, dtype=float),
+        "problem": origin,
     }
 
 
@@ -363,4 +404,13 @@ def defect(dynamics, solved: dict, interval: float) -> float:
     return float(np.max(np.abs(np.asarray(ends) - knots[:, 1:])))
 
 
-__all__ = ["DEGREE", "TOLERANCE", "casadi_dynamics", "defect", "radau_matrices", "sample", "solve"]
+__all__ = [
+    "DEGREE",
+    "ORIGINS",
+    "TOLERANCE",
+    "casadi_dynamics",
+    "defect",
+    "radau_matrices",
+    "sample",
+    "solve",
+]

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pendsim import rigs
+from pendsim import problem_cache, rigs
 from pendsim.collocation import (
     DEGREE,
     TOLERANCE,
@@ -292,10 +292,12 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
     count = round(spec.horizon / spec.interval)
     began = time.perf_counter()
     guess = _guess_from(rig, warm, per_interval, count)
-    # a process's first warm plan of a rig solves sooner in casadi's virtual machine than its
-    # problem compiles (`pendsim plan --param`: the double cart-pole's 1.4 s against 4.1 s);
-    # from the second on (the plants of a study), one compiled problem serves them all
-    again = _WARM_PLANS[rig.name] > 0
+    # One compiled problem on the rig's family serves every parameter set: kept on disk
+    # (pendsim.problem_cache), a later process loads it. Without that cache a process's first
+    # warm plan of a rig solves sooner in casadi's virtual machine than its problem compiles
+    # (`pendsim plan --param`: the double cart-pole's 1.4 s against 4.1 s); the second on (the
+    # plants of a study) compile.
+    again = _WARM_PLANS[rig.name] > 0 or problem_cache.directory() is not None
     solved = solve(
         dynamics,
         x0,
@@ -332,6 +334,7 @@ def _stats(solved, seconds, tried, warm, inputs, states, cart, dynamics, interva
         "solve_seconds": seconds,
         "tried": tried,
         "warm_start": warm,
+        "problem": solved["problem"],  # collocation.ORIGINS: how this process came by it
         "peak_input": float(np.max(np.abs(inputs))),
         "largest_cart": float(np.max(np.abs(states[:, 0]))) if cart is not None else None,
         "defect": defect(dynamics, solved, interval),

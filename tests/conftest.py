@@ -9,6 +9,28 @@ import pytest
 
 from pendsim import rigs
 
+
+def _cache_of_its_own() -> None:
+    # The suite keeps its compiled problems (pendsim.problem_cache) in a directory of its own
+    # (each xdist worker its own), removed at exit: never the user's cache, never shared.
+    import atexit
+    import os
+    import shutil
+    import tempfile
+
+    from pendsim import problem_cache
+
+    directory, owner = tempfile.mkdtemp(prefix="pendsim-test-cache-"), os.getpid()
+    os.environ[problem_cache.CACHE_ENV] = directory
+
+    def remove() -> None:  # by the process that made it (a forked child may exit first)
+        if os.getpid() == owner:
+            shutil.rmtree(directory, ignore_errors=True)
+
+    atexit.register(remove)
+
+
+_cache_of_its_own()
 SYSTEM_NAMES = tuple(rigs.RIGS)
 EQUILIBRIA = tuple((name, eq) for name, module in rigs.RIGS.items() for eq in module.equilibria)
 # Seeded draws of every real parameter within ±30 % of its default, per rig.

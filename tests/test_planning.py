@@ -6,6 +6,7 @@ answers bad requests in one line and solves one small plan to the shipped number
 from __future__ import annotations
 
 import json
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -359,3 +360,76 @@ def test_a_warm_start_from_another_problem_is_refused_in_one_line():
     other = read_plan(rig, "down_down-up_up")
     with pytest.raises(InputError, match=r"same transition, horizon and interval"):
         plan(rig, "down_down", "down_up", warm=other)
+
+
+def test_a_family_problem_compiles_once_and_a_later_process_loads_it(tmp_path, monkeypatch):
+    # The problem on the rig's family (its parameters an input), compiled, is kept in the cache
+    # (pendsim.problem_cache); after the process's own copy is gone (a later process), it is
+    # loaded, not compiled: the same machine code on the same numbers, so the same solution to
+    # the last bit. Another shape is another entry; an entry that cannot be loaded (cut
+    # short, or its machine code removed) is compiled again and replaced, and nothing is left
+    # half-written.
+    from pendsim import collocation, problem_cache
+
+    require_tool("cc")
+    cache = tmp_path / "cache"
+    monkeypatch.setenv(problem_cache.CACHE_ENV, str(cache))
+    rig = rigs.get("unam_double_pendulum")
+    params = rig.Params().replace(ka=1.1 * rig.Params().ka)
+    twin, _ = collocation.casadi_dynamics(rig, params)
+    x0 = rig.to_report(rig.equilibrium_state("down_down"))
+    goal = x0 + np.array([0.3, 0.0, 0.0, 0.0])
+
+    def solved(count: int = 20) -> dict:
+        collocation._problem.cache_clear()  # as a fresh process finds it
+        found = collocation.solve(twin, x0, goal, count, 0.5 / count, 24.0, None, None, shared=True)
+        assert found["ok"]
+        return found
+
+    def entries() -> list[Path]:
+        return sorted(cache.glob("*.casadi"))
+
+    built = solved()
+    assert built["problem"] == "compiled"
+    assert len(entries()) == 1
+    loaded = solved()
+    assert loaded["problem"] == "compiled, from the cache"
+    for key in ("knots", "inner", "u"):
+        assert np.array_equal(loaded[key], built[key])
+    assert solved(21)["problem"] == "compiled"  # another shape, another entry
+    assert len(entries()) == 2
+    entry = entries()[0]
+    entry.write_bytes(entry.read_bytes()[:1000])  # cut short
+    assert {solved()["problem"], solved(21)["problem"]} == {"compiled", "compiled, from the cache"}
+    assert {solved()["problem"], solved(21)["problem"]} == {"compiled, from the cache"}
+    for objects in cache.iterdir():
+        if objects.is_dir():
+            shutil.rmtree(objects)  # its machine code removed
+    assert solved()["problem"] == "compiled"
+    assert solved()["problem"] == "compiled, from the cache"
+    assert not list(cache.glob(".*"))  # no half-written entry
+    monkeypatch.setenv(problem_cache.CACHE_ENV, "off")
+    assert problem_cache.directory() is None
+    assert solved()["problem"] == "compiled"
+    collocation._problem.cache_clear()
+
+
+def test_the_cache_of_compiled_problems_is_found_where_the_environment_says():
+    from pendsim import problem_cache
+
+    environment = {"HOME": "/home/someone"}
+    with pytest.MonkeyPatch.context() as patch:
+        patch.delenv(problem_cache.CACHE_ENV, raising=False)
+        patch.delenv("XDG_CACHE_HOME", raising=False)
+        patch.setenv("HOME", environment["HOME"])
+        assert problem_cache.directory() == Path("/home/someone/.cache/pendsim")
+        patch.setenv("XDG_CACHE_HOME", "/var/cache/me")
+        assert problem_cache.directory() == Path("/var/cache/me/pendsim")
+        patch.setenv(problem_cache.CACHE_ENV, "~/elsewhere")
+        assert problem_cache.directory() == Path("/home/someone/elsewhere")
+        patch.setenv(problem_cache.CACHE_ENV, " OFF ")
+        assert problem_cache.directory() is None
+    # a name is a hash of every part: any part changed, another name
+    assert problem_cache.key("a", 1.0, (2,)) == problem_cache.key("a", 1.0, (2,))
+    assert problem_cache.key("a", 1.0, (2,)) != problem_cache.key("a", 1.0 + 1e-15, (2,))
+    assert problem_cache.key("ab", "c") != problem_cache.key("a", "bc")

@@ -505,8 +505,9 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
     assert cold["worst_command_s"] == max(p["command_s"] for p in cold["plans"].values())
     assert cold["meets_target"] is (cold["worst_command_s"] <= bench.PLAN_COLD_S)
     assert warm["rigs"]["unam_double_pendulum"]["plants"] == 3
-    assert warm["worst_median_s"] == max(r["median_rest_s"] for r in warm["rigs"].values())
-    assert warm["meets_target"] is (warm["worst_median_s"] <= bench.PLAN_WARM_S)
+    worst = max(max(r["lone_s"], r["median_s"]) for r in warm["rigs"].values())
+    assert warm["worst_s"] == worst
+    assert warm["meets_target"] is (worst <= bench.PLAN_WARM_S)
     assert any(line.startswith("  plan, cold           slowest") for line in lines)
     assert any(line.startswith("  plan, warm           slowest") for line in lines)
     # every rig's swing-up law timed per sample, ordered and against its own period

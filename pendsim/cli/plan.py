@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> None:
     print(f"{rig.name}: {spec.start} → {spec.goal} in {spec.horizon:g} s")
     print(
         f"  solve         {figures['status']}, {figures['iterations']} iterations, "
-        f"{figures['solve_seconds']:.1f} s, constraint violation "
+        f"{figures['solve_seconds']:.1f} s ({figures['problem']}), constraint violation "
         f"{figures['constraint_violation']:.1e}"
         + (", warm-started from the shipped plan" if warm is not None else "")
     )
