@@ -13,20 +13,26 @@ source of :mod:`pendsim.collocation`, the twin's expressions and the problem's s
 changed twin, problem or compiler never loads a stale one. An entry is written whole or not
 at all (to a temporary name, then renamed); one that cannot be loaded (its machine code
 removed, a truncated file) is built again and replaced. A cache that cannot be written
-(read-only, full) costs only the time: the problem is built in memory.
+(read-only, full) costs only the time: the problem is built in memory. Each build removes
+what no entry uses any more: its own name's older machine code, and every entry not loaded
+for :data:`UNUSED_DAYS` days (those a changed pendsim or casadi left behind).
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
+import shutil
 import tempfile
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 CACHE_ENV = "PENDSIM_CACHE"
 OFF = "off"
+UNUSED_DAYS = 30  # an entry not loaded for this long is removed by the next build
 
 
 def directory() -> Path | None:
@@ -61,9 +67,13 @@ def cached(name: str, build: Callable[[dict], Any], options: dict) -> tuple[Any,
     entry = root / f"{name}.casadi"
     if entry.is_file():
         try:
-            return ca.Function.load(str(entry)), True
+            function = ca.Function.load(str(entry))
         except RuntimeError:  # its machine code gone, or the file cut short: built again
             pass
+        else:
+            with contextlib.suppress(OSError):
+                os.utime(entry)  # its last use, for pruning
+            return function, True
     try:
         root.mkdir(parents=True, exist_ok=True)
         objects = tempfile.mkdtemp(prefix=f"{name}-", dir=root)  # this build's machine code
@@ -77,7 +87,31 @@ def cached(name: str, build: Callable[[dict], Any], options: dict) -> tuple[Any,
         os.replace(partial, entry)
     except (OSError, RuntimeError):
         partial.unlink(missing_ok=True)
+    else:
+        _prune(root, name, Path(objects))
     return function, False
 
 
-__all__ = ["CACHE_ENV", "OFF", "cached", "directory", "key"]
+def _prune(root: Path, name: str, objects: Path) -> None:
+    # entry ``name``'s older machine code (an hour old: not another process's build of the
+    # same entry under way), and every entry unused for UNUSED_DAYS with its machine code
+    now = time.time()
+    unused = now - UNUSED_DAYS * 86400.0
+    stale = {p.stem for p in root.glob("*.casadi") if p.stem != name and _mtime(p) < unused}
+    for path in root.iterdir():
+        owner = path.name.split("-")[0]
+        if path.is_dir() and path != objects:
+            if owner in stale or (owner == name and _mtime(path) < now - 3600.0):
+                shutil.rmtree(path, ignore_errors=True)
+        elif path.suffix == ".casadi" and path.stem in stale:
+            path.unlink(missing_ok=True)
+
+
+def _mtime(path: Path) -> float:
+    try:
+        return path.stat().st_mtime
+    except OSError:
+        return time.time()
+
+
+__all__ = ["CACHE_ENV", "OFF", "UNUSED_DAYS", "cached", "directory", "key"]

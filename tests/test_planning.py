@@ -6,8 +6,10 @@ answers bad requests in one line and solves one small plan to the shipped number
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -398,10 +400,23 @@ def test_a_family_problem_compiles_once_and_a_later_process_loads_it(tmp_path, m
         assert np.array_equal(loaded[key], built[key])
     assert solved(21)["problem"] == "compiled"  # another shape, another entry
     assert len(entries()) == 2
-    entry = entries()[0]
+    # what a build prunes: an entry unused for longer than UNUSED_DAYS with its machine code,
+    # and an entry's own machine code older than an hour that its file no longer names
+    old = time.time() - (problem_cache.UNUSED_DAYS + 1) * 86400.0
+    (cache / "0123abcd.casadi").write_bytes(b"from an older pendsim")
+    (cache / "0123abcd-xyz").mkdir()
+    for path in (cache / "0123abcd.casadi", cache / "0123abcd-xyz"):
+        os.utime(path, (old, old))
+    entry = entries()[-1]
+    (cache / f"{entry.stem}-orphan").mkdir()
+    os.utime(cache / f"{entry.stem}-orphan", (time.time() - 7200.0,) * 2)
+    kept = {p.name for p in cache.iterdir()} - {"0123abcd.casadi", "0123abcd-xyz"}
     entry.write_bytes(entry.read_bytes()[:1000])  # cut short
     assert {solved()["problem"], solved(21)["problem"]} == {"compiled", "compiled, from the cache"}
     assert {solved()["problem"], solved(21)["problem"]} == {"compiled, from the cache"}
+    now = {p.name for p in cache.iterdir()}
+    assert not now & {"0123abcd.casadi", "0123abcd-xyz", f"{entry.stem}-orphan"}
+    assert len(now - kept) == 1  # the rebuilt entry's machine code, beside the other's
     for objects in cache.iterdir():
         if objects.is_dir():
             shutil.rmtree(objects)  # its machine code removed
