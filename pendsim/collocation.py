@@ -179,21 +179,21 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, wa
 
     shape = (n, count, interval, degree, cart, railed, warm, near)
     jit = compiled_options() if compiled else {}
-    options = jit.get("jit_options", {})
     if not (jit and isinstance(source, Family)):
         point = _point(source, compiled)
         return _build(source, point, *shape), "compiled" if jit else "virtual machine"
+    compiler = jit["jit_options"]
     name = problem_cache.key(
         ca.CasadiMeta.version(),
-        options["compiler"],
-        options["flags"],
+        compiler["compiler"],
+        compiler["flags"],
         _SOURCE,
         source.function.serialize(),
         *shape,
     )
 
-    def build(options: dict):
-        return _build(source, _jitted(source, options), *shape)
+    def build(cached_jit: dict):  # jit pointed at the cache entry's own directory
+        return _build(source, _jitted(source, cached_jit), *shape)
 
     solver, loaded = problem_cache.cached(name, build, jit)
     return solver, "compiled, from the cache" if loaded else "compiled"

@@ -6,8 +6,9 @@ loads it (casadi's serialisation, its machine code linked from the cache) in a f
 a second instead of compiling it again (seconds). This is what lets a lone ``pendsim plan
 --param`` — one process, one warm plan — solve compiled.
 
-Where: the directory ``$PENDSIM_CACHE``, else ``$XDG_CACHE_HOME/pendsim``, else
-``~/.cache/pendsim``; ``PENDSIM_CACHE=off`` keeps no cache. An entry is named by a hash of
+Where: the directory ``$PENDSIM_CACHE`` (where set and not empty), else
+``$XDG_CACHE_HOME/pendsim``, else ``~/.cache/pendsim``; ``PENDSIM_CACHE=off`` keeps no
+cache. An entry is named by a hash of
 everything its function depends on (casadi's version, the compiler and its flags, the
 source of :mod:`pendsim.collocation`, the twin's expressions and the problem's shape), so a
 changed twin, problem or compiler never loads a stale one. An entry is written whole or not
@@ -37,9 +38,9 @@ UNUSED_DAYS = 30  # an entry not loaded for this long is removed by the next bui
 
 def directory() -> Path | None:
     """The cache's directory (not necessarily there yet), or None where it is off."""
-    value = os.environ.get(CACHE_ENV)
-    if value is not None:
-        return None if value.strip().lower() == OFF else Path(value).expanduser()
+    value = os.environ.get(CACHE_ENV, "").strip()
+    if value:  # (set but empty: as if unset)
+        return None if value.lower() == OFF else Path(value).expanduser()
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(base) / "pendsim"
 

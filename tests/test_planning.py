@@ -444,6 +444,8 @@ def test_the_cache_of_compiled_problems_is_found_where_the_environment_says():
         assert problem_cache.directory() == Path("/home/someone/elsewhere")
         patch.setenv(problem_cache.CACHE_ENV, " OFF ")
         assert problem_cache.directory() is None
+        patch.setenv(problem_cache.CACHE_ENV, "")  # as if unset: never the working directory
+        assert problem_cache.directory() == Path("/var/cache/me/pendsim")
     # a name is a hash of every part: any part changed, another name
     assert problem_cache.key("a", 1.0, (2,)) == problem_cache.key("a", 1.0, (2,))
     assert problem_cache.key("a", 1.0, (2,)) != problem_cache.key("a", 1.0 + 1e-15, (2,))
