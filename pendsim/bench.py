@@ -256,6 +256,7 @@ def plan_warm(*, plants: int = 6, lone: int = 3, quick: bool = False) -> dict:
     import json
     import os
     import tempfile
+    from unittest import mock
 
     from pendsim import planning, problem_cache, rigs
     from pendsim.declarations import PlannedSwingup
@@ -279,16 +280,16 @@ def plan_warm(*, plants: int = 6, lone: int = 3, quick: bool = False) -> dict:
                 command = [sys.executable, "-m", "pendsim.cli", "plan", name, "--out", out]
                 command += ["--from", spec.start, "--to", spec.goal, "--params-file", given]
                 command += ["--label", shipped.spec.label] if shipped.spec.label else []
-                ran = subprocess.run(command, capture_output=True, env=environment)
-                if ran.returncode == 0:  # else no plan for this plant near the shipped one
+                ran = subprocess.run(command, capture_output=True, text=True, env=environment)
+                if ran.returncode == 0:
                     with open(f"{out}/stats.json", encoding="utf-8") as handle:
                         alone.append(float(json.load(handle)["solve"]["solve_seconds"]))
-                else:
+                elif "no plan from" in ran.stderr:  # none for this plant near the shipped one
                     alone.append(math.nan)
-            previous = os.environ.get(problem_cache.CACHE_ENV)
-            os.environ[problem_cache.CACHE_ENV] = cache
+                else:
+                    raise RuntimeError(f"{' '.join(command)} failed:\n{ran.stderr}")
             seconds, failed = [], 0
-            try:
+            with mock.patch.dict(os.environ, {problem_cache.CACHE_ENV: cache}):
                 for params in sets[:plants]:
                     start = time.perf_counter()
                     try:
@@ -296,16 +297,12 @@ def plan_warm(*, plants: int = 6, lone: int = 3, quick: bool = False) -> dict:
                         seconds.append(time.perf_counter() - start)
                     except InputError:
                         failed += 1
-            finally:
-                if previous is None:
-                    del os.environ[problem_cache.CACHE_ENV]
-                else:
-                    os.environ[problem_cache.CACHE_ENV] = previous
+        solved = [a for a in alone[1:] if not math.isnan(a)]
         found[name] = {
             "plan": spec.plan,
             "lone_building_s": alone[0],
-            "lone_s": float(np.nanmedian(alone[1:])),
-            "median_s": float(np.median(seconds)),
+            "lone_s": float(np.median(solved)) if solved else math.nan,
+            "median_s": float(np.median(seconds)) if seconds else math.nan,
             "plants": plants,
             "failed": failed,
         }
