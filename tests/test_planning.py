@@ -446,6 +446,11 @@ def test_the_cache_of_compiled_problems_is_found_where_the_environment_says():
         assert problem_cache.directory() is None
         patch.setenv(problem_cache.CACHE_ENV, "")  # as if unset: never the working directory
         assert problem_cache.directory() == Path("/var/cache/me/pendsim")
+    # the docs say where it is and when it prunes as the code does
+    docs = (Path(__file__).resolve().parent.parent / "docs" / "swingups.md").read_text()
+    assert f"`${problem_cache.CACHE_ENV}`" in docs
+    assert f"`{problem_cache.CACHE_ENV}={problem_cache.OFF}`" in docs
+    assert f"not loaded for {problem_cache.UNUSED_DAYS} days" in docs
     # a name is a hash of every part: any part changed, another name
     assert problem_cache.key("a", 1.0, (2,)) == problem_cache.key("a", 1.0, (2,))
     assert problem_cache.key("a", 1.0, (2,)) != problem_cache.key("a", 1.0 + 1e-15, (2,))
