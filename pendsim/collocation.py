@@ -173,14 +173,17 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, wa
     # (its parameters an input), built (and compiled) once and solved for any start, goal,
     # limits, guess and, on a family, parameters: unknowns [knots (n, K+1); points (n, K·D);
     # u (K)], parameters [x0; goal] and a family's. A compiled family problem is kept on disk
-    # (:mod:`pendsim.problem_cache`): a later process loads it. Returns it and where it came
-    # from (:data:`ORIGINS`).
+    # (:mod:`pendsim.problem_cache`), its whole NLP's functions compiled (a later process
+    # loads them in milliseconds, and they run faster than the virtual machine around a
+    # compiled point: the pendubot's 3 s plan at 28 ms an iteration against 35-45 ms); without
+    # the cache only the point is compiled, which builds in about half the time. Returns it
+    # and where it came from (:data:`ORIGINS`).
     import casadi as ca
 
     shape = (n, count, interval, degree, cart, railed, warm, near)
     jit = compiled_options() if compiled else {}
-    if not (jit and isinstance(source, Family)):
-        point = _point(source, compiled)
+    if not (jit and isinstance(source, Family)) or problem_cache.directory() is None:
+        point = _point(source, compiled)  # (the point compiled alone builds sooner)
         return _build(source, point, *shape), "compiled" if jit else "virtual machine"
     compiler = jit["jit_options"]
     name = problem_cache.key(
@@ -191,11 +194,20 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, wa
         source.function.serialize(),
         *shape,
     )
+    options = _options(warm, near)
 
-    def build(cached_jit: dict):  # jit pointed at the cache entry's own directory
-        return _build(source, _jitted(source, cached_jit), *shape)
+    def generate(directory: Path) -> Path:  # the NLP's functions as one C file
+        solver = _build(source, source.function, *shape)
+        code = ca.CodeGenerator("nlp")  # (nlp.c, in the build's own directory)
+        code.add(solver.oracle())
+        for function in solver.get_function():
+            code.add(solver.get_function(function))
+        return Path(code.generate(f"{directory}{os.sep}"))
 
-    solver, loaded = problem_cache.cached(name, build, jit)
+    def load(library: str):
+        return ca.nlpsol(SOLVER, "ipopt", library, options)
+
+    solver, loaded = problem_cache.cached(name, generate, load, compiler)
     return solver, "compiled, from the cache" if loaded else "compiled"
 
 
@@ -241,6 +253,15 @@ def _build(source: Twin | Family, point, n, count, interval, degree, cart, raile
         "f": interval * ca.sumsqr(u),
         "g": ca.vertcat(*rows),
     }
+    return ca.nlpsol(SOLVER, "ipopt", nlp, _options(warm, near))
+
+
+SOLVER = "collocation"  # the NLP solver's name
+
+
+def _options(warm: bool, near: bool) -> dict[str, Any]:
+    # IPOPT's options for a problem solved cold or ``warm`` (from a nearby solution; ``near``:
+    # off a rail, the barrier started small)
     ipopt: dict[str, Any] = {
         "print_level": 0,
         "sb": "yes",
@@ -255,8 +276,7 @@ def _build(source: Twin | Family, point, n, count, interval, degree, cart, raile
     }
     if near:  # from a nearby solution: the barrier started small, the guess barely pushed in
         ipopt |= {"warm_start_init_point": "yes", "mu_init": 1e-5, "warm_start_bound_push": 1e-9}
-    options: dict[str, Any] = {"print_time": False, "ipopt": ipopt}
-    return ca.nlpsol("collocation", "ipopt", nlp, options)
+    return {"print_time": False, "ipopt": ipopt}
 
 
 @functools.lru_cache(maxsize=8)

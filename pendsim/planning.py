@@ -293,10 +293,10 @@ def _warm_plan(rig: Rig, spec: PlanSpec, params, dynamics, warm: Plan, x0, cart)
     began = time.perf_counter()
     guess = _guess_from(rig, warm, per_interval, count)
     # One compiled problem on the rig's family serves every parameter set: kept on disk
-    # (pendsim.problem_cache), a later process loads it. Without that cache a process's first
-    # warm plan of a rig solves sooner in casadi's virtual machine than its problem compiles
-    # (`pendsim plan --param`: the double cart-pole's 1.4 s against 4.1 s); the second on (the
-    # plants of a study) compile.
+    # (pendsim.problem_cache), compiled whole, a later process loads it. Without that cache a
+    # process's first warm plan of a rig solves sooner in casadi's virtual machine than its
+    # problem compiles (`pendsim plan --param`: the double cart-pole's 1.4 s against 4.1 s);
+    # the second on (the plants of a study) compile.
     again = _WARM_PLANS[rig.name] > 0 or problem_cache.directory() is not None
     solved = solve(
         dynamics,

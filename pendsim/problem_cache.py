@@ -1,22 +1,23 @@
 """The on-disk cache of compiled collocation problems.
 
 A problem on a rig's family (its parameters an input, :class:`pendsim.collocation.Family`)
-serves every parameter set, so it is compiled once on a machine and kept: a later process
-loads it (casadi's serialisation, its machine code linked from the cache) in a few tenths of
-a second instead of compiling it again (seconds). This is what lets a lone ``pendsim plan
---param`` — one process, one warm plan — solve compiled.
+serves every parameter set, so it is compiled once on a machine and kept: its NLP's functions
+(the constraints, their Jacobian, the Lagrangian's Hessian) as C, built into a shared
+library. A later process loads the library in milliseconds instead of compiling it again
+(seconds). This is what lets a lone ``pendsim plan --param`` — one process, one warm plan —
+solve compiled.
 
 Where: the directory ``$PENDSIM_CACHE`` (where set and not empty), else
 ``$XDG_CACHE_HOME/pendsim``, else ``~/.cache/pendsim``; ``PENDSIM_CACHE=off`` keeps no
 cache. An entry is named by a hash of
-everything its function depends on (casadi's version, the compiler and its flags, the
+everything its library depends on (casadi's version, the compiler and its flags, the
 source of :mod:`pendsim.collocation`, the twin's expressions and the problem's shape), so a
 changed twin, problem or compiler never loads a stale one. An entry is written whole or not
-at all (to a temporary name, then renamed); one that cannot be loaded (its machine code
-removed, a truncated file) is built again and replaced. A cache that cannot be written
-(read-only, full) costs only the time: the problem is built in memory. Each build removes
-what no entry uses any more: its own name's older machine code, and every entry not loaded
-for :data:`UNUSED_DAYS` days (those a changed pendsim or casadi left behind).
+at all (built in a directory of its own, then renamed); one that cannot be loaded (a
+truncated file) is built again and replaced. A cache that cannot be written (read-only,
+full) costs only the time: the library is built, loaded and not kept. Each build removes what
+no entry uses any more: every entry not loaded for :data:`UNUSED_DAYS` days (those a changed
+pendsim or casadi left behind) and the files of a build killed half-way.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ import contextlib
 import hashlib
 import os
 import shutil
+import struct
+import subprocess
 import tempfile
 import time
 from collections.abc import Callable
@@ -34,6 +37,10 @@ from typing import Any
 CACHE_ENV = "PENDSIM_CACHE"
 OFF = "off"
 UNUSED_DAYS = 30  # an entry not loaded for this long is removed by the next build
+SUFFIX = ".so"  # an entry: a shared library
+# what an entry was: a shared library, or (before) casadi's serialisation, its machine code
+# in a directory named after it
+ENTRIES = (SUFFIX, ".casadi")
 
 
 def directory() -> Path | None:
@@ -55,57 +62,101 @@ def key(*parts: object) -> str:
     return digest.hexdigest()[:32]
 
 
-def cached(name: str, build: Callable[[dict], Any], options: dict) -> tuple[Any, bool]:
-    """The casadi function of entry ``name`` and whether it came from the cache: loaded where
-    it is there, else ``build(options)`` with ``options`` (casadi's compile options, as
-    :func:`pendsim.collocation.compiled_options` gives them) pointed at a directory of the
-    entry's own in the cache, and saved."""
-    import casadi as ca
-
+def cached(
+    name: str,
+    generate: Callable[[Path], Path],
+    load: Callable[[str], Any],
+    compiler: dict,
+) -> tuple[Any, bool]:
+    """``load(library)`` of entry ``name`` (a shared library) and whether it came from the
+    cache: loaded where it is there; else ``generate(directory)`` writes the entry's C source
+    into a directory of this build's own (its path returned), ``compiler`` (``{"compiler":
+    path, "flags": [...]}``, as :func:`pendsim.collocation.compiled_options` names them)
+    builds it, and it is put in the cache and loaded from there. Where the cache is off or
+    cannot be written, the library is built all the same, loaded, and not kept."""
     root = directory()
-    if root is None or not options:
-        return build(options), False
-    entry = root / f"{name}.casadi"
-    if entry.is_file():
+    entry = None if root is None else root / f"{name}{SUFFIX}"
+    if entry is not None and entry.is_file() and whole(entry):
         try:
-            function = ca.Function.load(str(entry))
-        except RuntimeError:  # its machine code gone, or the file cut short: built again
+            made = load(str(entry))
+        except RuntimeError:  # cut short, or not a library of this machine: built again
             pass
         else:
             with contextlib.suppress(OSError):
                 os.utime(entry)  # its last use, for pruning
-            return function, True
+            return made, True
+    work = None
+    if root is not None:
+        try:
+            root.mkdir(parents=True, exist_ok=True)
+            work = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=root))  # this build's files
+        except OSError:
+            entry = None
+    if work is None:
+        work = Path(tempfile.mkdtemp(prefix="pendsim-build-"))
     try:
-        root.mkdir(parents=True, exist_ok=True)
-        objects = tempfile.mkdtemp(prefix=f"{name}-", dir=root)  # this build's machine code
+        source = generate(work)
+        library = work / f"{name}{SUFFIX}"
+        command = [compiler["compiler"], "-fPIC", "-shared", *compiler["flags"]]
+        built = subprocess.run(
+            [*command, str(source), "-o", str(library), "-lm"], capture_output=True, text=True
+        )
+        if built.returncode != 0:
+            raise RuntimeError(f"{' '.join(command)} failed on {source.name}:\n{built.stderr}")
+        if entry is not None:
+            try:
+                os.replace(library, entry)  # whole or not at all (one filesystem)
+            except OSError:
+                pass
+            else:
+                library = entry
+                _prune(entry)
+        return load(str(library)), False
+    finally:
+        shutil.rmtree(work, ignore_errors=True)  # (a loaded library needs no file)
+
+
+def whole(library: Path) -> bool:
+    """Whether ``library`` is whole, as far as its header tells: an ELF file (Linux's) as long
+    as its section table's end (what a linker writes last). Mapping a library cut short
+    kills the process (SIGBUS) rather than failing to load; a file in another format is left
+    to the loader."""
+    try:
+        with open(library, "rb") as handle:
+            header = handle.read(64)
+        size = library.stat().st_size
     except OSError:
-        return build(options), False
-    jit = options["jit_options"] | {"directory": objects + os.sep}
-    function = build(options | {"jit_serialize": "link", "jit_options": jit})
-    partial = root / f".{name}.{os.getpid()}.partial"
-    try:
-        function.save(str(partial))
-        os.replace(partial, entry)
-    except (OSError, RuntimeError):
-        partial.unlink(missing_ok=True)
-    else:
-        _prune(root, name, Path(objects))
-    return function, False
+        return False
+    if header[:4] != b"\x7fELF":
+        return True
+    if len(header) < 64:
+        return False
+    order = "<" if header[5:6] == b"\x01" else ">"
+    # the section table's offset, and its entries' size and count (ELF64, else ELF32)
+    wide = header[4:5] == b"\x02"
+    (table,) = struct.unpack_from(order + ("Q" if wide else "I"), header, 0x28 if wide else 0x20)
+    entry, count = struct.unpack_from(order + "HH", header, 0x3A if wide else 0x2E)
+    return size >= table + entry * count
 
 
-def _prune(root: Path, name: str, objects: Path) -> None:
-    # entry ``name``'s older machine code (an hour old: not another process's build of the
-    # same entry under way), and every entry unused for UNUSED_DAYS with its machine code
+def _prune(kept: Path) -> None:
+    # every entry unused for UNUSED_DAYS (with an older pendsim's machine code of it), and
+    # a build's files an hour old (a build killed half-way; not another one under way)
     now = time.time()
     unused = now - UNUSED_DAYS * 86400.0
-    stale = {p.stem for p in root.glob("*.casadi") if p.stem != name and _mtime(p) < unused}
-    for path in root.iterdir():
-        owner = path.name.split("-")[0]
-        if path.is_dir() and path != objects:
-            if owner in stale or (owner == name and _mtime(path) < now - 3600.0):
-                shutil.rmtree(path, ignore_errors=True)
-        elif path.suffix == ".casadi" and path.stem in stale:
+    stale = set()
+    for path in kept.parent.iterdir():
+        if path.suffix in ENTRIES and path != kept and path.is_file() and _mtime(path) < unused:
+            stale.add(path.stem)
             path.unlink(missing_ok=True)
+    for path in kept.parent.iterdir():
+        owner = path.name.lstrip(".").split("-")[0].split(".")[0]
+        building = path.name.startswith(".")
+        if owner in stale or (building and _mtime(path) < now - 3600.0):
+            if path.is_dir():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                path.unlink(missing_ok=True)
 
 
 def _mtime(path: Path) -> float:
@@ -115,4 +166,14 @@ def _mtime(path: Path) -> float:
         return time.time()
 
 
-__all__ = ["CACHE_ENV", "OFF", "UNUSED_DAYS", "cached", "directory", "key"]
+__all__ = [
+    "CACHE_ENV",
+    "ENTRIES",
+    "OFF",
+    "SUFFIX",
+    "UNUSED_DAYS",
+    "cached",
+    "directory",
+    "key",
+    "whole",
+]

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -369,8 +368,7 @@ def test_a_family_problem_compiles_once_and_a_later_process_loads_it(tmp_path, m
     # (pendsim.problem_cache); after the process's own copy is gone (a later process), it is
     # loaded, not compiled: the same machine code on the same numbers, so the same solution to
     # the last bit. Another shape is another entry; an entry that cannot be loaded (cut
-    # short, or its machine code removed) is compiled again and replaced, and nothing is left
-    # half-written.
+    # short) is compiled again and replaced, and nothing is left half-written.
     from pendsim import collocation, problem_cache
 
     require_tool("cc")
@@ -389,7 +387,7 @@ def test_a_family_problem_compiles_once_and_a_later_process_loads_it(tmp_path, m
         return found
 
     def entries() -> list[Path]:
-        return sorted(cache.glob("*.casadi"))
+        return sorted(cache.glob(f"*{problem_cache.SUFFIX}"))
 
     built = solved()
     assert built["problem"] == "compiled"
@@ -400,28 +398,30 @@ def test_a_family_problem_compiles_once_and_a_later_process_loads_it(tmp_path, m
         assert np.array_equal(loaded[key], built[key])
     assert solved(21)["problem"] == "compiled"  # another shape, another entry
     assert len(entries()) == 2
-    # what a build prunes: an entry unused for longer than UNUSED_DAYS with its machine code,
-    # and an entry's own machine code older than an hour that its file no longer names
+    # what a build prunes: an entry unused for longer than UNUSED_DAYS (and an older
+    # pendsim's serialised one with its machine code), and the files of a build killed
+    # half-way an hour ago; not a build under way
     old = time.time() - (problem_cache.UNUSED_DAYS + 1) * 86400.0
-    (cache / "0123abcd.casadi").write_bytes(b"from an older pendsim")
-    (cache / "0123abcd-xyz").mkdir()
-    for path in (cache / "0123abcd.casadi", cache / "0123abcd-xyz"):
-        os.utime(path, (old, old))
-    entry = entries()[-1]
-    (cache / f"{entry.stem}-orphan").mkdir()
-    os.utime(cache / f"{entry.stem}-orphan", (time.time() - 7200.0,) * 2)
-    kept = {p.name for p in cache.iterdir()} - {"0123abcd.casadi", "0123abcd-xyz"}
-    entry.write_bytes(entry.read_bytes()[:1000])  # cut short
+    first, entry = entries()
+    gone = ["0123abcd.so", "4567cdef.casadi", "4567cdef-xyz", f".{first.stem}-killed"]
+    for name in gone[:2]:
+        (cache / name).write_bytes(b"from an older pendsim")
+    for name in gone[2:]:
+        (cache / name).mkdir()
+    for name in gone:
+        os.utime(cache / name, (old, old) if "-killed" not in name else (time.time() - 7200,) * 2)
+    building = cache / f".{entry.stem}-building"
+    building.mkdir()
+    kept = {p.name for p in cache.iterdir()} - set(gone)
+    assert problem_cache.whole(entry)
+    cut = cache / "cut"  # cut short (a new file: this process maps the old one)
+    cut.write_bytes(entry.read_bytes()[:1000])
+    os.replace(cut, entry)
+    assert not problem_cache.whole(entry)  # (mapped, it would kill the process: SIGBUS)
     assert {solved()["problem"], solved(21)["problem"]} == {"compiled", "compiled, from the cache"}
     assert {solved()["problem"], solved(21)["problem"]} == {"compiled, from the cache"}
-    now = {p.name for p in cache.iterdir()}
-    assert not now & {"0123abcd.casadi", "0123abcd-xyz", f"{entry.stem}-orphan"}
-    assert len(now - kept) == 1  # the rebuilt entry's machine code, beside the other's
-    for objects in cache.iterdir():
-        if objects.is_dir():
-            shutil.rmtree(objects)  # its machine code removed
-    assert solved()["problem"] == "compiled"
-    assert solved()["problem"] == "compiled, from the cache"
+    assert {p.name for p in cache.iterdir()} == kept  # the same entries, the stale ones gone
+    building.rmdir()
     assert not list(cache.glob(".*"))  # no half-written entry
     monkeypatch.setenv(problem_cache.CACHE_ENV, "off")
     assert problem_cache.directory() is None
