@@ -21,7 +21,8 @@ No test asserts any of them. The figures and their targets:
 - ``plan_warm``: per rig, warm starts from the shipped plan for the plants of a perturbed
   study, on an empty cache of compiled problems: ``pendsim plan --params-file`` as a lone
   process building the cache, the median of lone processes loading it, and the median of a
-  study's plants in one process; target ≤ 1 s (the slowest of the medians).
+  study's plants in one process; target ≤ 1 s (the slowest of the medians; a rig with no
+  plant solved has none, NaN: not met).
 - ``law_step``, ``mpc_step``: each rig's swing-up law (the planned one; the re-planning
   MPC), the wall time of every sample of its nominal run
   (the run's readings replayed through a fresh law, one run, as the runner steps it): median,
@@ -306,7 +307,9 @@ def plan_warm(*, plants: int = 6, lone: int = 3, quick: bool = False) -> dict:
             "plants": plants,
             "failed": failed,
         }
-    worst = max(max(f["lone_s"], f["median_s"]) for f in found.values())
+    # (a rig with no plant solved has no median: NaN, and the target is not met)
+    medians = [f[key] for f in found.values() for key in ("lone_s", "median_s")]
+    worst = math.nan if any(math.isnan(m) for m in medians) else max(medians)
     return {
         "rigs": found,
         "worst_s": worst,

@@ -174,10 +174,10 @@ def _problem(source: Twin | Family, n, count, interval, degree, cart, railed, wa
     # limits, guess and, on a family, parameters: unknowns [knots (n, K+1); points (n, K·D);
     # u (K)], parameters [x0; goal] and a family's. A compiled family problem is kept on disk
     # (:mod:`pendsim.problem_cache`), its whole NLP's functions compiled (a later process
-    # loads them in milliseconds, and they run faster than the virtual machine around a
-    # compiled point: the pendubot's 3 s plan at 28 ms an iteration against 35-45 ms); without
-    # the cache only the point is compiled, which builds in about half the time. Returns it
-    # and where it came from (:data:`ORIGINS`).
+    # loads them in under a tenth of a second, and they run faster than the virtual machine
+    # around a compiled point: the pendubot's 3 s plan at 28 ms an iteration against 35-45
+    # ms); without the cache only the point is compiled, which builds in about half the time.
+    # Returns it and where it came from (:data:`ORIGINS`).
     import casadi as ca
 
     shape = (n, count, interval, degree, cart, railed, warm, near)
@@ -286,7 +286,8 @@ def _point(source: Twin | Family, compiled: bool):
     # around it (matrix products, the map) stays in casadi's virtual machine. Compiling the
     # point and not the whole NLP is the same arithmetic in a file a thirtieth the size: the
     # double cart-pole's 1.5 s plan problem, 0.2 MB of C per function against 7.5 MB for the
-    # NLP (its sparsity patterns inlined), built in 2.3 s against 5.5 s, solved as fast.
+    # NLP (its sparsity patterns inlined), built in 2.3 s against 5.5 s, solved as fast. (A
+    # problem kept on disk for later processes is compiled whole, once: _problem.)
     jit = compiled_options() if compiled else {}
     return _jitted(source, jit) if jit else source.function
 

@@ -3,8 +3,8 @@
 A problem on a rig's family (its parameters an input, :class:`pendsim.collocation.Family`)
 serves every parameter set, so it is compiled once on a machine and kept: its NLP's functions
 (the constraints, their Jacobian, the Lagrangian's Hessian) as C, built into a shared
-library. A later process loads the library in milliseconds instead of compiling it again
-(seconds). This is what lets a lone ``pendsim plan --param`` — one process, one warm plan —
+library. A later process loads the library in under a tenth of a second instead of compiling
+it again (seconds). This is what lets a lone ``pendsim plan --param`` — one process, one warm plan —
 solve compiled.
 
 Where: the directory ``$PENDSIM_CACHE`` (where set and not empty), else

@@ -423,6 +423,17 @@ def test_a_family_problem_compiles_once_and_a_later_process_loads_it(tmp_path, m
     assert {p.name for p in cache.iterdir()} == kept  # the same entries, the stale ones gone
     building.rmdir()
     assert not list(cache.glob(".*"))  # no half-written entry
+    # a cache that cannot be written (here its parent a file): built, loaded, not kept, and
+    # this build's files gone
+    blocked = tmp_path / "a-file"
+    blocked.write_text("not a directory")
+    monkeypatch.setenv(problem_cache.CACHE_ENV, str(blocked / "cache"))
+    temporary = tmp_path / "temporary"
+    temporary.mkdir()
+    with monkeypatch.context() as inside:
+        inside.setattr(tempfile, "tempdir", str(temporary))
+        assert [solved()["problem"] for _ in range(2)] == ["compiled", "compiled"]
+    assert not [p for p in temporary.iterdir() if p.name.startswith("pendsim-build-")]
     monkeypatch.setenv(problem_cache.CACHE_ENV, "off")
     assert problem_cache.directory() is None
     assert solved()["problem"] == "compiled"

@@ -506,6 +506,7 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
     assert cold["meets_target"] is (cold["worst_command_s"] <= bench.PLAN_COLD_S)
     assert warm["rigs"]["unam_double_pendulum"]["plants"] == 3
     worst = max(max(r["lone_s"], r["median_s"]) for r in warm["rigs"].values())
+    assert not np.isnan(worst)  # (the UNAM rig's plants all have a plan)
     assert warm["worst_s"] == worst
     assert warm["meets_target"] is (worst <= bench.PLAN_WARM_S)
     assert any(line.startswith("  plan, cold           slowest") for line in lines)
