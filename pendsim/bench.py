@@ -23,8 +23,9 @@ No test asserts any of them. The figures and their targets:
   process building the cache, the median of lone processes loading it, and the median of a
   study's plants in one process; target ≤ 1 s (the slowest of the medians; a rig with no
   plant solved has none, NaN: not met).
-- ``law_step``, ``mpc_step``: each rig's swing-up law (the planned one; the re-planning
-  MPC), the wall time of every sample of its nominal run
+- ``law_step``, ``mpc_step``, ``sampling_step``: each rig's swing-up law (the planned one;
+  the re-planning MPC; the sampling MPPI, where a rig has one), the wall time of every sample
+  of its nominal run
   (the run's readings replayed through a fresh law, one run, as the runner steps it): median,
   99th percentile and worst, in µs and as a share of the rig's control period — the figure a
   law computed on the rig's own computer must keep under 1 (no target here: today's laws are
@@ -319,20 +320,24 @@ def plan_warm(*, plants: int = 6, lone: int = 3, quick: bool = False) -> dict:
 
 
 def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> dict:
-    """Per rig: the swing-up law's (the first design of ``kind``: ``planned_swingup`` or the
-    re-planning ``mpc_swingup``) wall time per sample over its nominal run (the first
-    ``seconds`` of it; None: the whole run), median / p99 / worst, µs and share of the
-    period."""
+    """Per rig with one: the swing-up law's (the first design of ``kind``:
+    ``planned_swingup``, the re-planning ``mpc_swingup`` or the sampling ``sampled_swingup``)
+    wall time per sample over its nominal run (the first ``seconds`` of it; None: the whole
+    run), median / p99 / worst, µs and share of the period, and an MPC's solves alone."""
     from controllers.age import AgeState
     from pendsim import rigs
-    from pendsim.declarations import MPCSwingup
+    from pendsim.declarations import MPCSwingup, SampledSwingup
     from pendsim.designs import runnable_law
     from pendsim.simulate import simulate
     from pendsim.studies import design_start
 
     found = {}
     for name, rig in rigs.RIGS.items():
-        spec = next(d for d in rig.designs if d.kind == kind)
+        spec = next((d for d in rig.designs if d.kind == kind), None)
+        if spec is None:
+            continue
+        # an MPC's step, s (None: a law that solves nothing)
+        step = spec.step if isinstance(spec, MPCSwingup | SampledSwingup) else None
         law = runnable_law(rig, spec.name)
         duration = float(seconds if seconds is not None else spec.duration or 10.0)
         run = simulate(
@@ -340,7 +345,7 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
         )
         readings = np.column_stack([run[s] for s in law.signals.outputs])
         state, times, solving = law.initial_state(), [], []
-        every = round(spec.step / rig.control_period) if isinstance(spec, MPCSwingup) else 0
+        every = round(step / rig.control_period) if step is not None else 0
         for y in readings:
             if every:  # a solve: an MPC step's first sample while the MPC has the run
                 switch = state.law if isinstance(state, AgeState) else state  # (age found)
@@ -362,8 +367,7 @@ def law_step(*, seconds: float | None = None, kind: str = "planned_swingup") -> 
             "median_share": median / period,
             "p99_share": p99 / period,
         }
-        if isinstance(spec, MPCSwingup):  # the samples that solved
-            step = spec.step
+        if step is not None:  # the samples that solved
             solves = micro[np.array(solving, dtype=bool)]
             median, p99, worst = (float(v) for v in np.percentile(solves, [50, 99, 100]))
             found[name] |= {
@@ -390,6 +394,7 @@ def run(*, quick: bool = False) -> dict:
         "cli": cli(repeats=repeats),
         "law_step": law_step(seconds=0.2 if quick else None),
         "mpc_step": law_step(seconds=0.2 if quick else None, kind="mpc_swingup"),
+        "sampling_step": law_step(seconds=0.2 if quick else None, kind="sampled_swingup"),
         "plan_cold": plan_cold(quick=quick),
         "plan_warm": plan_warm(plants=3 if quick else 6, lone=1 if quick else 3, quick=quick),
         "quick": quick,
@@ -469,7 +474,8 @@ def report(figures: dict) -> str:
             f"{plan['lone_building_s']:.1f} s), in a study median {plan['median_s']:.2f} s "
             f"({plan['plants']} plants, {plan['failed']} without a plan)"
         )
-    for name, step in [*figures["law_step"].items(), *figures["mpc_step"].items()]:
+    steps = ("law_step", "mpc_step", "sampling_step")
+    for name, step in [item for figure in steps for item in figures[figure].items()]:
         lines.append(
             f"  law per sample       {name} {step['design']}: median {step['median_us']:.0f} µs, "
             f"p99 {step['p99_us']:.0f}, worst {step['worst_us']:.0f} of its "

@@ -1,5 +1,5 @@
-"""What a rig declares about itself beyond its mechanics, as plain data: its tasks, designs,
-experiments, studies, plans, tracking and free response.
+"""What a rig declares about itself beyond its mechanics, as plain data: its designs,
+experiments, studies, plans, tracking and free response (its tasks: :mod:`pendsim.tasks`).
 
 Each rig folder writes these values (``designs.py``, ``scenarios.py``) and its ``RIG`` carries
 them; the machinery that runs them (scenarios, studies, planning, tracking, the suite,
@@ -303,11 +303,10 @@ class MPCSwingup(PlannedSwingup):
 
 
 @dataclass(frozen=True, kw_only=True)
-class EnergySwingup:
-    """A cart-pendulum swung up by energy pumping (:class:`controllers.swingup.EnergyPump` on
-    ``plant(params)``, the point-mass cart-pole and its drive) from equilibrium ``start`` and
-    caught by design ``balance`` inside ``catch`` rad of the goal (handed back beyond
-    ``release``)."""
+class PlanFreeSwingup:
+    """What every swing-up with no plan declares: from equilibrium ``start`` (a study's) to
+    ``goal``, caught by design ``balance`` inside ``catch`` rad of the goal (handed back beyond
+    ``release``); a study's run of it lasts ``duration`` s."""
 
     name: str
     summary: str
@@ -317,13 +316,40 @@ class EnergySwingup:
     catch: float
     release: float
     duration: float
-    plant: Callable[[Any], Any]
-    kind: str = "energy_swingup"
     runs = True
     purpose = "swingup"
 
 
-DesignSpec = Balance | PIDDesign | PlannedSwingup | EnergySwingup | MPCSwingup
+@dataclass(frozen=True, kw_only=True)
+class EnergySwingup(PlanFreeSwingup):
+    """A cart-pendulum swung up by energy pumping (:class:`controllers.swingup.EnergyPump` on
+    ``plant(params)``, the point-mass cart-pole and its drive)."""
+
+    plant: Callable[[Any], Any]
+    kind: str = "energy_swingup"
+
+
+@dataclass(frozen=True, kw_only=True)
+class SampledSwingup(PlanFreeSwingup):
+    """A swing-up from any state (:mod:`controllers.sampling`): MPPI on the twin, ``samples``
+    input sequences of σ ``spread`` about the last, weighed at ``temperature``, each ``step``
+    s (its latency), ``horizon`` s ahead, in Runge–Kutta substeps of at most ``substep`` s;
+    ``weights``: the cost's (``angle``, ``rate``, ``near``, ``terminal``, ``effort``,
+    ``catch_rate``); ``link_weights``: each link's weight in the angle term (its length: the
+    tip's height)."""
+
+    horizon: float
+    step: float
+    samples: int
+    spread: float
+    temperature: float
+    substep: float = 0.005
+    weights: tuple[tuple[str, float], ...] = ()
+    link_weights: tuple[float, ...] = ()
+    kind: str = "sampled_swingup"
+
+
+DesignSpec = Balance | PIDDesign | PlannedSwingup | EnergySwingup | MPCSwingup | SampledSwingup
 
 
 @dataclass(frozen=True)
@@ -413,48 +439,6 @@ class Tracking:
 
 
 @dataclass(frozen=True, kw_only=True)
-class TaskSpec:
-    """One dm_control task of a rig: ``goal`` and ``start`` are the pendulum's absolute angles
-    (the report's, from the rig's ``angle_zero``) that the reward asks for and that an episode
-    starts near; ``policy`` is the documented design its default policy runs (None: none)."""
-
-    name: str
-    goal: tuple[float, ...]
-    start: tuple[float, ...]
-    sparse: bool
-    time_limit: float
-    tags: tuple[str, ...]
-    summary: str
-    policy: str | None = None
-
-
-def task_pair(
-    name: str,
-    *,
-    goal: tuple[float, ...],
-    start: tuple[float, ...],
-    time_limit: float,
-    tags: tuple[str, ...],
-    summary: str,
-    policy: str | None = None,
-) -> tuple[TaskSpec, TaskSpec]:
-    """A task and its sparse-reward twin ``<name>_sparse``: same goal, start, limit and tags."""
-    return tuple(  # type: ignore[return-value]  # two, the smooth then the sparse one
-        TaskSpec(
-            name=f"{name}_sparse" if sparse else name,
-            sparse=sparse,
-            policy=policy,
-            summary=f"{summary}; {'sparse' if sparse else 'smooth'} reward",
-            goal=goal,
-            start=start,
-            time_limit=time_limit,
-            tags=tags,
-        )
-        for sparse in (False, True)
-    )
-
-
-@dataclass(frozen=True, kw_only=True)
 class FreeResponse:
     """The free-response check ``pendsim validate`` makes: the rig released at rest from
     ``start`` (report coordinates) with no input and the joints in ``held`` held where they
@@ -489,12 +473,12 @@ __all__ = [
     "ModelLevel",
     "PIDDesign",
     "Placement",
+    "PlanFreeSwingup",
     "PlanSpec",
     "PlannedSwingup",
+    "SampledSwingup",
     "Scenario",
     "Sensing",
     "StudySetup",
-    "TaskSpec",
     "Tracking",
-    "task_pair",
 ]

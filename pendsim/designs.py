@@ -40,6 +40,7 @@ from pendsim.declarations import (
     PIDDesign,
     Placement,
     PlannedSwingup,
+    SampledSwingup,
 )
 from pendsim.errors import InputError
 from pendsim.linearization import Linearization, linearize_rig
@@ -47,13 +48,8 @@ from pendsim.params import RigParams
 from pendsim.planning import Plan, read_plan
 from pendsim.predictive import predictive_swingup, reading_age
 from pendsim.rig import Rig
-from pendsim.tracking import (
-    TrackingAlong,
-    armed_at,
-    catch_region,
-    planned_switch,
-    tracking_along,
-)
+from pendsim.sampling import sampled_switch
+from pendsim.tracking import TrackingAlong, armed_at, catch_region, planned_switch, tracking_along
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -167,6 +163,10 @@ def _design(
             return _planned_swingup(rig, spec, params, built[spec.balance])
         case EnergySwingup():
             return _energy_swingup(rig, spec, params, built[spec.balance])
+        case SampledSwingup():  # the balance design's gains, the sampling law before them
+            caught = built[spec.balance]
+            switch, figures = sampled_switch(rig, spec, _law_of(caught), params=params)
+            return replace(caught, name=spec.name, kind=spec.kind, law=switch, gains=figures)
     raise InputError(f"{rig.name}: design {spec.name!r} is of no kind pendsim computes")
 
 

@@ -43,9 +43,12 @@ AGE_MARGIN = 0.05
 AGE_MEMORY = math.inf  # s
 
 
-def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
-    """The twin on MuJoCo's state as casadi functions: ``advance(x, u)`` one ``step`` with
-    ``u`` held, ``slopes(x (n, H), u (1, H))`` → its Jacobians at ``H`` points, ``A``
+def twin_functions(
+    rig: Rig, params: RigParams, step: float, horizon: int, *, substep: float = SUBSTEP
+):
+    """The twin on MuJoCo's state as casadi functions (Runge–Kutta substeps of at most
+    ``substep`` s, more where the twin's fastest mode needs them): ``advance(x, u)`` one
+    ``step`` with ``u`` held, ``slopes(x (n, H), u (1, H))`` → its Jacobians at ``H`` points, ``A``
     stacked ``(n, n·H)`` and ``B (n, H)``, ``predict(x, u)`` one control period, and
     ``closed(x0, p (2n+1, H))`` → the states after each of ``H`` steps ``(n, H)`` and their
     inputs ``(1, H)`` in closed loop, ``u_j = clip(feed_j − gain_j·(x_j − about_j), ±u_max)``
@@ -67,7 +70,7 @@ def twin_functions(rig: Rig, params: RigParams, step: float, horizon: int):
     )
 
     def integrated(length: float) -> ca.Function:
-        substeps = max(1, math.ceil(length * fastest / RK4_REACH), round(length / SUBSTEP))
+        substeps = max(1, math.ceil(length * fastest / RK4_REACH), round(length / substep))
         h, state = length / substeps, x
         for _ in range(substeps):
             k1 = rate(state, u)

@@ -27,17 +27,17 @@ from controllers.laws import Signals
 from pendsim.assets import spec_from_text
 from pendsim.declarations import (
     DesignSpec,
-    EnergySwingup,
     FreeResponse,
+    PlanFreeSwingup,
     PlannedSwingup,
     PlanSpec,
     Scenario,
     StudySetup,
-    TaskSpec,
     Tracking,
 )
 from pendsim.errors import InputError
 from pendsim.params import RigParams
+from pendsim.tasks import TaskSpec
 
 if TYPE_CHECKING:
     import mujoco
@@ -200,7 +200,7 @@ class Rig:
                         "which is not declared"
                     )
             match spec:
-                case PlannedSwingup() | EnergySwingup():  # caught by a design declared before
+                case PlannedSwingup() | PlanFreeSwingup():  # caught by a design declared before
                     caught = declared.get(spec.balance)
                     if caught is None or not caught.runs:
                         raise InputError(

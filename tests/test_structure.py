@@ -26,6 +26,7 @@ RIG_MODULES = ("params", "model", "analytic", "designs", "scenarios")
 RIG_MAY_IMPORT = {
     "pendsim.rig",
     "pendsim.declarations",
+    "pendsim.tasks",
     "pendsim.params",
     "pendsim.mjcf",
     "pendsim.lagrange",
@@ -188,7 +189,13 @@ def test_a_rig_folder_imports_only_what_declares_and_builds_a_rig():
 
 def test_the_rig_declarations_are_a_low_layer():
     # rig, declarations and params import nothing of the machinery
-    low = {"pendsim.rig", "pendsim.declarations", "pendsim.params", "pendsim.errors"}
+    low = {
+        "pendsim.rig",
+        "pendsim.declarations",
+        "pendsim.tasks",
+        "pendsim.params",
+        "pendsim.errors",
+    }
     allowed = low | {"pendsim.files", "controllers.laws", "controllers.exceptions"}
     allowed |= {"pendsim.assets", "pendsim.lagrange"}  # compiling MJCF text; a type
     graph = _graph()

@@ -514,8 +514,13 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
     # every rig's swing-up law timed per sample, ordered and against its own period
     from pendsim import rigs
 
-    for figure, design in (("law_step", "swingup"), ("mpc_step", "nmpc")):
-        assert set(figures[figure]) == set(rigs.RIGS)
+    for figure, design in (
+        ("law_step", "swingup"),
+        ("mpc_step", "nmpc"),
+        ("sampling_step", "mppi"),
+    ):
+        having = {n for n, r in rigs.RIGS.items() if design in {d.name for d in r.designs}}
+        assert set(figures[figure]) == having
         for name, step in figures[figure].items():
             assert step["design"] == design
             assert 0 < step["median_us"] <= step["p99_us"] <= step["worst_us"]
@@ -524,8 +529,8 @@ def test_bench_judges_each_target_on_the_median_of_alternated_repeats_and_says_s
             assert any(
                 line.startswith(f"  law per sample       {name} {design}:") for line in lines
             )
-            if design == "nmpc":  # and its solves against its own MPC step
-                spec = rigs.get(name).design("nmpc")
+            if design != "swingup":  # and its solves against its own MPC step
+                spec = rigs.get(name).design(design)
                 assert step["step_us"] == pytest.approx(1e6 * spec.step)
                 assert step["solve_median_us"] <= step["solve_worst_us"]
                 assert step["solve_median_share"] == pytest.approx(

@@ -16,11 +16,11 @@ from dm_env import specs
 
 from controllers.angles import wrap_angle
 from pendsim.assets import common_includes
-from pendsim.declarations import TaskSpec
 from pendsim.encoders import quantize
 from pendsim.errors import InputError
 from pendsim.mjstate import steps_per_sample
 from pendsim.rig import Rig
+from pendsim.tasks import TaskSpec
 
 VELOCITY_RANGE = 100.0  # rad/s or m/s: the bound stated for the true velocities
 CART_NOISE_SCALE = 0.5  # m per rad: the cart's share of the reset noise

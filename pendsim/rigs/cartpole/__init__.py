@@ -27,12 +27,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from pendsim.declarations import task_pair
 from pendsim.rig import Joint, ReportMap, Rig, RigParts
 from pendsim.rigs.cartpole import model
 from pendsim.rigs.cartpole.designs import DESIGNS, PLANS, TRACKING
 from pendsim.rigs.cartpole.params import Params
 from pendsim.rigs.cartpole.scenarios import FREE_RESPONSE, SCENARIOS, STUDY
+from pendsim.tasks import task_pair
 
 UP, DOWN = 0.0, math.pi  # θ from upright
 

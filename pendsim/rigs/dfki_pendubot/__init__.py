@@ -27,12 +27,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from pendsim.declarations import task_pair
 from pendsim.rig import Joint, ReportMap, Rig, RigParts
 from pendsim.rigs.dfki_pendubot import model
 from pendsim.rigs.dfki_pendubot.designs import DESIGNS, PLANS, TRACKING
 from pendsim.rigs.dfki_pendubot.params import Params
 from pendsim.rigs.dfki_pendubot.scenarios import FREE_RESPONSE, SCENARIOS, STUDY
+from pendsim.tasks import task_pair
 
 UP, DOWN = math.pi, 0.0
 

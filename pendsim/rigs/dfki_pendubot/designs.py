@@ -17,8 +17,10 @@ from pendsim.declarations import (
     MPCSwingup,
     PlannedSwingup,
     PlanSpec,
+    SampledSwingup,
     Tracking,
 )
+from pendsim.rigs.dfki_pendubot.params import Params
 
 UPRIGHT = LinearModel(at="upright", discretization="zoh")
 # LQR on DFKI's state (q1, q2, q̇1, q̇2) by Bryson's rule: 0.3 rad on either angle and
@@ -113,5 +115,27 @@ DESIGNS = (
         # its readings' age unknown up to the leaderboard's longest delay, found on line
         # (controllers.age; docs/swingups.md): every delay level passes, against 0–14 ms
         reading_age=0.04,
+    ),
+    SampledSwingup(
+        name="mppi",
+        summary="sampling: MPPI on the twin from any state, no plan (256 torque sequences of "
+        "σ 3 N·m, 0.5 s ahead in 10 ms steps); caught by lqg",
+        start="hanging",
+        goal="upright",
+        balance="lqg",
+        catch=CATCH_ANGLE,
+        release=RELEASE_ANGLE,
+        duration=12.0,
+        horizon=0.5,
+        step=0.01,
+        samples=256,
+        spread=3.0,
+        temperature=0.5,
+        # one Runge–Kutta step per 10 ms: half the solve of two (5 ms substeps), the same
+        # global uptime (0.793 against 0.795, seed 0)
+        substep=0.01,
+        # the angle term weighs each link by its length: the tip's height below the goal's
+        # (global uptime 0.795 against 0.789 with the links alike, with σ 2 N·m at 1.0)
+        link_weights=(Params().l1, Params().l2),
     ),
 )

@@ -26,12 +26,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from pendsim.declarations import task_pair
 from pendsim.rig import Joint, ReportMap, Rig, RigParts
 from pendsim.rigs.double_cartpole import model
 from pendsim.rigs.double_cartpole.designs import DESIGNS, PLANS, TRACKING
 from pendsim.rigs.double_cartpole.params import Params
 from pendsim.rigs.double_cartpole.scenarios import FREE_RESPONSE, SCENARIOS, STUDY
+from pendsim.tasks import task_pair
 
 UP, DOWN = 0.0, math.pi  # absolute angles from upright
 

@@ -34,12 +34,12 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from pendsim.declarations import TaskSpec, task_pair
 from pendsim.rig import Joint, ReportMap, Rig, RigParts
 from pendsim.rigs.unam_double_pendulum import model
 from pendsim.rigs.unam_double_pendulum.designs import DESIGNS, PLANS, TRACKING
 from pendsim.rigs.unam_double_pendulum.params import DAMPING_CONVENTIONS, Params
 from pendsim.rigs.unam_double_pendulum.scenarios import FREE_RESPONSE, SCENARIOS, STUDY
+from pendsim.tasks import TaskSpec, task_pair
 
 UP, DOWN = math.pi, 0.0  # absolute angles from hanging
 

@@ -1,0 +1,169 @@
+"""The sampling swing-up (MPPI, :mod:`controllers.sampling` on :mod:`pendsim.sampling`): its
+rollouts are the twin's steps, it swings up from hanging and from a thrown state and is caught,
+every input within the limit, a batch is each run alone, its latency is one MPC step, and bad
+settings are refused in one line."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from controllers.exceptions import DimensionError
+from controllers.exceptions import InputError as LawInputError
+from controllers.sampling import SampledSwingup
+from pendsim import rigs
+from pendsim.designs import runnable_law
+from pendsim.errors import InputError
+from pendsim.sampling import links, sampled_swingup
+from pendsim.simulate import simulate
+from pendsim.studies import realaigym
+
+RIG = "dfki_pendubot"
+
+
+def _law() -> SampledSwingup:
+    return runnable_law(rigs.get(RIG), "mppi").first
+
+
+def _fields(law) -> dict:
+    return {f.name: getattr(law, f.name) for f in dataclasses.fields(law)}
+
+
+def _wrapped(gap: np.ndarray) -> np.ndarray:
+    return np.abs((gap + np.pi) % (2 * np.pi) - np.pi)
+
+
+def test_the_rollouts_are_the_twins_steps_one_after_another():
+    # Each rollout is advance() applied step by step with its input held: the same casadi
+    # arithmetic, one call mapped over the sequences against one call per step, so they agree
+    # to round-off (1e-12 of states of order 10).
+    law = _law()
+    rng = np.random.default_rng(0)
+    start = np.array([2.0, 1.0, -3.0, 6.0])
+    inputs = np.clip(rng.normal(0, 3, (law.samples, law.horizon)), -law.u_max, law.u_max)
+    states = law.rollouts(start, inputs)
+    assert states.shape == (law.samples, law.horizon + 1, 4)
+    for k in (0, 1, law.samples - 1):
+        x = start
+        assert np.array_equal(states[k, 0], start)
+        for j in range(law.horizon):
+            x = law.advance(x, float(inputs[k, j]))
+            np.testing.assert_allclose(states[k, j + 1], x, rtol=0, atol=1e-12)
+
+
+def test_the_links_are_each_hinge_and_the_hinges_before_it():
+    # absolute link angles on a serial chain: the pendubot's link 2 is q1 + q2; a cart's
+    # slider is no link
+    np.testing.assert_array_equal(links(rigs.get(RIG)), [[1, 0, 0, 0], [1, 1, 0, 0]])
+    np.testing.assert_array_equal(links(rigs.get("cartpole")), [[0, 1, 0, 0]])
+
+
+@pytest.mark.parametrize(
+    ("start", "why"),
+    [
+        ((0.0, 0.0, 0.0, 0.0), "hanging at rest"),
+        ((np.pi - 1.2, 2.0, 6.0, -10.0), "thrown over: link 1 past the top, the elbow spinning"),
+    ],
+)
+def test_it_swings_up_from_any_state_and_is_caught_within_the_limit(start, why):
+    # From hanging the pendubot is up (its tip above the leaderboard's 0.45 m, to stay) in
+    # 0.7 s on the global test; 2 s leaves room for a slower start and the catch. The end is
+    # judged by the leaderboard's success box.
+    rig = rigs.get(RIG)
+    model = rig.build_model()
+    law = runnable_law(rig, "mppi")
+    run = simulate(model, law, np.array(start), duration=3.0)
+    states = np.column_stack([run[s] for s in ("shoulder", "elbow", "shoulder_dot", "elbow_dot")])
+    heights = realaigym.tip_height(rig, model, states)
+    up = heights > realaigym.height_threshold(rig, model, "upright")
+    up_from = np.flatnonzero(~up)[-1] + 1
+    assert run["time"][up_from] < 2.0, why
+    gap = states[-1] - rig.equilibrium_state("upright")
+    gap[:2] = _wrapped(gap[:2])
+    assert np.all(np.abs(gap) <= realaigym.tolerance(rig)), why
+    assert np.all(np.abs(run["u"]) <= rig.Params().u_max)
+
+
+def test_a_batch_steps_each_run_as_it_would_alone():
+    # each run draws its own random numbers, from (seed, MPC steps solved): bit for bit
+    law = _law()
+    rng = np.random.default_rng(3)
+    starts = np.array([0.0, 0.0, 0.0, 0.0]) + rng.normal(0, 0.5, (3, 4))
+    batch = law.initial_state(3)
+    alone = [law.initial_state() for _ in starts]
+    x = starts.copy()
+    for _ in range(12):
+        y = x @ law.C.T
+        together = law.step(batch, y)
+        for i in range(3):
+            one = law.step(alone[i], y[i])
+            assert np.array_equal(one.u, together.u[i])
+            assert np.array_equal(one.state.sequence, together.state.sequence[i])
+            alone[i] = one.state
+        batch = together.state
+        x = law.predict(x, together.u[:, 0])
+
+
+def test_a_solve_takes_effect_one_mpc_step_later():
+    # The latency is one MPC step: the first step of a fresh law holds nothing solved (0),
+    # and each later step holds the first input of the solve made at the step before.
+    law = _law()
+    state = law.initial_state()
+    x = np.array([0.5, -0.3, 1.0, 2.0])
+    solved = []
+    for sample in range(3 * law.every):
+        out = law.step(state, law.C @ x)
+        if sample % law.every == 0:
+            expected = 0.0 if not solved else solved[-1][0]
+            assert float(out.u[0]) == pytest.approx(expected, abs=0)
+            solved.append(np.array(out.state.sequence))
+        state = out.state
+        x = law.predict(x[None], np.asarray(out.u)[None])[0]
+    assert law.latency == pytest.approx(law.every * law.dt)
+
+
+def test_the_update_is_the_exponentially_weighted_mean_of_the_samples():
+    # With the rollouts' cost known, the update is Σ exp(−(S − S_min)/λ)·U / Σ exp(…): here
+    # a model that stands still, so each sequence's cost is its effort alone.
+    law = _law()
+    still = dataclasses.replace(
+        law, rollouts=lambda x, u: np.broadcast_to(x, (u.shape[0], u.shape[1] + 1, len(x)))
+    )
+    start = np.asarray(law.goal, dtype=float)
+    sequence = np.full(law.horizon, 0.5)
+    updated = still.improve(start, sequence, draw=7)
+    rng = np.random.default_rng([still.seed, 7])
+    noise = rng.normal(0.0, still.spread, (still.samples, still.horizon))
+    noise[0] = 0.0
+    inputs = np.clip(sequence + noise, -still.u_max, still.u_max)
+    h = still.every * still.dt
+    costs = h * still.effort * np.sum(inputs**2, axis=1)
+    weights = np.exp(-(costs - costs.min()) / still.temperature)
+    np.testing.assert_allclose(updated, weights @ inputs / weights.sum(), rtol=1e-12)
+
+
+def test_bad_settings_are_refused_in_one_line():
+    rig = rigs.get(RIG)
+    common = {"goal": "upright", "samples": 16, "spread": 1.0, "temperature": 1.0}
+    with pytest.raises(InputError, match=r"^horizon must be a whole number \(≥ 1\) of 0\.01 s"):
+        sampled_swingup(rig, step=0.01, horizon=0.005, **common)  # shorter than one step
+    with pytest.raises(InputError, match=r"^step must be a whole number of 0\.002 s"):
+        sampled_swingup(rig, step=0.003, horizon=0.3, **common)
+    law = _law()
+    with pytest.raises(InputError, match=r"^rollouts take \(256, 50\) inputs; got \(4, 50\)"):
+        law.rollouts(np.zeros(4), np.zeros((4, 50)))
+    for name, value, message in (
+        ("samples", 1, r"^samples must be a whole number >= 2; got 1"),
+        ("spread", 0.0, r"^spread must be finite and > 0; got 0\.0"),
+        ("temperature", float("nan"), r"^temperature must be finite and > 0; got nan"),
+        ("rate", -1.0, r"^rate must be finite and >= 0; got -1\.0"),
+        ("link_weights", (1.0,), r"^link_weights needs 2 finite weights > 0 \(or none\)"),
+        ("C", np.eye(4)[:2], r"^C needs shape \(4, 4\) \(outputs, states\); got \(2, 4\)"),
+    ):
+        error = DimensionError if name == "C" else LawInputError
+        with pytest.raises(error, match=message):
+            type(law)(**{**_fields(law), name: value})
+    with pytest.raises(LawInputError, match=r"^the readings must determine the state"):
+        type(law)(**{**_fields(law), "C": np.diag([1.0, 1.0, 1.0, 0.0])})
