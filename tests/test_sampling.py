@@ -152,7 +152,8 @@ def test_bad_settings_are_refused_in_one_line():
     with pytest.raises(InputError, match=r"^step must be a whole number of 0\.002 s"):
         sampled_swingup(rig, step=0.003, horizon=0.3, **common)
     law = _law()
-    with pytest.raises(InputError, match=r"^rollouts take \(256, 50\) inputs; got \(4, 50\)"):
+    shape = rf"\({law.samples}, {law.horizon}\)"
+    with pytest.raises(InputError, match=rf"^rollouts take {shape} inputs; got \(4, 50\)"):
         law.rollouts(np.zeros(4), np.zeros((4, 50)))
     for name, value, message in (
         ("samples", 1, r"^samples must be a whole number >= 2; got 1"),
