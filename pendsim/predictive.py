@@ -12,6 +12,7 @@ belt drive, a pole near −536 /s, takes four substeps per 10 ms MPC step).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import scipy.linalg
@@ -94,6 +95,40 @@ def twin_functions(
     return advance, slopes.map(horizon), predict, looped.mapaccum(horizon)
 
 
+def mpc_grid(rig: Rig, step: float, horizon: float) -> tuple[int, int]:
+    """``(every, count)``: an MPC step of ``step`` s in the rig's control periods and a
+    horizon of ``horizon`` s in MPC steps.
+
+    Raises:
+        InputError: a step that is not a whole number of control periods, or a horizon that
+            is not a positive whole number of steps.
+    """
+    dt = rig.control_period
+    every = _multiple(step, dt, 1, f"step must be a whole number of {dt:g} s control periods")
+    count = _multiple(
+        horizon, step, 1, f"horizon must be a whole number (≥ 1) of {step:g} s MPC steps"
+    )
+    return every, count
+
+
+def numpy_steps(functions: Callable[[], Sequence]):
+    """The twin's ``advance(x (n,), u)`` (one MPC step) and ``predict(x (N, n), u (N,))``
+    (one control period, mapped over a batch) on numpy arrays, from the casadi functions
+    ``functions()`` returns (:func:`twin_functions`' four, built when first called)."""
+    maps: dict[int, object] = {}
+
+    def advanced(x: np.ndarray, u: float) -> np.ndarray:
+        return np.asarray(functions()[0](x, u)).ravel()
+
+    def predicted(x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        batch = x.shape[0]
+        if batch not in maps:
+            maps[batch] = functions()[2].map(batch)
+        return np.asarray(maps[batch](x.T, np.asarray(u)[None, :])).T  # type: ignore[operator]
+
+    return advanced, predicted
+
+
 def _multiple(value: float, unit: float, least: int, what: str) -> int:
     # value as a whole number (>= least) of units, or InputError "<what>; got <value>"
     count = round(value / unit) if np.isfinite(value) else least - 1
@@ -133,11 +168,8 @@ def predictive_swingup(
     """
     params = rig.Params() if params is None else params
     dt = rig.control_period
-    every = _multiple(step, dt, 1, f"step must be a whole number of {dt:g} s control periods")
+    every, count = mpc_grid(rig, step, horizon)
     late = _multiple(delay, dt, 0, f"delay must be a whole number of {dt:g} s control periods")
-    count = _multiple(
-        horizon, step, 1, f"horizon must be a whole number (≥ 1) of {step:g} s MPC steps"
-    )
     half = rig.rail_half_length(params) if rig.cart is not None else math.inf
     if not 0 <= rail_margin < half:  # (NaN too)
         raise InputError(
@@ -148,7 +180,6 @@ def predictive_swingup(
         along = tracking_along(rig, route, params=params)
     n = along.A.shape[1]
     built: list = []
-    maps: dict[int, object] = {}
 
     def functions():
         if not built:
@@ -159,20 +190,12 @@ def predictive_swingup(
         a, b = functions()[1](np.asarray(x).T, np.asarray(u, dtype=float)[None, :])
         return np.asarray(a).reshape(n, count, n).transpose(1, 0, 2), np.asarray(b).T
 
-    def predicted(x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        batch = x.shape[0]
-        if batch not in maps:
-            maps[batch] = functions()[2].map(batch)
-        return np.asarray(maps[batch](x.T, np.asarray(u)[None, :])).T  # type: ignore[operator]
-
     def closed(start: np.ndarray, feed: np.ndarray, gains: np.ndarray, about: np.ndarray):
         stacked = np.vstack([np.asarray(feed)[None, :], np.asarray(gains).T, about[:-1].T])
         states, inputs = functions()[3](start, stacked)
         return np.vstack([start, np.asarray(states).T]), np.asarray(inputs).ravel()
 
-    def advanced(x: np.ndarray, u: float) -> np.ndarray:
-        return np.asarray(functions()[0](x, u)).ravel()
-
+    advanced, predicted = numpy_steps(functions)
     rest_cost = scipy.linalg.solve_discrete_are(
         along.A[0], along.B[0], along.Q, np.array([[along.R]])
     )
@@ -263,6 +286,8 @@ __all__ = [
     "AGE_MARGIN",
     "AGE_MEMORY",
     "RK4_REACH",
+    "mpc_grid",
+    "numpy_steps",
     "predictive_swingup",
     "reading_age",
     "twin_functions",

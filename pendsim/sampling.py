@@ -22,7 +22,7 @@ from pendsim.collocation import compiled_options
 from pendsim.errors import InputError
 from pendsim.linearization import linearize_rig
 from pendsim.params import RigParams
-from pendsim.predictive import SUBSTEP, _multiple, twin_functions
+from pendsim.predictive import SUBSTEP, mpc_grid, numpy_steps, twin_functions
 from pendsim.rig import Rig
 from pendsim.tracking import catch_region
 
@@ -66,18 +66,14 @@ def sampled_swingup(
     import casadi as ca
 
     params = rig.Params() if params is None else params
-    dt = rig.control_period
-    every = _multiple(step, dt, 1, f"step must be a whole number of {dt:g} s control periods")
-    count = _multiple(
-        horizon, step, 1, f"horizon must be a whole number (≥ 1) of {step:g} s MPC steps"
-    )
+    every, count = mpc_grid(rig, step, horizon)
     lin = linearize_rig(rig, at=goal, params=params)
-    advance, _, predict, _ = twin_functions(rig, params, step, count, substep=substep)
+    functions = twin_functions(rig, params, step, count, substep=substep)
+    advance = functions[0]
     n = 2 * len(rig.joints)
     x0, u = ca.MX.sym("x0", n), ca.MX.sym("u", 1, count * int(samples))
     along = advance.mapaccum("along", count).map(int(samples))
     rolled = ca.Function("rollouts", [x0, u], [along(x0, u)], compiled_options())
-    maps: dict[int, object] = {}
 
     def rollouts(start: np.ndarray, inputs: np.ndarray) -> np.ndarray:
         k, h = inputs.shape
@@ -87,18 +83,11 @@ def sampled_swingup(
         states = states.reshape(n, k, h).transpose(1, 2, 0)
         return np.concatenate([np.broadcast_to(start, (k, 1, n)), states], axis=1)
 
-    def advanced(x: np.ndarray, held: float) -> np.ndarray:
-        return np.asarray(advance(x, held)).ravel()
-
-    def predicted(x: np.ndarray, held: np.ndarray) -> np.ndarray:
-        batch = x.shape[0]
-        if batch not in maps:
-            maps[batch] = predict.map(batch)
-        return np.asarray(maps[batch](x.T, np.asarray(held)[None, :])).T  # type: ignore[operator]
+    advanced, predicted = numpy_steps(lambda: functions)
 
     hinges = [i for i, j in enumerate(rig.joints) if j.kind == "hinge"]
     return SampledSwingup(
-        dt=dt,
+        dt=rig.control_period,
         signals=lin.signals,
         every=every,
         horizon=count,

@@ -141,6 +141,7 @@ def test_the_update_is_the_exponentially_weighted_mean_of_the_samples():
     h = still.every * still.dt
     costs = h * still.effort * np.sum(inputs**2, axis=1)
     weights = np.exp(-(costs - costs.min()) / still.temperature)
+    # the same sums in the same order: equal to round-off (rtol 1e-12)
     np.testing.assert_allclose(updated, weights @ inputs / weights.sum(), rtol=1e-12)
 
 
