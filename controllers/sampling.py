@@ -5,17 +5,26 @@ Every ``every`` control samples (one *MPC step*) the law draws ``samples`` input
 over ``horizon`` MPC steps about the sequence in hand (Gaussian, σ ``spread`` in the input's
 unit, each clipped to ±``u_max``; the first sequence drawn is the one in hand itself), runs
 the model along each (``rollouts``) and averages them weighted by ``exp(−cost/temperature)``
-(the cost less the least, so the best sequence weighs 1). The cost of a run of states
-``x_0 … x_H`` and inputs ``u_0 … u_{H−1}``, per MPC step ``h`` s:
+(the cost less the least, so the best sequence weighs 1). The noise is white (independent
+from one MPC step to the next), except on a share ``colored`` of the sequences, where it is
+correlated over ``correlation`` s (first-order: each step's is ``a`` times the step before's
+plus ``√(1 − a²)`` times a fresh draw, ``a = exp(−h/correlation)``, the same σ): white noise
+refines a swing, correlated noise tries whole pushes one way or the other. The cost of a run
+of states ``x_0 … x_H`` and inputs ``u_0 … u_{H−1}``, per MPC step ``h`` s:
 
     Σ_{j<H} h·c(x_j) + terminal·c(x_H) + Σ_j h·effort·u_j²,
-    c(x) = angle·Σ_i w_i·(1 − cos(θ_i − θ_i*))  +  rate·|ẋ_angles|²   (where Σ_i (1 − cos) < near)
+    c(x) = angle·d(x) + miss·[d(x) > up] + spin·|ẋ_angles|²
+           + rate·|ẋ_angles|²   (where Σ_i (1 − cos) < near),
+    d(x) = Σ_i w_i·(1 − cos(θ_i − θ_i*))
 
 with ``θ = links·x`` the links' angles from the state (absolute angles, whatever the state's
 own convention), ``θ*`` theirs at the goal, ``w`` the ``link_weights`` scaled to a mean of 1
-(each link's length: the angle term is then the tip's height below the goal's), and the rates
-weighed only close to the goal (a swing needs speed on its way up). The average, shifted one
-MPC step on, is the next MPC step's sequence in hand: a warm start.
+(each link's length: ``d`` is then the tip's height below the goal's over the mean link's
+length), ``miss`` a price on each second with the tip lower than ``up`` allows (the time it
+is not up), ``spin`` a light price on the rates everywhere (a run pumped to spinning is not
+on its way up), and the rates weighed harder only close to the goal (a swing needs speed on
+its way up). The average, shifted one MPC step on, is the next MPC step's sequence in hand: a
+warm start.
 
 **Real time.** A solve starts from the readings at the beginning of an MPC step and the model's
 state one MPC step ahead under the input already committed; its first input takes effect at
@@ -98,6 +107,11 @@ class SampledSwingup:
     effort: float = 0.001
     catch_rate: float = 2.0  # rad/s: the rates a catch may come at (arrived)
     link_weights: tuple[float, ...] = ()  # one per link (empty: each 1)
+    miss: float = 0.0  # per second with d(x) above ``up`` (the tip not up)
+    up: float = 0.2  # d(x) below which the tip counts as up
+    spin: float = 0.0  # on the rates' squares everywhere
+    colored: float = 0.0  # the share of the sequences whose noise is correlated
+    correlation: float = 0.05  # s: that noise's correlation time
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -106,14 +120,16 @@ class SampledSwingup:
         _validate.whole(self.horizon, "horizon", f" of MPC steps ({self.every} periods each)")
         if int(self.samples) != self.samples or self.samples < 2:
             raise InputError(f"samples must be a whole number >= 2; got {self.samples}")
-        for name in ("spread", "temperature", "u_max", "catch_rate"):
+        for name in ("spread", "temperature", "u_max", "catch_rate", "up", "correlation"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise InputError(f"{name} must be finite and > 0; got {value}")
-        for name in ("angle", "rate", "near", "terminal", "effort"):
+        for name in ("angle", "rate", "near", "terminal", "effort", "miss", "spin"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0):
                 raise InputError(f"{name} must be finite and >= 0; got {value}")
+        if not 0.0 <= self.colored <= 1.0:
+            raise InputError(f"colored must be a share in [0, 1]; got {self.colored}")
         n = len(self.signals.estimates)
         c = np.asarray(self.C, dtype=float)
         if c.shape != (len(self.signals.outputs), n):
@@ -219,12 +235,24 @@ class SampledSwingup:
         stream ``draw``."""
         rng = np.random.default_rng([self.seed, draw])
         noise = rng.normal(0.0, self.spread, (self.samples, self.horizon))
+        noise[: round(self.colored * self.samples)] = self.correlated(
+            noise[: round(self.colored * self.samples)]
+        )
         noise[0] = 0.0  # the sequence in hand is one of the samples
         inputs = np.clip(sequence[None] + noise, -self.u_max, self.u_max)
         states = np.asarray(self.rollouts(start, inputs), dtype=float)
         costs = self.cost(states, inputs)
         weights = np.exp(-(costs - np.min(costs)) / self.temperature)
         return weights @ inputs / np.sum(weights)
+
+    def correlated(self, white: np.ndarray) -> np.ndarray:
+        """``white (K, H)`` noise made first-order correlated over :attr:`correlation` s along
+        each sequence, with the same σ in every step."""
+        a = np.exp(-self.every * self.dt / self.correlation)
+        noise = np.array(white, dtype=float)
+        for j in range(1, noise.shape[1]):
+            noise[:, j] = a * noise[:, j - 1] + np.sqrt(1 - a * a) * white[:, j]
+        return noise
 
     def cost(self, states: np.ndarray, inputs: np.ndarray) -> np.ndarray:
         """Each run's cost (the module docstring): ``states (K, H+1, n)``, ``inputs (K, H)``
@@ -234,9 +262,13 @@ class SampledSwingup:
         per_link = 1 - np.cos((states - self.goal) @ links.T)
         weights = np.asarray(self.link_weights or np.ones(len(links)), dtype=float)
         away = per_link @ (weights / np.mean(weights))
-        rates = states[..., list(self.rates)] - self.goal[list(self.rates)]
+        rates = np.sum((states[..., list(self.rates)] - self.goal[list(self.rates)]) ** 2, -1)
         near = np.sum(per_link, axis=-1) < self.near
-        stage = self.angle * away + self.rate * np.sum(rates**2, axis=-1) * near
+        stage = (
+            self.angle * away
+            + self.miss * (away > self.up)
+            + (self.spin + self.rate * near) * rates
+        )
         return (
             h * np.sum(stage[:, :-1], axis=1)
             + self.terminal * stage[:, -1]

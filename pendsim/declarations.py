@@ -332,11 +332,12 @@ class EnergySwingup(PlanFreeSwingup):
 @dataclass(frozen=True, kw_only=True)
 class SampledSwingup(PlanFreeSwingup):
     """A swing-up from any state (:mod:`controllers.sampling`): MPPI on the twin, ``samples``
-    input sequences of σ ``spread`` about the last, weighed at ``temperature``, each ``step``
-    s (its latency), ``horizon`` s ahead, in Runge–Kutta substeps of at most ``substep`` s;
-    ``weights``: the cost's (``angle``, ``rate``, ``near``, ``terminal``, ``effort``,
-    ``catch_rate``); ``link_weights``: each link's weight in the angle term (its length: the
-    tip's height)."""
+    input sequences of σ ``spread`` about the last (a share ``colored`` of them correlated
+    over ``correlation`` s), weighed at ``temperature``, each ``step`` s (its latency),
+    ``horizon`` s ahead, in Runge–Kutta substeps of at most ``substep`` s; ``weights``: the
+    cost's (``angle``, ``rate``, ``near``, ``terminal``, ``effort``, ``miss``, ``up``,
+    ``spin``, ``catch_rate``); ``link_weights``: each link's weight in the angle term (its
+    length: the tip's height)."""
 
     horizon: float
     step: float
@@ -344,6 +345,8 @@ class SampledSwingup(PlanFreeSwingup):
     spread: float
     temperature: float
     substep: float = 0.005
+    colored: float = 0.0
+    correlation: float = 0.05
     weights: tuple[tuple[str, float], ...] = ()
     link_weights: tuple[float, ...] = ()
     kind: str = "sampled_swingup"

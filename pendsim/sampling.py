@@ -49,15 +49,17 @@ def sampled_swingup(
     temperature: float,
     params: RigParams | None = None,
     substep: float = SUBSTEP,
+    colored: float = 0.0,
+    correlation: float = 0.05,
     **weights: Any,
 ) -> SampledSwingup:
     """MPPI towards equilibrium ``goal`` on ``rig``: MPC steps of ``step`` s (a whole number
     of control periods), ``horizon`` s ahead (a whole number of steps), ``samples`` input
-    sequences of σ ``spread`` (the input's unit) weighed at ``temperature``; the model the
-    twin of ``params`` (default documented), in Runge–Kutta substeps of at most ``substep``
-    s; ``weights``: the cost's
+    sequences of σ ``spread`` (the input's unit; a share ``colored`` of them correlated over
+    ``correlation`` s) weighed at ``temperature``; the model the twin of ``params`` (default
+    documented), in Runge–Kutta substeps of at most ``substep`` s; ``weights``: the cost's
     (:class:`controllers.sampling.SampledSwingup`'s ``angle``, ``rate``, ``near``,
-    ``terminal``, ``effort``, ``catch_rate``, ``link_weights``).
+    ``terminal``, ``effort``, ``miss``, ``up``, ``spin``, ``catch_rate``, ``link_weights``).
 
     Raises:
         InputError: a step that is not a whole number of control periods, or a horizon that
@@ -102,6 +104,8 @@ def sampled_swingup(
         rollouts=rollouts,
         advance=advanced,
         predict=predicted,
+        colored=float(colored),
+        correlation=float(correlation),
         **weights,
     )
 
@@ -123,6 +127,8 @@ def sampled_switch(
         temperature=spec.temperature,
         params=params,
         substep=spec.substep,
+        colored=spec.colored,
+        correlation=spec.correlation,
         link_weights=spec.link_weights,
         **dict(spec.weights),
     )
@@ -135,6 +141,7 @@ def sampled_switch(
         "samples": law.samples,
         "spread": law.spread,
         "temperature": law.temperature,
+        "colored": law.colored,
         "catch_angle": spec.catch,
         "release_angle": spec.release,
     }

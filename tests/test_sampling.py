@@ -136,6 +136,9 @@ def test_the_update_is_the_exponentially_weighted_mean_of_the_samples():
     updated = still.improve(start, sequence, draw=7)
     rng = np.random.default_rng([still.seed, 7])
     noise = rng.normal(0.0, still.spread, (still.samples, still.horizon))
+    colored = round(still.colored * still.samples)
+    assert colored > 0  # the design's share of correlated sequences is in the draw
+    noise[:colored] = still.correlated(noise[:colored])
     noise[0] = 0.0
     inputs = np.clip(sequence + noise, -still.u_max, still.u_max)
     h = still.every * still.dt
@@ -143,6 +146,47 @@ def test_the_update_is_the_exponentially_weighted_mean_of_the_samples():
     weights = np.exp(-(costs - costs.min()) / still.temperature)
     # the same sums in the same order: equal to round-off (rtol 1e-12)
     np.testing.assert_allclose(updated, weights @ inputs / weights.sum(), rtol=1e-12)
+
+
+def test_the_correlated_noise_keeps_its_spread_and_correlates_over_its_time():
+    # First-order noise a·n_(j−1) + √(1 − a²)·e_j from n_0 = e_0 keeps σ at every step and
+    # correlates neighbours by a = exp(−h/τ). Over 20000 sequences the standard error of a
+    # step's σ is σ/√(2·20000) (0.5 %) and of a correlation 1/√20000 (0.007): 3 % and 0.03
+    # are over four of each.
+    law = _law()
+    white = np.random.default_rng(5).normal(0.0, law.spread, (20000, law.horizon))
+    noise = law.correlated(white)
+    np.testing.assert_array_equal(noise[:, 0], white[:, 0])
+    np.testing.assert_allclose(np.std(noise, axis=0), law.spread, rtol=0.03)
+    a = np.exp(-law.every * law.dt / law.correlation)
+    for j in (1, law.horizon // 2, law.horizon - 1):
+        assert np.corrcoef(noise[:, j - 1], noise[:, j])[0, 1] == pytest.approx(a, abs=0.03)
+    assert np.corrcoef(white[:, 0], white[:, 1])[0, 1] == pytest.approx(0.0, abs=0.03)
+
+
+def test_the_cost_prices_the_time_the_tip_is_not_up_and_the_rates_everywhere():
+    # A run held at one state costs (H·h + terminal)·c(x) (no input, no effort): c is
+    # angle·d + miss·[d > up] + spin·|rates|² far from the goal, d the tip's drop over the
+    # mean link. Links 0.2 m and 0.3 m: the arm tilted by φ at the shoulder, the elbow
+    # straight, drops the tip 0.5·(1 − cos φ), d = 2·(1 − cos φ). Exact sums of a few terms:
+    # rtol 1e-12.
+    law = _law()
+    h = law.every * law.dt
+    span = law.horizon * h + law.terminal
+    goal = np.asarray(law.goal, dtype=float)
+
+    def held(x):
+        states = np.broadcast_to(x, (1, law.horizon + 1, len(x)))
+        return float(law.cost(states, np.zeros((1, law.horizon)))[0])
+
+    for d in (0.5 * law.up, 2.0 * law.up):  # either side of the tip counting as up
+        x = goal + np.array([np.arccos(1 - d / 2), 0.0, 0.0, 0.0])
+        expected = span * (law.angle * d + law.miss * (d > law.up))
+        assert held(x) == pytest.approx(expected, rel=1e-12)
+    # hanging, the rates not weighed as near the goal
+    far = goal + np.array([np.pi, 0.0, 5.0, -3.0])
+    expected = span * (law.angle * 4.0 + law.miss + law.spin * (25.0 + 9.0))
+    assert held(far) == pytest.approx(expected, rel=1e-12)
 
 
 def test_bad_settings_are_refused_in_one_line():
@@ -161,6 +205,8 @@ def test_bad_settings_are_refused_in_one_line():
         ("spread", 0.0, r"^spread must be finite and > 0; got 0\.0"),
         ("temperature", float("nan"), r"^temperature must be finite and > 0; got nan"),
         ("rate", -1.0, r"^rate must be finite and >= 0; got -1\.0"),
+        ("colored", 1.5, r"^colored must be a share in \[0, 1\]; got 1\.5"),
+        ("correlation", 0.0, r"^correlation must be finite and > 0; got 0\.0"),
         ("link_weights", (1.0,), r"^link_weights needs 2 finite weights > 0 \(or none\)"),
         ("C", np.eye(4)[:2], r"^C needs shape \(4, 4\) \(outputs, states\); got \(2, 4\)"),
     ):

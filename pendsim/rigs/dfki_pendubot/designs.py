@@ -119,7 +119,7 @@ DESIGNS = (
     SampledSwingup(
         name="mppi",
         summary="sampling: MPPI on the twin from any state, no plan (256 torque sequences of "
-        "σ 3 N·m, 0.5 s ahead in 10 ms steps); caught by lqg",
+        "σ 3 N·m, a quarter correlated over 50 ms, 0.5 s ahead in 10 ms steps); caught by lqg",
         start="hanging",
         goal="upright",
         balance="lqg",
@@ -132,10 +132,19 @@ DESIGNS = (
         spread=3.0,
         temperature=0.5,
         # one Runge–Kutta step per 10 ms: half the solve of two (5 ms substeps), the same
-        # global uptime (0.793 against 0.795, seed 0)
+        # global uptime (0.793 against 0.795, seed 0, white noise and no price on the time down)
         substep=0.01,
         # the angle term weighs each link by its length: the tip's height below the goal's
         # (global uptime 0.795 against 0.789 with the links alike, with σ 2 N·m at 1.0)
         link_weights=(Params().l1, Params().l2),
+        # a quarter of the sequences with their noise correlated over 50 ms: whole pushes one
+        # way, which white noise about the sequence in hand seldom tries (global uptime 0.799
+        # against 0.797 white, seed 0; 0.794 against 0.792, seed 1; docs/swingups.md)
+        colored=0.25,
+        correlation=0.05,
+        # each second with the tip more than 2.5 cm below its top priced (inside the global
+        # test's 5 cm), and the rates everywhere lightly (a run pumped to spinning is not on
+        # its way up)
+        weights=(("miss", 2.0), ("up", 0.1), ("spin", 0.0005)),
     ),
 )
