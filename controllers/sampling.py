@@ -235,9 +235,8 @@ class SampledSwingup:
         stream ``draw``."""
         rng = np.random.default_rng([self.seed, draw])
         noise = rng.normal(0.0, self.spread, (self.samples, self.horizon))
-        noise[: round(self.colored * self.samples)] = self.correlated(
-            noise[: round(self.colored * self.samples)]
-        )
+        smooth = round(self.colored * self.samples)  # the first ones: correlated
+        noise[:smooth] = self.correlated(noise[:smooth])
         noise[0] = 0.0  # the sequence in hand is one of the samples
         inputs = np.clip(sequence[None] + noise, -self.u_max, self.u_max)
         states = np.asarray(self.rollouts(start, inputs), dtype=float)

@@ -138,8 +138,9 @@ DESIGNS = (
         # (global uptime 0.795 against 0.789 with the links alike, with σ 2 N·m at 1.0)
         link_weights=(Params().l1, Params().l2),
         # a quarter of the sequences with their noise correlated over 50 ms: whole pushes one
-        # way, which white noise about the sequence in hand seldom tries (global uptime 0.799
-        # against 0.797 white, seed 0; 0.794 against 0.792, seed 1; docs/swingups.md)
+        # way, which white noise about the sequence in hand seldom tries, with the rates
+        # priced everywhere (global uptime 0.799 against 0.797 with white noise and the rates
+        # priced near the top only, seed 0; 0.794 against 0.792, seed 1; docs/swingups.md)
         colored=0.25,
         correlation=0.05,
         # each second with the tip more than 2.5 cm below its top priced (inside the global
