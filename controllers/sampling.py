@@ -12,7 +12,7 @@ plus ``√(1 − a²)`` times a fresh draw, ``a = exp(−h/correlation)``, the s
 refines a swing, correlated noise tries whole pushes one way or the other. The cost of a run
 of states ``x_0 … x_H`` and inputs ``u_0 … u_{H−1}``, per MPC step ``h`` s:
 
-    Σ_{j<H} h·c(x_j) + terminal·c(x_H) + Σ_j h·effort·u_j²,
+    Σ_{j<H} h·c(x_j) + terminal·(c(x_H) + energy·max(0, e(x_H))) + Σ_j h·effort·u_j²,
     c(x) = angle·d(x) + miss·[d(x) > up] + spin·|ẋ_angles|²
            + rate·|ẋ_angles|²   (where Σ_i (1 − cos) < near),
     d(x) = Σ_i w_i·(1 − cos(θ_i − θ_i*))
@@ -22,9 +22,17 @@ own convention), ``θ*`` theirs at the goal, ``w`` the ``link_weights`` scaled t
 (each link's length: ``d`` is then the tip's height below the goal's over the mean link's
 length), ``miss`` a price on each second with the tip lower than ``up`` allows (the time it
 is not up), ``spin`` a light price on the rates everywhere (a run pumped to spinning is not
-on its way up), and the rates weighed harder only close to the goal (a swing needs speed on
-its way up). The average, shifted one MPC step on, is the next MPC step's sequence in hand: a
-warm start.
+on its way up), the rates weighed harder only close to the goal (a swing needs speed on
+its way up), and ``e`` the model's energy above the goal's, over what a swing-up from rest
+adds (``energy_gap``, given): a run that ends its horizon with more energy than the goal's
+has too much to stop there and swings past it. The average, shifted one MPC step on, is the
+next MPC step's sequence in hand: a warm start.
+
+**Near the goal** (Σ_i (1 − cos) < ``near`` at the start of a solve) the last sequence drawn
+is replaced by ``guide``'s, where given: the inputs a feedback law about the goal gives along
+the model from that start (the balance design's gain, :mod:`pendsim.sampling`). Noise about a
+sequence seldom balances the pendulum it starts beside, least of all from the fresh start a
+run taken over there has; the feedback's sequence is one the weighted mean can lean on.
 
 **Real time.** A solve starts from the readings at the beginning of an MPC step and the model's
 state one MPC step ahead under the input already committed; its first input takes effect at
@@ -76,7 +84,10 @@ class SampledSwingup:
     sequences held over each MPC step, ``(K, H + 1, n)`` with ``x`` first; ``advance(x (n,),
     u)`` one MPC step; ``predict(x (N, n), u (N,))`` one control period. ``links (m, n)``
     gives the links' angles from the state, ``goal (n,)`` is the state aimed at, ``rates``
-    the indices of the angle rates weighed near it.
+    the indices of the angle rates weighed near it. ``energy_gap(x (..., n))``: the model's
+    energy less the goal's, over the goal's less the lowest equilibrium's (needed where
+    ``energy`` prices it). ``guide(x (n,))``: the inputs ``(H,)`` a feedback law about the goal
+    gives along the model from ``x``, tried near the goal (None: not tried).
     """
 
     dt: float
@@ -112,6 +123,13 @@ class SampledSwingup:
     spin: float = 0.0  # on the rates' squares everywhere
     colored: float = 0.0  # the share of the sequences whose noise is correlated
     correlation: float = 0.05  # s: that noise's correlation time
+    energy: float = 0.0  # on the terminal state's energy above the goal's (energy_gap)
+    energy_gap: Callable[[np.ndarray], np.ndarray] | None = dataclasses.field(
+        default=None, repr=False, compare=False
+    )
+    guide: Callable[[np.ndarray], np.ndarray] | None = dataclasses.field(
+        default=None, repr=False, compare=False
+    )
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -124,10 +142,14 @@ class SampledSwingup:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise InputError(f"{name} must be finite and > 0; got {value}")
-        for name in ("angle", "rate", "near", "terminal", "effort", "miss", "spin"):
+        for name in ("angle", "rate", "near", "terminal", "effort", "miss", "spin", "energy"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0):
                 raise InputError(f"{name} must be finite and >= 0; got {value}")
+        if self.energy > 0 and self.energy_gap is None:
+            raise InputError(
+                f"energy={self.energy} prices the model's energy: give energy_gap; got None"
+            )
         if not 0.0 <= self.colored <= 1.0:
             raise InputError(f"colored must be a share in [0, 1]; got {self.colored}")
         n = len(self.signals.estimates)
@@ -239,10 +261,17 @@ class SampledSwingup:
         noise[:smooth] = self.correlated(noise[:smooth])
         noise[0] = 0.0  # the sequence in hand is one of the samples
         inputs = np.clip(sequence[None] + noise, -self.u_max, self.u_max)
+        if self.guide is not None and self.nearby(start):
+            inputs[-1] = np.clip(self.guide(start), -self.u_max, self.u_max)
         states = np.asarray(self.rollouts(start, inputs), dtype=float)
         costs = self.cost(states, inputs)
         weights = np.exp(-(costs - np.min(costs)) / self.temperature)
         return weights @ inputs / np.sum(weights)
+
+    def nearby(self, x: np.ndarray) -> bool:
+        """Whether state ``x (n,)`` is near the goal: Σ_i (1 − cos(θ_i − θ_i*)) < ``near``."""
+        gap = np.asarray(self.links, dtype=float) @ (np.asarray(x, dtype=float) - self.goal)
+        return bool(np.sum(1 - np.cos(gap)) < self.near)
 
     def correlated(self, white: np.ndarray) -> np.ndarray:
         """``white (K, H)`` noise made first-order correlated over :attr:`correlation` s along
@@ -268,9 +297,13 @@ class SampledSwingup:
             + self.miss * (away > self.up)
             + (self.spin + self.rate * near) * rates
         )
+        final = stage[:, -1]
+        if self.energy > 0 and self.energy_gap is not None:
+            excess = np.asarray(self.energy_gap(states[:, -1]), dtype=float)
+            final = final + self.energy * np.maximum(excess, 0.0)
         return (
             h * np.sum(stage[:, :-1], axis=1)
-            + self.terminal * stage[:, -1]
+            + self.terminal * final
             + h * self.effort * np.sum(inputs**2, axis=1)
         )
 

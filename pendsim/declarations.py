@@ -336,8 +336,9 @@ class SampledSwingup(PlanFreeSwingup):
     over ``correlation`` s), weighed at ``temperature``, each ``step`` s (its latency),
     ``horizon`` s ahead, in Runge–Kutta substeps of at most ``substep`` s; ``weights``: the
     cost's (``angle``, ``rate``, ``near``, ``terminal``, ``effort``, ``miss``, ``up``,
-    ``spin``, ``catch_rate``); ``link_weights``: each link's weight in the angle term (its
-    length: the tip's height)."""
+    ``spin``, ``energy``, ``catch_rate``); ``link_weights``: each link's weight in the angle
+    term (its length: the tip's height); ``guided``: near the goal, the balance design's LQR
+    on the twin tried among the sequences."""
 
     horizon: float
     step: float
@@ -349,6 +350,7 @@ class SampledSwingup(PlanFreeSwingup):
     correlation: float = 0.05
     weights: tuple[tuple[str, float], ...] = ()
     link_weights: tuple[float, ...] = ()
+    guided: bool = False
     kind: str = "sampled_swingup"
 
 

@@ -35,6 +35,9 @@ class LagrangianModel:
     # (q, q̇, u, parameters, M, F) as sympy symbols and matrices, for other back ends and for
     # the Jacobians below
     symbolic: tuple = field(default=(), repr=False, compare=False)
+    # the energy E(q, q̇) as a sympy expression in the same symbols (lambdified when first
+    # asked for)
+    symbolic_energy: object = field(default=None, repr=False, compare=False)
 
     # The exact Jacobians are differentiated and lambdified when first asked for: two thirds
     # of a derivation's time (the double cart-pole's 1.4 s of 2.1 s), which a plan, whose
@@ -50,6 +53,19 @@ class LagrangianModel:
     def _input_jacobian(self) -> Callable:  # dF/du, shape (n, 1)
         q_s, qd_s, u, p_s, _, forcing = self.symbolic
         return _lambdify((q_s, qd_s, u, p_s), forcing.jacobian([u]))
+
+    @functools.cached_property
+    def _energy(self) -> Callable:
+        if self.symbolic_energy is None:
+            raise InputError("this model was derived without its energy")
+        q_s, qd_s, _, p_s, _, _ = self.symbolic
+        return sp.lambdify((q_s, qd_s, p_s), self.symbolic_energy, modules="numpy", cse=True)
+
+    def energy(self, q: np.ndarray, qd: np.ndarray, p: Sequence[float]) -> np.ndarray:
+        """The energy ``E = Σ q̇·∂L/∂q̇ − L`` (the kinetic plus the potential) at ``q``,
+        ``qd`` of shape ``(n, ...)``: one value per point, shape ``(...)``."""
+        q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+        return np.asarray(self._energy(q, qd, p), dtype=float) + np.zeros(q.shape[1:])
 
     def qacc(
         self,
@@ -116,6 +132,8 @@ def derive(
     plain = dict(zip(qd, qd_s, strict=True)) | dict(zip(q, q_s, strict=True))
     mass = me.msubs(method.mass_matrix, plain)
     forcing = me.msubs(forcing, plain)
+    # the Hamiltonian of a Lagrangian T − V with T quadratic in q̇: T + V
+    energy = me.msubs(sum(v * sp.diff(lagrangian, v) for v in qd) - lagrangian, plain)
     p_s = tuple(parameters)
     return LagrangianModel(
         coordinates=tuple(str(qi.func) for qi in q),
@@ -123,6 +141,7 @@ def derive(
         _mass=_lambdify((q_s, p_s), mass),
         _forcing=_lambdify((q_s, qd_s, u, p_s), forcing),
         symbolic=(q_s, qd_s, u, p_s, mass, forcing),
+        symbolic_energy=energy,
     )
 
 
@@ -191,6 +210,17 @@ class AnalyticModel:
         generalised[list(self.order)] = x
         n = len(x) // 2
         return generalised[:n], generalised[n:]
+
+    def energy(self, x: np.ndarray) -> np.ndarray:
+        """The energy (kinetic plus potential, J) at report states ``x (..., n_state)``,
+        shape ``(...)``: the potential's zero where the rig's own formulas put it (the
+        pivots' height), so only differences mean anything."""
+        x = np.asarray(x, dtype=float)
+        if x.shape[-1:] != (len(self.order),):
+            raise InputError(f"x has shape {x.shape}; expected (..., {len(self.order)})")
+        generalised = np.moveaxis(x[..., np.argsort(self.order)], -1, 0)
+        n = len(self.order) // 2
+        return self.lagrangian.energy(generalised[:n], generalised[n:], self.parameter_values)
 
     def f(self, x: np.ndarray, u: float) -> np.ndarray:
         """``ẋ = f(x, u)``, shape ``(n_state,)``."""

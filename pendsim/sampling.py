@@ -10,6 +10,7 @@ absolute angle of each link on the rigs' serial chains.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -38,6 +39,58 @@ def links(rig: Rig) -> np.ndarray:
     return matrix
 
 
+def energy_gap(rig: Rig, goal: str, params: RigParams | None = None) -> Callable:
+    """``gap(x (..., 2n))`` on MuJoCo's states: the twin's energy less that of equilibrium
+    ``goal``, over ``goal``'s less the lowest of the rig's equilibria (the energy a swing-up
+    from rest adds): 0 at the goal, −1 at rest.
+
+    Raises:
+        InputError: a goal that is the rig's lowest equilibrium (no energy to add).
+    """
+    twin = rig.analytic_model(params)
+    matrix = np.asarray(rig.report_map.matrix, dtype=float)
+
+    def energy(states: np.ndarray) -> np.ndarray:
+        return twin.energy(np.asarray(states, dtype=float) @ matrix.T)
+
+    levels = {name: float(energy(rig.equilibrium_state(name))) for name in rig.equilibria}
+    top, rest = levels[goal], min(levels.values())
+    if not top > rest:
+        raise InputError(
+            f"goal {goal!r} is the rig's lowest equilibrium ({', '.join(levels)}): a swing-up "
+            "adds no energy to reach it; expected a goal above rest"
+        )
+    return lambda states: (energy(states) - top) / (top - rest)
+
+
+def balance_guide(
+    rig: Rig, goal: str, functions, step: float, weights: tuple[np.ndarray, float]
+) -> Callable:
+    """``guide(x (2n,))``: the inputs ``(H,)`` of the discrete LQR about equilibrium ``goal``
+    (``weights``: ``Q`` on MuJoCo's state and ``R``) designed for one MPC step of ``step`` s on
+    the twin (``functions``: :func:`pendsim.predictive.twin_functions`' four), each clipped
+    to the limit, along the twin in closed loop from ``x`` (about the goal turned by ``x``'s
+    whole turns on each hinge)."""
+    from controllers.design import dlqr
+
+    target = np.asarray(rig.equilibrium_state(goal), dtype=float)
+    n = len(target)
+    _, slopes, _, closed = functions
+    count = int(slopes.size2_out(1))  # the horizon, one B column per step
+    a, b = (np.asarray(m) for m in slopes(np.tile(target[:, None], count), np.zeros((1, count))))
+    gain = dlqr(a[:, :n], b[:, :1], weights[0], [[weights[1]]], dt=step).K.ravel()
+    hinges = [i for i, j in enumerate(rig.joints) if j.kind == "hinge"]
+
+    def guide(x: np.ndarray) -> np.ndarray:
+        about = target.copy()
+        about[hinges] += 2 * np.pi * np.round((x[hinges] - target[hinges]) / (2 * np.pi))
+        stacked = np.concatenate([[0.0], gain, about])
+        _, inputs = closed(x, np.tile(stacked[:, None], count))
+        return np.asarray(inputs).ravel()
+
+    return guide
+
+
 def sampled_swingup(
     rig: Rig,
     *,
@@ -51,6 +104,7 @@ def sampled_swingup(
     substep: float = SUBSTEP,
     colored: float = 0.0,
     correlation: float = 0.05,
+    guide_weights: tuple[np.ndarray, float] | None = None,
     **weights: Any,
 ) -> SampledSwingup:
     """MPPI towards equilibrium ``goal`` on ``rig``: MPC steps of ``step`` s (a whole number
@@ -59,7 +113,10 @@ def sampled_swingup(
     ``correlation`` s) weighed at ``temperature``; the model the twin of ``params`` (default
     documented), in Runge–Kutta substeps of at most ``substep`` s; ``weights``: the cost's
     (:class:`controllers.sampling.SampledSwingup`'s ``angle``, ``rate``, ``near``,
-    ``terminal``, ``effort``, ``miss``, ``up``, ``spin``, ``catch_rate``, ``link_weights``).
+    ``terminal``, ``effort``, ``miss``, ``up``, ``spin``, ``energy``, ``catch_rate``,
+    ``link_weights``; the energy the twin's, :func:`energy_gap`); ``guide_weights``: ``(Q on
+    MuJoCo's state, R)`` of an LQR whose closed loop on the twin is tried near the goal
+    (:func:`balance_guide`; None: none).
 
     Raises:
         InputError: a step that is not a whole number of control periods, or a horizon that
@@ -106,6 +163,10 @@ def sampled_swingup(
         predict=predicted,
         colored=float(colored),
         correlation=float(correlation),
+        energy_gap=energy_gap(rig, goal, params) if weights.get("energy") else None,
+        guide=None
+        if guide_weights is None
+        else balance_guide(rig, goal, functions, step, guide_weights),
         **weights,
     )
 
@@ -129,6 +190,7 @@ def sampled_switch(
         substep=spec.substep,
         colored=spec.colored,
         correlation=spec.correlation,
+        guide_weights=_balance_weights(rig, spec) if spec.guided else None,
         link_weights=spec.link_weights,
         **dict(spec.weights),
     )
@@ -148,4 +210,16 @@ def sampled_switch(
     return switch, figures
 
 
-__all__ = ["links", "sampled_swingup", "sampled_switch"]
+def _balance_weights(rig: Rig, spec: declarations.SampledSwingup) -> tuple[np.ndarray, float]:
+    # the balance design's LQR weights on MuJoCo's state
+    balance = next(d for d in rig.designs if d.name == spec.balance)
+    gain = getattr(balance, "gain", None)
+    if not isinstance(gain, declarations.LQR):
+        raise InputError(
+            f"{rig.name}: design {spec.name!r} is guided by its balance design's LQR; "
+            f"{spec.balance!r} has {type(gain).__name__}"
+        )
+    return rig.report_weights(np.diag(gain.q)), float(gain.r)
+
+
+__all__ = ["balance_guide", "energy_gap", "links", "sampled_swingup", "sampled_switch"]

@@ -224,6 +224,30 @@ def test_energy_is_conserved_without_friction(system):
     assert np.max(np.abs(energies - energies[0])) <= ENERGY_RTOL * scale
 
 
+# The twin's energy (pendsim.lagrange: Σ q̇·∂L/∂q̇ − L) against MuJoCo's, at random states: the
+# same kinetic energy and the same potential up to where each puts its zero (the pivots'
+# height against the world's origin), so differences agree. Both are exact expressions of the
+# same masses and lengths; the point masses' 1e-12 kg·m² of inertia and rounding leave < 1e-9
+# of the states' energy spread.
+ENERGY_DIFFERENCE_RTOL = 1e-9
+
+
+@pytest.mark.parametrize(("system", "params"), ALL_PARAM_CASES)
+def test_twin_energy_differences_are_mujocos(system, params):
+    module = rigs.get(system)
+    model = module.build_model(params)
+    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    analytic = module.analytic_model(params)
+    rng = np.random.default_rng(12)
+    states = np.array([random_state(module, model, rng) for _ in range(25)])
+    mujoco_energy = np.array([_energy(model, x) for x in states])
+    twin = analytic.energy(np.array([module.to_report(x) for x in states]))
+    assert twin.shape == (25,)
+    gap = twin - mujoco_energy  # one constant: the potentials' zeros
+    assert np.ptp(gap) <= ENERGY_DIFFERENCE_RTOL * np.ptp(mujoco_energy)
+    assert np.ptp(mujoco_energy) > 0.05  # J: the states really differ
+
+
 def test_non_equilibrium_reports_the_drift():
     module = rigs.get("unam_double_pendulum")
     model = module.build_model()

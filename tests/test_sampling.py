@@ -16,7 +16,8 @@ from controllers.sampling import SampledSwingup
 from pendsim import rigs
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
-from pendsim.sampling import links, sampled_swingup
+from pendsim.rigs.dfki_pendubot.designs import CATCH_ANGLE
+from pendsim.sampling import energy_gap, links, sampled_swingup
 from pendsim.simulate import simulate
 from pendsim.studies import realaigym
 
@@ -86,6 +87,35 @@ def test_it_swings_up_from_any_state_and_is_caught_within_the_limit(start, why):
     assert np.all(np.abs(run["u"]) <= rig.Params().u_max)
 
 
+def test_near_the_top_the_balance_lqrs_closed_loop_is_tried():
+    # The guide: the discrete LQR of the balance weights designed for one 10 ms MPC step on the
+    # twin, run in closed loop along it. At the top it asks for nothing (the twin's drift
+    # there is sin(π)'s round-off, 1e-16 of gravity's torque: 1e-12); a state whole turns away
+    # gets the same inputs (round-off of angles ~10: 1e-9); a small tilt is brought back
+    # inside the catch box all along, and three horizons on (each from where the last ended)
+    # it has all but gone: the closed loop's slowest pole, 0.954 a step, leaves 0.954¹⁵⁰ ≈
+    # 1e-3 of it (its transient peaks at about 7 times the tilt: 0.05 of it is a bound with
+    # room).
+    law = _law()
+    assert law.guide is not None
+    top = np.asarray(law.goal, dtype=float)
+    np.testing.assert_allclose(law.guide(top), 0.0, rtol=0, atol=1e-12)
+    tilt = top + np.array([0.03, -0.05, 0.0, 0.0])
+    inputs = law.guide(tilt)
+    assert inputs.shape == (law.horizon,)
+    assert np.all(np.abs(inputs) <= law.u_max)
+    turned = tilt + np.array([2 * np.pi, -4 * np.pi, 0.0, 0.0])
+    np.testing.assert_allclose(law.guide(turned), inputs, rtol=0, atol=1e-9)
+    x = tilt
+    for _ in range(3):
+        for u in law.guide(x):
+            x = law.advance(x, float(u))
+            assert np.all(_wrapped(x[:2] - top[:2]) < CATCH_ANGLE)
+    assert np.linalg.norm(x - top) < 0.05 * np.linalg.norm(tilt - top)
+    assert law.nearby(tilt)
+    assert not law.nearby(top + np.array([np.pi, 0.0, 0.0, 0.0]))
+
+
 def test_a_batch_steps_each_run_as_it_would_alone():
     # each run draws its own random numbers, from (seed, MPC steps solved): bit for bit
     law = _law()
@@ -141,6 +171,8 @@ def test_the_update_is_the_exponentially_weighted_mean_of_the_samples():
     noise[:colored] = still.correlated(noise[:colored])
     noise[0] = 0.0
     inputs = np.clip(sequence + noise, -still.u_max, still.u_max)
+    assert still.nearby(start)  # at the goal: the last sequence is the balance LQR's
+    inputs[-1] = still.guide(start)
     h = still.every * still.dt
     costs = h * still.effort * np.sum(inputs**2, axis=1)
     weights = np.exp(-(costs - costs.min()) / still.temperature)
@@ -189,6 +221,51 @@ def test_the_cost_prices_the_time_the_tip_is_not_up_and_the_rates_everywhere():
     assert held(far) == pytest.approx(expected, rel=1e-12)
 
 
+def test_the_energy_gap_is_the_twins_energy_from_rest_to_the_goal():
+    # 0 at the goal, −1 hanging at rest (exact: rtol 1e-12), and constant along a swing with
+    # no torque (the pendubot's friction is zero): the rollouts' Runge–Kutta steps of 10 ms
+    # on a swing of a few rad/s lose ~(ω·h)⁵ of the energy per step, ~1e-8 of the 7.6 J a
+    # swing-up adds over the 50 steps (measured 3e-9); 1e-6 still catches a model whose energy
+    # is not the twin's.
+    rig = rigs.get(RIG)
+    gap = energy_gap(rig, "upright")
+    assert float(gap(rig.equilibrium_state("upright"))) == pytest.approx(0.0, abs=1e-12)
+    assert float(gap(rig.equilibrium_state("hanging"))) == pytest.approx(-1.0, rel=1e-12)
+    law = _law()
+    states = law.rollouts(np.array([0.3, 1.0, 2.0, -3.0]), np.zeros((law.samples, law.horizon)))
+    along = gap(states[0])
+    assert along.shape == (law.horizon + 1,)
+    assert np.ptp(along) < 1e-6
+    with pytest.raises(InputError, match=r"^goal 'hanging' is the rig's lowest equilibrium"):
+        energy_gap(rig, "hanging")
+
+
+def test_the_cost_prices_the_terminal_energy_above_the_goals_only():
+    # At the top with the shoulder turning at ω and the elbow at −ω, link 2 does not turn and
+    # its centre moves at l1·ω: the energy above the goal's is (I1 + m2·l1²)·ω²/2, over the
+    # 2·g·(m1·r1 + m2·l1 + m2·r2) a swing-up adds. Held there, the run costs its stages plus
+    # terminal·energy·that (the rates near the goal priced as before); hanging with the same
+    # speeds has less energy than the goal and pays nothing for it. Closed forms: rtol 1e-12.
+    law = _law()
+    assert law.energy > 0
+    p = rigs.get(RIG).Params()
+    h = law.every * law.dt
+    span = law.horizon * h + law.terminal
+    omega = 3.0
+    top = np.asarray(law.goal, dtype=float) + np.array([0.0, 0.0, omega, -omega])
+    rates = 2 * omega**2
+    added = 2 * p.g * (p.m1 * p.r1 + p.m2 * (p.l1 + p.r2))  # J: from hanging to the top
+    excess = (p.I1 + p.m2 * p.l1**2) * omega**2 / 2 / added
+    states = np.broadcast_to(top, (1, law.horizon + 1, 4))
+    cost = float(law.cost(states, np.zeros((1, law.horizon)))[0])
+    expected = span * (law.spin + law.rate) * rates + law.terminal * law.energy * excess
+    assert cost == pytest.approx(expected, rel=1e-12)
+    without = dataclasses.replace(law, energy=0.0)
+    assert float(without.cost(states, np.zeros((1, law.horizon)))[0]) == pytest.approx(
+        span * (law.spin + law.rate) * rates, rel=1e-12
+    )
+
+
 def test_bad_settings_are_refused_in_one_line():
     rig = rigs.get(RIG)
     common = {"goal": "upright", "samples": 16, "spread": 1.0, "temperature": 1.0}
@@ -207,6 +284,7 @@ def test_bad_settings_are_refused_in_one_line():
         ("rate", -1.0, r"^rate must be finite and >= 0; got -1\.0"),
         ("colored", 1.5, r"^colored must be a share in \[0, 1\]; got 1\.5"),
         ("correlation", 0.0, r"^correlation must be finite and > 0; got 0\.0"),
+        ("energy_gap", None, r"^energy=\S+ prices the model's energy: give energy_gap; got None"),
         ("link_weights", (1.0,), r"^link_weights needs 2 finite weights > 0 \(or none\)"),
         ("C", np.eye(4)[:2], r"^C needs shape \(4, 4\) \(outputs, states\); got \(2, 4\)"),
     ):

@@ -119,7 +119,8 @@ DESIGNS = (
     SampledSwingup(
         name="mppi",
         summary="sampling: MPPI on the twin from any state, no plan (256 torque sequences of "
-        "σ 3 N·m, a quarter correlated over 50 ms, 0.5 s ahead in 10 ms steps); caught by lqg",
+        "σ 3 N·m, a quarter correlated over 50 ms, 0.5 s ahead in 10 ms steps; near the top "
+        "the balance LQR's among them); caught by lqg",
         start="hanging",
         goal="upright",
         balance="lqg",
@@ -146,6 +147,11 @@ DESIGNS = (
         # each second with the tip more than 2.5 cm below its top priced (inside the global
         # test's 5 cm), and the rates everywhere lightly (a run pumped to spinning is not on
         # its way up)
-        weights=(("miss", 2.0), ("up", 0.1), ("spin", 0.0005)),
+        # the terminal state's energy above the top's priced (a run that ends its horizon with
+        # more than the top's swings past it: without, one swing-up in 30 stalls for a second
+        # with the arm tilted and link 2 up), and near the top the balance LQR's own closed
+        # loop on the twin tried among the sequences (docs/swingups.md)
+        weights=(("miss", 2.0), ("up", 0.1), ("spin", 0.0005), ("energy", 6.0)),
+        guided=True,
     ),
 )
