@@ -71,12 +71,16 @@ def balance_guide(
     the twin (``functions``: :func:`pendsim.predictive.twin_functions`' four), each clipped
     to the limit, along the twin in closed loop from ``x`` (about the goal turned by ``x``'s
     whole turns on each hinge)."""
+    import casadi as ca
+
     from controllers.design import dlqr
 
     target = np.asarray(rig.equilibrium_state(goal), dtype=float)
     n = len(target)
-    _, slopes, _, closed = functions
+    _, slopes, _, looped = functions
     count = int(slopes.size2_out(1))  # the horizon, one B column per step
+    x0, stacked = ca.MX.sym("x0", n), ca.MX.sym("p", 2 * n + 1, count)
+    closed = ca.Function("guided", [x0, stacked], looped(x0, stacked), compiled_options())
     a, b = (np.asarray(m) for m in slopes(np.tile(target[:, None], count), np.zeros((1, count))))
     gain = dlqr(a[:, :n], b[:, :1], weights[0], [[weights[1]]], dt=step).K.ravel()
     hinges = [i for i, j in enumerate(rig.joints) if j.kind == "hinge"]
@@ -84,8 +88,8 @@ def balance_guide(
     def guide(x: np.ndarray) -> np.ndarray:
         about = target.copy()
         about[hinges] += 2 * np.pi * np.round((x[hinges] - target[hinges]) / (2 * np.pi))
-        stacked = np.concatenate([[0.0], gain, about])
-        _, inputs = closed(x, np.tile(stacked[:, None], count))
+        steps = np.concatenate([[0.0], gain, about])
+        _, inputs = closed(x, np.tile(steps[:, None], count))
         return np.asarray(inputs).ravel()
 
     return guide
