@@ -28,11 +28,16 @@ from pendsim.rig import Rig
 from pendsim.tracking import catch_region
 
 
+def _hinges(rig: Rig) -> list[int]:
+    # the hinges' indices in MuJoCo's joint order
+    return [i for i, j in enumerate(rig.joints) if j.kind == "hinge"]
+
+
 def links(rig: Rig) -> np.ndarray:
     """``(hinges, 2n)``: each link's absolute angle from MuJoCo's state, its hinge's angle
     and the hinges' before it."""
     n = len(rig.joints)
-    hinges = [i for i, j in enumerate(rig.joints) if j.kind == "hinge"]
+    hinges = _hinges(rig)
     matrix = np.zeros((len(hinges), 2 * n))
     for row, i in enumerate(hinges):
         matrix[row, [h for h in hinges if h <= i]] = 1.0
@@ -53,8 +58,9 @@ def energy_gap(rig: Rig, goal: str, params: RigParams | None = None) -> Callable
     def energy(states: np.ndarray) -> np.ndarray:
         return twin.energy(np.asarray(states, dtype=float) @ matrix.T)
 
+    top = float(energy(rig.equilibrium_state(goal)))  # an unknown goal fails here, naming all
     levels = {name: float(energy(rig.equilibrium_state(name))) for name in rig.equilibria}
-    top, rest = levels[goal], min(levels.values())
+    rest = min(levels.values())
     if not top > rest:
         raise InputError(
             f"goal {goal!r} is the rig's lowest equilibrium ({', '.join(levels)}): a swing-up "
@@ -83,7 +89,7 @@ def balance_guide(
     closed = ca.Function("guided", [x0, stacked], looped(x0, stacked), compiled_options())
     a, b = (np.asarray(m) for m in slopes(np.tile(target[:, None], count), np.zeros((1, count))))
     gain = dlqr(a[:, :n], b[:, :1], weights[0], [[weights[1]]], dt=step).K.ravel()
-    hinges = [i for i, j in enumerate(rig.joints) if j.kind == "hinge"]
+    hinges = _hinges(rig)
 
     def guide(x: np.ndarray) -> np.ndarray:
         about = target.copy()
@@ -148,7 +154,7 @@ def sampled_swingup(
 
     advanced, predicted = numpy_steps(lambda: functions)
 
-    hinges = [i for i, j in enumerate(rig.joints) if j.kind == "hinge"]
+    hinges = _hinges(rig)
     return SampledSwingup(
         dt=rig.control_period,
         signals=lin.signals,
