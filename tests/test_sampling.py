@@ -17,7 +17,7 @@ from pendsim import rigs
 from pendsim.designs import runnable_law
 from pendsim.errors import InputError
 from pendsim.rigs.dfki_pendubot.designs import CATCH_ANGLE
-from pendsim.sampling import energy_gap, links, sampled_swingup
+from pendsim.sampling import energy_gap, links, sampled_swingup, sampled_switch
 from pendsim.simulate import simulate
 from pendsim.studies import realaigym
 
@@ -291,5 +291,13 @@ def test_bad_settings_are_refused_in_one_line():
         error = DimensionError if name == "C" else LawInputError
         with pytest.raises(error, match=message):
             type(law)(**{**_fields(law), name: value})
+    # a guided design needs an LQR to be guided by (checked before anything is built)
+    cart = rigs.get("cartpole")
+    mppi = next(d for d in rig.designs if d.name == "mppi")
+    guided = dataclasses.replace(mppi, balance="pole_placement", goal="up", start="down")
+    with pytest.raises(
+        InputError, match=r"^cartpole: design 'mppi' is guided by its balance design's LQR; "
+    ):
+        sampled_switch(cart, guided, None, params=cart.Params())
     with pytest.raises(LawInputError, match=r"^the readings must determine the state"):
         type(law)(**{**_fields(law), "C": np.diag([1.0, 1.0, 1.0, 0.0])})
