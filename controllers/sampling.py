@@ -270,8 +270,11 @@ class SampledSwingup:
 
     def nearby(self, x: np.ndarray) -> bool:
         """Whether state ``x (n,)`` is near the goal: Σ_i (1 − cos(θ_i − θ_i*)) < ``near``."""
-        gap = np.asarray(self.links, dtype=float) @ (np.asarray(x, dtype=float) - self.goal)
-        return bool(np.sum(1 - np.cos(gap)) < self.near)
+        return bool(np.sum(self._per_link(np.asarray(x, dtype=float))) < self.near)
+
+    def _per_link(self, states: np.ndarray) -> np.ndarray:
+        # each link's 1 − cos of its angle from the goal's, (..., m)
+        return 1 - np.cos((states - self.goal) @ np.asarray(self.links, dtype=float).T)
 
     def correlated(self, white: np.ndarray) -> np.ndarray:
         """``white (K, H)`` noise made first-order correlated over :attr:`correlation` s along
@@ -287,7 +290,7 @@ class SampledSwingup:
         → ``(K,)``."""
         h = self.every * self.dt
         links = np.asarray(self.links, dtype=float)
-        per_link = 1 - np.cos((states - self.goal) @ links.T)
+        per_link = self._per_link(states)
         weights = np.asarray(self.link_weights or np.ones(len(links)), dtype=float)
         away = per_link @ (weights / np.mean(weights))
         rates = np.sum((states[..., list(self.rates)] - self.goal[list(self.rates)]) ** 2, -1)

@@ -59,7 +59,7 @@ class LagrangianModel:
         if self.symbolic_energy is None:
             raise InputError("this model was derived without its energy")
         q_s, qd_s, _, p_s, _, _ = self.symbolic
-        return sp.lambdify((q_s, qd_s, p_s), self.symbolic_energy, modules="numpy", cse=True)
+        return _lambdify((q_s, qd_s, p_s), self.symbolic_energy)
 
     def energy(self, q: np.ndarray, qd: np.ndarray, p: Sequence[float]) -> np.ndarray:
         """The energy ``E = Σ q̇·∂L/∂q̇ − L`` (the kinetic plus the potential) at ``q``,
@@ -145,7 +145,7 @@ def derive(
     )
 
 
-def _lambdify(args: tuple, expr: sp.Matrix) -> Callable:
+def _lambdify(args: tuple, expr: sp.Expr | sp.Matrix) -> Callable:
     return sp.lambdify(args, expr, modules="numpy", cse=True)
 
 
